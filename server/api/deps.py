@@ -1,0 +1,21 @@
+"""Turning request fields into model objects, with the API's error semantics."""
+from __future__ import annotations
+
+from fastapi import HTTPException
+
+from server.api.schemas import RobotIn
+from server.models.errors import ModelInputError
+from server.models.robot import Robot, UnknownRobotError, load_robot, robot_from_dict
+
+
+def resolve_robot(ref: str | RobotIn, field: str = "robot") -> Robot:
+    """A preset/saved id → its Robot (404 when unknown); an inline description → a validated Robot (422)."""
+    if isinstance(ref, str):
+        try:
+            return load_robot(ref)
+        except UnknownRobotError as exc:
+            raise HTTPException(status_code=404, detail=str(exc)) from exc
+    try:
+        return robot_from_dict(ref.model_dump(exclude_none=True))
+    except ModelInputError as exc:
+        raise ModelInputError(f"{field}.{exc.field}" if exc.field else field, exc.reason) from exc

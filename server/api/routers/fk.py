@@ -1,0 +1,73 @@
+"""Forward geometric model (MGD): one configuration with every frame, or a batch of tool poses."""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from fastapi import APIRouter
+from pydantic import BaseModel, ConfigDict, Field
+
+from server.api.deps import resolve_robot
+from server.api.responses import NumpyJSONResponse
+from server.api.schemas import FiniteFloat, RobotRef
+from server.models.geometric import forward, forward_batch, operational_coordinates
+from server.models.limits import MAX_BATCH, MAX_JOINTS
+
+router = APIRouter(prefix="/v1", tags=["geometric"])
+
+Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
+Configuration = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
+
+
+class FKRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    q: Configuration = Field(description="joint values q_i (rad for R, m for P)", examples=[[0.3, -0.5]])
+    orientation: Representation = Field("rpy", description="representation of X_r in the answer")
+
+
+class OrientationOut(BaseModel):
+    representation: str
+    value: list[float] | list[list[float]]
+    singular: bool
+    note: str
+
+
+class FKResponse(BaseModel):
+    T: list[list[float]] = Field(description="world → tool frame R_{n+1}, 4×4")
+    frames: list[list[list[float]]] = Field(description="frames[i] = T_{0,i+1} (world → R_{i+1})")
+    transforms: list[list[list[float]]] = Field(description="transforms[i] = T_{i,i+1}(q_{i+1})")
+    position: list[float] = Field(description="X_p: the tool point in world coordinates, m")
+    orientation: OrientationOut = Field(description="X_r in the requested representation")
+
+
+class FKBatchRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    q: Annotated[list[Configuration], Field(min_length=1, max_length=MAX_BATCH)] = Field(
+        description=f"one configuration per row, at most {MAX_BATCH}", examples=[[[0.0, 0.0], [0.3, -0.5]]])
+
+
+class FKBatchResponse(BaseModel):
+    positions: list[list[float]] = Field(description="tool point per configuration, m")
+    T: list[list[list[float]]] = Field(description="world → tool frame per configuration, 4×4")
+
+
+@router.post("/fk", response_model=FKResponse)
+def fk(req: FKRequest) -> NumpyJSONResponse:
+    """T_{0,n}(q), every frame and T_{i-1,i}, and the operational coordinates X = (X_p, X_r)."""
+    robot = resolve_robot(req.robot)
+    model = forward(robot, req.q)
+    position, orientation = operational_coordinates(model.T, req.orientation)
+    return NumpyJSONResponse({
+        "T": model.T, "frames": model.frames, "transforms": model.transforms, "position": position,
+        "orientation": {"representation": orientation.representation, "value": orientation.value,
+                        "singular": orientation.singular, "note": orientation.note},
+    })
+
+
+@router.post("/fk/batch", response_model=FKBatchResponse)
+def fk_batch(req: FKBatchRequest) -> NumpyJSONResponse:
+    """The tool pose for many configurations at once (vectorised)."""
+    robot = resolve_robot(req.robot)
+    T = forward_batch(robot, req.q)
+    return NumpyJSONResponse({"positions": T[:, :3, 3], "T": T})

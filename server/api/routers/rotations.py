@@ -1,0 +1,38 @@
+"""Orientation representations (chapter 2): convert between any two."""
+from __future__ import annotations
+
+from typing import Literal
+
+from fastapi import APIRouter
+from pydantic import BaseModel, ConfigDict, Field
+
+from server.api.responses import NumpyJSONResponse
+from server.api.schemas import FiniteFloat
+from server.models.spatial import convert
+
+router = APIRouter(prefix="/v1/rotations", tags=["rotations"])
+
+Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
+
+
+class ConvertRequest(BaseModel):
+    model_config = ConfigDict(populate_by_name=True, extra="forbid")
+    from_: Representation = Field(alias="from", description="representation of `value`")
+    value: list[FiniteFloat] | list[list[FiniteFloat]] = Field(
+        description="bryant [λ, μ, ν]; euler_zxz [ψ, θ, φ]; rpy [roll, pitch, yaw]; axis_angle [r_x, r_y, r_z, θ]; "
+                    "quaternion [η, ε_x, ε_y, ε_z]; partial_cosines [x_n; z_n]; matrix 3×3 rows (rad)",
+        examples=[[0.1, 0.2, 0.3]])
+    to: Representation
+
+
+class ConvertResponse(BaseModel):
+    value: list[float] | list[list[float]]
+    singular: bool = Field(description="true at a singularity of the target representation")
+    note: str = Field(description="what was chosen at a singular case, or how the value was computed")
+
+
+@router.post("/convert", response_model=ConvertResponse)
+def convert_rotation(req: ConvertRequest) -> NumpyJSONResponse:
+    """Convert an orientation; singular cases (Bryant t13 = ±1, Euler t33 = ±1, axis-angle θ = 0 or π) are reported."""
+    out = convert(req.from_, req.value, req.to)
+    return NumpyJSONResponse({"value": out.value, "singular": out.singular, "note": out.note})

@@ -1,0 +1,62 @@
+"""Pydantic schemas shared by several routers: the robot reference and its inline description."""
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
+
+from server.models.limits import MAX_JOINTS
+
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+Vec3 = Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
+Matrix3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]
+
+
+class Placement(BaseModel):
+    """A fixed transform, URDF style: translation then roll-pitch-yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll))."""
+
+    model_config = ConfigDict(extra="forbid")
+    xyz: Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="translation, m")
+    rpy: Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="[roll, pitch, yaw], rad")
+
+
+class JointIn(BaseModel):
+    """One row of the DHM table: T_{i-1,i} = Rot(x, α_{i-1})·Trans(x, a_{i-1})·Rot(z, θ_i)·Trans(z, r_i)."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str | None = Field(default=None, max_length=64)
+    sigma: Literal[0, 1] = Field(description="0 revolute (q adds to θ_i), 1 prismatic (q adds to r_i)")
+    a: FiniteFloat = Field(0.0, description="a_{i-1}, m")
+    alpha: FiniteFloat = Field(0.0, description="α_{i-1}, rad")
+    r: FiniteFloat = Field(0.0, description="r_i (constant part), m")
+    theta: FiniteFloat = Field(0.0, description="θ_i (constant part), rad")
+    q_min: FiniteFloat | None = Field(None, description="lower joint limit, rad or m")
+    q_max: FiniteFloat | None = Field(None, description="upper joint limit, rad or m")
+    qd_max: FiniteFloat | None = Field(None, gt=0, description="K_v, rad/s or m/s")
+    qdd_max: FiniteFloat | None = Field(None, gt=0, description="K_a, rad/s² or m/s²")
+    mass: FiniteFloat | None = Field(None, ge=0, description="link mass, kg")
+    com: Vec3 | None = Field(None, description="centre of mass in R_i, m")
+    inertia: Matrix3 | None = Field(None, description="inertia about the centre of mass, R_i axes, kg·m²")
+    fv: FiniteFloat = Field(0.0, ge=0, description="viscous friction F_v, N·m·s/rad or N·s/m")
+    fs: FiniteFloat = Field(0.0, ge=0, description="Coulomb friction F_s, N·m or N")
+
+
+class RobotIn(BaseModel):
+    """An inline robot: a serial chain of DHM joints, with optional base and tool transforms."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str = Field("robot", max_length=64)
+    joints: list[JointIn] = Field(min_length=1, max_length=MAX_JOINTS)
+    base: Placement | None = Field(None, description="world → R_0")
+    tool: Placement | None = Field(None, description="R_n → R_{n+1} (tool frame)")
+
+
+def _robot_kind(value: Any) -> str:
+    return "id" if isinstance(value, str) else "inline"
+
+
+RobotRef = Annotated[
+    Annotated[str, Tag("id")] | Annotated[RobotIn, Tag("inline")],
+    Discriminator(_robot_kind),
+    Field(description="a preset id (GET /v1/robots) or an inline DHM description", examples=["planar_2r"]),
+]

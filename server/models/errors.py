@@ -1,0 +1,17 @@
+"""Errors raised by the models for input they cannot accept.
+
+A model refuses malformed input with :class:`ModelInputError`, naming the offending field
+(a dotted path such as ``"joints[2].sigma"``) and the reason. The REST API turns it into a 422;
+the lab shows the reason next to the widget. A valid question without a solution is *not* an
+error: the model answers it with a stated fact (``converged=False``, ``reachable=False``, ...).
+"""
+from __future__ import annotations
+
+
+class ModelInputError(ValueError):
+    """Input the models refuse: ``field`` is a dotted path, ``reason`` a sentence for a human."""
+
+    def __init__(self, field: str, reason: str) -> None:
+        super().__init__(f"{field}: {reason}" if field else reason)
+        self.field = field
+        self.reason = reason

@@ -1,0 +1,13 @@
+"""Bounds on the work one request may ask for. The API states them in its schema and refuses
+a request over a bound before any work starts; the models enforce them too."""
+
+MAX_JOINTS = 32             # joints in one serial chain
+MAX_BATCH = 100_000         # configurations in one batched forward model
+MAX_SAMPLES = 200_000       # samples in one trajectory or simulation
+MAX_ITERATIONS = 10_000     # iterations of one numeric solve
+MAX_RESTARTS = 50           # random restarts of one numeric IK
+MAX_URDF_BYTES = 2_000_000  # size of an uploaded URDF document
+MAX_BODY_BYTES = 16_000_000 # size of one HTTP request body
+MAX_WAYPOINTS = 1_000       # waypoints of one mobile-robot reference path
+MAX_WHEELS = 32             # wheels of one steerable-wheel robot
+MAX_CHRISTOFFEL_JOINTS = 12 # joints of a robot whose Christoffel symbols (n³ values) are served

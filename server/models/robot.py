@@ -1,0 +1,339 @@
+"""The robot description: a serial chain of joints in the course's DHM convention.
+
+Each joint i carries one row of the modified Denavit-Hartenberg table (Khalil-Kleinfinger):
+``T_{i-1,i} = Rot(x, α_{i-1})·Trans(x, a_{i-1})·Rot(z, θ_i)·Trans(z, r_i)`` with σ_i = 0 for a revolute
+joint (q_i adds to θ_i) and σ_i = 1 for a prismatic one (q_i adds to r_i). Body i carries frame R_i; its
+optional inertial parameters are the mass, the centre of mass in R_i and the inertia about the centre of
+mass in R_i axes. The robot adds a base transform (world → R_0) and a tool transform (R_n → R_{n+1}).
+
+Robots come from the presets of ``robots/`` (YAML, or a URDF with meshes), from a JSON object
+(:func:`robot_from_dict`), or from a URDF serial chain (:mod:`server.models.urdf`).
+"""
+from __future__ import annotations
+
+import ast
+import math
+import operator
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import yaml
+
+from server.models.errors import ModelInputError
+from server.models.limits import MAX_JOINTS
+from server.models.spatial import placement_to_transform, transform_to_placement
+
+#: Directory of the presets (data only).
+PRESETS_DIR = Path(__file__).resolve().parents[2] / "robots"
+
+#: Defaults where a joint states no limit: (revolute, prismatic).
+DEFAULT_Q_RANGE = (math.pi, 1.0)          # |q| ≤ π rad or 1 m
+DEFAULT_QD_MAX = (2.0, 0.5)               # rad/s, m/s
+DEFAULT_QDD_MAX = (5.0, 1.0)              # rad/s², m/s²
+
+
+class UnknownRobotError(KeyError):
+    """No preset or saved robot has that id."""
+
+    def __str__(self) -> str:
+        return f"unknown robot {self.args[0]!r}; GET /v1/robots lists the presets"
+
+
+@dataclass(frozen=True, eq=False)
+class Joint:
+    """One DHM row plus the joint's limits and the inertial parameters of body i (SI units)."""
+
+    sigma: int
+    a: float = 0.0
+    alpha: float = 0.0
+    r: float = 0.0
+    theta: float = 0.0
+    q_min: float | None = None
+    q_max: float | None = None
+    qd_max: float | None = None
+    qdd_max: float | None = None
+    mass: float | None = None
+    com: np.ndarray | None = None
+    inertia: np.ndarray | None = None
+    fv: float = 0.0
+    fs: float = 0.0
+    name: str = ""
+
+    @property
+    def is_prismatic(self) -> bool:
+        return self.sigma == 1
+
+    @property
+    def has_inertia(self) -> bool:
+        return self.mass is not None and self.com is not None and self.inertia is not None
+
+
+@dataclass(frozen=True, eq=False)
+class Visual:
+    """A mesh drawn on a body: ``body`` 0 is the base (fixed to R_0), ``body`` i carries R_i;
+    ``origin`` is R_body → mesh frame, ``mesh`` an absolute file path."""
+
+    body: int
+    mesh: str
+    origin: np.ndarray
+    scale: np.ndarray = field(default_factory=lambda: np.ones(3))
+    rgba: tuple[float, float, float, float] | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A serial robot: DHM joints, base (world → R_0) and tool (R_n → R_{n+1}) transforms."""
+
+    name: str
+    joints: tuple[Joint, ...]
+    base: np.ndarray = field(default_factory=lambda: np.eye(4))
+    tool: np.ndarray = field(default_factory=lambda: np.eye(4))
+    id: str | None = None
+    source: str = "inline"
+    description: str = ""
+    visuals: tuple[Visual, ...] = ()
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+    @property
+    def structure(self) -> str:
+        """The joint types, e.g. "RRPRRR"."""
+        return "".join("P" if j.is_prismatic else "R" for j in self.joints)
+
+    @cached_property
+    def sigma(self) -> np.ndarray:
+        return np.array([j.sigma for j in self.joints], dtype=int)
+
+    @cached_property
+    def q_lower(self) -> np.ndarray:
+        """Lower joint limits (rad or m); −π / −1 m where the joint states none."""
+        return np.array([j.q_min if j.q_min is not None else -DEFAULT_Q_RANGE[j.sigma] for j in self.joints])
+
+    @cached_property
+    def q_upper(self) -> np.ndarray:
+        """Upper joint limits (rad or m); π / 1 m where the joint states none."""
+        return np.array([j.q_max if j.q_max is not None else DEFAULT_Q_RANGE[j.sigma] for j in self.joints])
+
+    @cached_property
+    def qd_max(self) -> np.ndarray:
+        """Speed limits K_v (rad/s or m/s)."""
+        return np.array([j.qd_max if j.qd_max is not None else DEFAULT_QD_MAX[j.sigma] for j in self.joints])
+
+    @cached_property
+    def qdd_max(self) -> np.ndarray:
+        """Acceleration limits K_a (rad/s² or m/s²)."""
+        return np.array([j.qdd_max if j.qdd_max is not None else DEFAULT_QDD_MAX[j.sigma] for j in self.joints])
+
+    @property
+    def missing_inertia(self) -> list[int]:
+        """Indices (0-based) of the joints whose body has no inertial parameters."""
+        return [i for i, j in enumerate(self.joints) if not j.has_inertia]
+
+    def q_home(self) -> np.ndarray:
+        """A configuration inside the limits: 0 where allowed, else the middle of the range."""
+        zero_ok = (self.q_lower <= 0.0) & (self.q_upper >= 0.0)
+        return np.where(zero_ok, 0.0, (self.q_lower + self.q_upper) / 2.0)
+
+    def with_joints(self, joints: Sequence[Joint]) -> "Robot":
+        """A copy with another joint list (an edited DHM table); the meshes of a URDF no longer apply."""
+        return Robot(self.name, tuple(joints), self.base, self.tool, None, "inline", self.description)
+
+    def with_tool(self, tool: np.ndarray) -> "Robot":
+        """A copy with another tool transform R_n → R_{n+1}."""
+        return replace(self, tool=np.asarray(tool, dtype=float), id=None, source="inline")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON description of DESIGN.md (inline form, accepted back by :func:`robot_from_dict`)."""
+        joints = []
+        for j in self.joints:
+            row: dict[str, Any] = {"name": j.name, "sigma": j.sigma, "a": j.a, "alpha": j.alpha,
+                                   "r": j.r, "theta": j.theta}
+            for key in ("q_min", "q_max", "qd_max", "qdd_max", "mass"):
+                if getattr(j, key) is not None:
+                    row[key] = getattr(j, key)
+            if j.com is not None:
+                row["com"] = j.com.tolist()
+            if j.inertia is not None:
+                row["inertia"] = j.inertia.tolist()
+            if j.fv or j.fs:
+                row["fv"], row["fs"] = j.fv, j.fs
+            joints.append(row)
+        out: dict[str, Any] = {"name": self.name, "joints": joints}
+        for key, T in (("base", self.base), ("tool", self.tool)):
+            xyz, rpy = transform_to_placement(T)
+            out[key] = {"xyz": xyz.tolist(), "rpy": rpy.tolist()}
+        return out
+
+
+# --- validation ---------------------------------------------------------------------------------
+
+def _finite(value: Any, field_name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ModelInputError(field_name, f"expected a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ModelInputError(field_name, "must be a finite number")
+    return value
+
+
+def _vector(value: Any, size: int, field_name: str) -> np.ndarray:
+    if not isinstance(value, (list, tuple, np.ndarray)) or len(value) != size:
+        raise ModelInputError(field_name, f"expected {size} numbers")
+    return np.array([_finite(v, f"{field_name}[{k}]") for k, v in enumerate(value)])
+
+
+def _inertia(value: Any, field_name: str) -> np.ndarray:
+    if not isinstance(value, (list, tuple, np.ndarray)) or len(value) != 3:
+        raise ModelInputError(field_name, "expected a 3×3 matrix")
+    inertia = np.array([_vector(row, 3, f"{field_name}[{k}]") for k, row in enumerate(value)])
+    if np.abs(inertia - inertia.T).max() > 1e-9 * max(1.0, np.abs(inertia).max()):
+        raise ModelInputError(field_name, "the inertia matrix must be symmetric")
+    if np.linalg.eigvalsh(inertia).min() < -1e-12 * max(1.0, np.abs(inertia).max()):
+        raise ModelInputError(field_name, "the inertia matrix must be positive semi-definite")
+    return inertia
+
+
+def _placement(value: Any, field_name: str) -> np.ndarray:
+    if value is None:
+        return np.eye(4)
+    if not isinstance(value, Mapping) or set(value) - {"xyz", "rpy"}:
+        raise ModelInputError(field_name, 'expected {"xyz": [x, y, z], "rpy": [roll, pitch, yaw]}')
+    xyz = _vector(value.get("xyz", [0.0, 0.0, 0.0]), 3, f"{field_name}.xyz")
+    rpy = _vector(value.get("rpy", [0.0, 0.0, 0.0]), 3, f"{field_name}.rpy")
+    return placement_to_transform(xyz, rpy)
+
+
+_JOINT_KEYS = {"name", "sigma", "a", "alpha", "r", "theta", "q_min", "q_max", "qd_max", "qdd_max",
+               "mass", "com", "inertia", "fv", "fs"}
+
+
+def joint_from_dict(d: Mapping[str, Any], field_name: str = "joint") -> Joint:
+    """Validate one DHM row (finite numbers, σ ∈ {0, 1}, q_min < q_max, positive limits, PSD inertia)."""
+    if not isinstance(d, Mapping):
+        raise ModelInputError(field_name, "expected an object")
+    unknown = set(d) - _JOINT_KEYS
+    if unknown:
+        raise ModelInputError(f"{field_name}.{sorted(unknown)[0]}", "unknown field")
+    sigma = d.get("sigma")
+    if sigma not in (0, 1) or isinstance(sigma, bool):
+        raise ModelInputError(f"{field_name}.sigma", f"σ must be 0 (revolute) or 1 (prismatic), got {sigma!r}")
+    values = {k: _finite(d.get(k, 0.0), f"{field_name}.{k}") for k in ("a", "alpha", "r", "theta")}
+    optional = {k: (None if d.get(k) is None else _finite(d[k], f"{field_name}.{k}"))
+                for k in ("q_min", "q_max", "qd_max", "qdd_max", "mass")}
+    if optional["q_min"] is not None and optional["q_max"] is not None and optional["q_min"] >= optional["q_max"]:
+        raise ModelInputError(f"{field_name}.q_min", "q_min must be smaller than q_max")
+    for key in ("qd_max", "qdd_max"):
+        if optional[key] is not None and optional[key] <= 0:
+            raise ModelInputError(f"{field_name}.{key}", "must be positive")
+    if optional["mass"] is not None and optional["mass"] < 0:
+        raise ModelInputError(f"{field_name}.mass", "must be non-negative")
+    friction = {k: _finite(d.get(k, 0.0), f"{field_name}.{k}") for k in ("fv", "fs")}
+    for key, value in friction.items():
+        if value < 0:
+            raise ModelInputError(f"{field_name}.{key}", "must be non-negative")
+    com = None if d.get("com") is None else _vector(d["com"], 3, f"{field_name}.com")
+    inertia = None if d.get("inertia") is None else _inertia(d["inertia"], f"{field_name}.inertia")
+    name = d.get("name") or ""
+    if not isinstance(name, str) or len(name) > 64:
+        raise ModelInputError(f"{field_name}.name", "a name is a string of at most 64 characters")
+    return Joint(sigma=int(sigma), **values, **optional, com=com, inertia=inertia, **friction, name=name)
+
+
+def robot_from_dict(d: Mapping[str, Any], *, id: str | None = None, source: str = "inline") -> Robot:
+    """Validate a JSON robot description (DESIGN.md) → Robot; raises ModelInputError naming the field."""
+    if not isinstance(d, Mapping):
+        raise ModelInputError("", "a robot is an object with a 'joints' list")
+    joints = d.get("joints")
+    if not isinstance(joints, (list, tuple)) or not 1 <= len(joints) <= MAX_JOINTS:
+        raise ModelInputError("joints", f"a robot has 1 to {MAX_JOINTS} joints")
+    name = d.get("name", "robot")
+    if not isinstance(name, str) or len(name) > 64:
+        raise ModelInputError("name", "a name is a string of at most 64 characters")
+    parsed = tuple(joint_from_dict(j, f"joints[{i}]") for i, j in enumerate(joints))
+    parsed = tuple(j if j.name else replace(j, name=f"q{i + 1}") for i, j in enumerate(parsed))
+    return Robot(
+        name=name,
+        joints=parsed,
+        base=_placement(d.get("base"), "base"),
+        tool=_placement(d.get("tool"), "tool"),
+        id=id,
+        source=source,
+        description=str(d.get("description", "")),
+    )
+
+
+# --- presets -----------------------------------------------------------------------------------
+
+_OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
+        ast.USub: operator.neg, ast.UAdd: operator.pos}
+
+
+def _preset_number(text: str) -> float:
+    """Evaluate a preset's arithmetic on numbers and ``pi`` (e.g. "-pi/2", "0.4318"), nothing else."""
+    def ev(node: ast.AST) -> float:
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id == "pi":
+            return math.pi
+        if isinstance(node, ast.BinOp) and type(node.op) in _OPS:
+            return _OPS[type(node.op)](ev(node.left), ev(node.right))
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _OPS:
+            return _OPS[type(node.op)](ev(node.operand))
+        raise ValueError(f"not a preset number: {text!r}")
+    return ev(ast.parse(text, mode="eval").body)
+
+
+def _preset_values(value: Any) -> Any:
+    if isinstance(value, str):
+        return _preset_number(value)
+    if isinstance(value, list):
+        return [_preset_values(v) for v in value]
+    if isinstance(value, dict):
+        return {k: (v if k in ("name", "description") else _preset_values(v)) for k, v in value.items()}
+    return value
+
+
+def _preset_files() -> dict[str, Path]:
+    return {p.stem: p for p in sorted(PRESETS_DIR.glob("*.yaml"))}
+
+
+def _load_preset(preset_id: str) -> Robot:
+    data = yaml.safe_load(_preset_files()[preset_id].read_text())
+    if "urdf" in data:
+        from server.models.urdf import robot_from_urdf_file, resolve_package_path
+
+        robot = robot_from_urdf_file(resolve_package_path(data["urdf"]), tool_link=data.get("tool_link"))
+        return replace(robot, id=preset_id, source="urdf", name=data.get("name", robot.name),
+                       description=data.get("description", ""))
+    body = {k: v for k, v in data.items() if k not in ("name", "description", "joints")}
+    joints = [{k: (v if k == "name" else _preset_values(v)) for k, v in row.items()} for row in data["joints"]]
+    clean = {"name": data.get("name", preset_id), "joints": joints, **_preset_values(body),
+             "description": data.get("description", "")}
+    return robot_from_dict(clean, id=preset_id, source="preset")
+
+
+_CACHE: dict[str, Robot] = {}
+
+
+def load_robot(robot_id: str) -> Robot:
+    """The preset (or saved robot) with that id; raises UnknownRobotError."""
+    if robot_id not in _CACHE:
+        if robot_id not in _preset_files():
+            raise UnknownRobotError(robot_id)
+        _CACHE[robot_id] = _load_preset(robot_id)
+    return _CACHE[robot_id]
+
+
+def list_presets() -> list[dict[str, Any]]:
+    """One summary per preset: {id, name, dof, joints: "RRPRRR", source}."""
+    out = []
+    for preset_id in _preset_files():
+        robot = load_robot(preset_id)
+        out.append({"id": preset_id, "name": robot.name, "dof": robot.dof, "joints": robot.structure,
+                    "source": robot.source, "description": robot.description})
+    return out

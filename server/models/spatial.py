@@ -1,0 +1,330 @@
+"""Rigid-body tools of chapter 2: rotations, homogeneous transforms, orientation representations.
+
+Conventions (all angles in radians):
+
+- ``R_{i,j}`` has the axes of R_j expressed in R_i as its columns; ``T_{i,j} = [[R_{i,j}, P_{i,j}], [0, 1]]``.
+- ``bryant`` (λ, μ, ν): R = Rot(x, λ)·Rot(y, μ)·Rot(z, ν) about moving axes, μ ∈ [-π/2, π/2].
+- ``euler_zxz`` (ψ, θ, φ): R = Rot(z, ψ)·Rot(x, θ)·Rot(z, φ) about moving axes, θ ∈ [0, π].
+- ``rpy`` [roll γ, pitch β, yaw α]: R = Rot(z, α)·Rot(y, β)·Rot(x, γ) (fixed axes x, then y, then z).
+- ``axis_angle`` [r_x, r_y, r_z, θ]: unit axis r, θ ∈ [0, π].
+- ``quaternion`` [η, ε_x, ε_y, ε_z]: scalar first, η = cos(θ/2) ≥ 0, ε = sin(θ/2)·r.
+- ``partial_cosines`` [x_x, x_y, x_z, z_x, z_y, z_z]: x_n and z_n in R_0; y_n = z_n × x_n.
+- ``matrix``: the 3×3 matrix itself, row-major.
+
+Extracting angles from R has singular cases (Bryant t13 = ±1, Euler t33 = ±1, RPY t31 = ±1, axis-angle
+θ = 0 or π): there one angle is chosen (stated in ``note``), the result still reproduces R exactly, and
+``singular`` is true. No conversion returns NaN.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from server.models.errors import ModelInputError
+
+#: Representation name → number of values it takes.
+REPRESENTATIONS: dict[str, int] = {
+    "matrix": 9,
+    "bryant": 3,
+    "euler_zxz": 3,
+    "rpy": 3,
+    "axis_angle": 4,
+    "quaternion": 4,
+    "partial_cosines": 6,
+}
+
+#: Distance to a singular case below which it is treated as singular.
+SINGULAR_EPS = 1e-9
+#: Tolerance on orthonormality of a matrix given by a user.
+ORTHONORMAL_TOL = 1e-6
+
+
+@dataclass(frozen=True)
+class Orientation:
+    """An orientation in a named representation; ``singular`` flags a representation singularity."""
+
+    representation: str
+    value: np.ndarray
+    singular: bool = False
+    note: str = ""
+
+
+# --- elementary rotations and transforms ------------------------------------------------------
+
+def rot_x(angle: float) -> np.ndarray:
+    """Rot(x, angle), 3×3."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(angle: float) -> np.ndarray:
+    """Rot(y, angle), 3×3."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(angle: float) -> np.ndarray:
+    """Rot(z, angle), 3×3."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def homogeneous(R: np.ndarray, p: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
+    """T = [[R, p], [0, 1]], 4×4."""
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = p
+    return T
+
+
+def inverse_transform(T: np.ndarray) -> np.ndarray:
+    """T^{-1} = [[Rᵀ, -Rᵀ·P], [0, 1]] (T is not orthogonal: never use T.T)."""
+    R, p = T[:3, :3], T[:3, 3]
+    return homogeneous(R.T, -R.T @ p)
+
+
+def skew(v: Sequence[float]) -> np.ndarray:
+    """Pre-product matrix: skew(a) @ b = a × b."""
+    x, y, z = v
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def placement_to_transform(xyz: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
+    """URDF origin {xyz, rpy} → 4×4 transform (rpy = [roll, pitch, yaw], fixed axes)."""
+    return homogeneous(rpy_to_matrix(rpy), xyz)
+
+
+def transform_to_placement(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """4×4 transform → URDF origin (xyz, rpy)."""
+    return T[:3, 3].copy(), matrix_to_rpy(T[:3, :3]).value
+
+
+# --- representation → matrix -------------------------------------------------------------------
+
+def bryant_to_matrix(angles: Sequence[float]) -> np.ndarray:
+    """(λ, μ, ν) → Rot(x, λ)·Rot(y, μ)·Rot(z, ν)."""
+    lam, mu, nu = angles
+    return rot_x(lam) @ rot_y(mu) @ rot_z(nu)
+
+
+def euler_zxz_to_matrix(angles: Sequence[float]) -> np.ndarray:
+    """(ψ, θ, φ) → Rot(z, ψ)·Rot(x, θ)·Rot(z, φ)."""
+    psi, theta, phi = angles
+    return rot_z(psi) @ rot_x(theta) @ rot_z(phi)
+
+
+def rpy_to_matrix(angles: Sequence[float]) -> np.ndarray:
+    """[roll γ, pitch β, yaw α] → Rot(z, α)·Rot(y, β)·Rot(x, γ)."""
+    gamma, beta, alpha = angles
+    return rot_z(alpha) @ rot_y(beta) @ rot_x(gamma)
+
+
+def axis_angle_to_matrix(value: Sequence[float]) -> np.ndarray:
+    """[r_x, r_y, r_z, θ] → R(θ, r) (Rodrigues); the axis is normalised, any axis goes with θ = 0."""
+    axis, theta = np.asarray(value[:3], dtype=float), float(value[3])
+    norm = float(np.linalg.norm(axis))
+    if norm < SINGULAR_EPS:
+        if abs(theta) < SINGULAR_EPS:
+            return np.eye(3)
+        raise ModelInputError("value", "the rotation axis must be a non-zero vector")
+    r = axis / norm
+    c, s = math.cos(theta), math.sin(theta)
+    return c * np.eye(3) + (1.0 - c) * np.outer(r, r) + s * skew(r)
+
+
+def quaternion_to_matrix(value: Sequence[float]) -> np.ndarray:
+    """[η, ε_x, ε_y, ε_z] → R(η, ε); the quaternion is normalised first."""
+    quat = np.asarray(value, dtype=float)
+    norm = float(np.linalg.norm(quat))
+    if norm < SINGULAR_EPS:
+        raise ModelInputError("value", "a quaternion must have a non-zero norm")
+    eta, ex, ey, ez = quat / norm
+    return np.array([
+        [2 * (eta**2 + ex**2) - 1, 2 * (ex * ey - eta * ez), 2 * (ex * ez + eta * ey)],
+        [2 * (ex * ey + eta * ez), 2 * (eta**2 + ey**2) - 1, 2 * (ey * ez - eta * ex)],
+        [2 * (ex * ez - eta * ey), 2 * (ey * ez + eta * ex), 2 * (eta**2 + ez**2) - 1],
+    ])
+
+
+def partial_cosines_to_matrix(value: Sequence[float]) -> np.ndarray:
+    """[x_n; z_n] (6 values) → R = [x_n, z_n × x_n, z_n]; x_n and z_n must be orthonormal."""
+    x, z = np.asarray(value[:3], dtype=float), np.asarray(value[3:], dtype=float)
+    if abs(np.linalg.norm(x) - 1) > ORTHONORMAL_TOL or abs(np.linalg.norm(z) - 1) > ORTHONORMAL_TOL:
+        raise ModelInputError("value", "x_n and z_n must be unit vectors")
+    if abs(float(x @ z)) > ORTHONORMAL_TOL:
+        raise ModelInputError("value", "x_n and z_n must be orthogonal")
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def check_rotation(R: np.ndarray, field: str = "value") -> np.ndarray:
+    """Return R as a 3×3 array if it is in SO(3) (RᵀR = I, det R = 1), else raise ModelInputError."""
+    R = np.asarray(R, dtype=float)
+    if R.shape != (3, 3):
+        raise ModelInputError(field, f"a rotation matrix is 3×3, got shape {list(R.shape)}")
+    if not np.all(np.isfinite(R)):
+        raise ModelInputError(field, "a rotation matrix holds finite numbers only")
+    if np.abs(R.T @ R - np.eye(3)).max() > ORTHONORMAL_TOL or abs(np.linalg.det(R) - 1) > ORTHONORMAL_TOL:
+        raise ModelInputError(field, "not a rotation matrix: RᵀR must be I and det R must be 1")
+    return R
+
+
+_TO_MATRIX = {
+    "bryant": bryant_to_matrix,
+    "euler_zxz": euler_zxz_to_matrix,
+    "rpy": rpy_to_matrix,
+    "axis_angle": axis_angle_to_matrix,
+    "quaternion": quaternion_to_matrix,
+    "partial_cosines": partial_cosines_to_matrix,
+}
+
+
+def to_matrix(representation: str, value: Sequence[float] | Sequence[Sequence[float]]) -> np.ndarray:
+    """Any representation of DESIGN.md → rotation matrix, with its input validated."""
+    size = _check_name(representation)
+    arr = np.asarray(value, dtype=float)
+    if representation == "matrix":
+        return check_rotation(arr)
+    if arr.shape != (size,):
+        raise ModelInputError("value", f"{representation} takes {size} numbers, got shape {list(arr.shape)}")
+    if not np.all(np.isfinite(arr)):
+        raise ModelInputError("value", "orientation values must be finite numbers")
+    return _TO_MATRIX[representation](arr)
+
+
+# --- matrix → representation -------------------------------------------------------------------
+
+def matrix_to_bryant(R: np.ndarray) -> Orientation:
+    """R → (λ, μ, ν). Singular when t13 = ±1 (μ = ±π/2): then λ = 0 and ν = Atan2(t21, t22)."""
+    t13 = float(np.clip(R[0, 2], -1.0, 1.0))
+    if 1.0 - abs(t13) > SINGULAR_EPS:
+        lam = math.atan2(-R[1, 2], R[2, 2])
+        mu = math.atan2(t13, math.hypot(R[0, 0], R[0, 1]))
+        nu = math.atan2(-R[0, 1], R[0, 0])
+        return Orientation("bryant", np.array([lam, mu, nu]))
+    mu = math.copysign(math.pi / 2, t13)
+    nu = math.atan2(R[1, 0], R[1, 1])
+    note = "t13 = ±1: μ = ±π/2, only t13·λ + ν is defined; λ = 0 chosen"
+    return Orientation("bryant", np.array([0.0, mu, nu]), True, note)
+
+
+def matrix_to_euler_zxz(R: np.ndarray) -> Orientation:
+    """R → (ψ, θ, φ). Singular when t33 = ±1 (θ = 0 or π): then φ = 0 and ψ = Atan2(t21, t11)."""
+    t33 = float(np.clip(R[2, 2], -1.0, 1.0))
+    if 1.0 - abs(t33) > SINGULAR_EPS:
+        psi = math.atan2(R[0, 2], -R[1, 2])
+        theta = math.atan2(math.hypot(R[0, 2], R[1, 2]), t33)
+        phi = math.atan2(R[2, 0], R[2, 1])
+        return Orientation("euler_zxz", np.array([psi, theta, phi]))
+    theta = 0.0 if t33 > 0 else math.pi
+    psi = math.atan2(R[1, 0], R[0, 0])
+    note = "t33 = ±1: θ = 0 or π, only ψ + t33·φ is defined; φ = 0 chosen"
+    return Orientation("euler_zxz", np.array([psi, theta, 0.0]), True, note)
+
+
+def matrix_to_rpy(R: np.ndarray) -> Orientation:
+    """R → [γ, β, α]. Singular when t31 = ±1 (β = ∓π/2): then α = 0 and γ = Atan2(sin β·t12, t22)."""
+    t31 = float(np.clip(R[2, 0], -1.0, 1.0))
+    if 1.0 - abs(t31) > SINGULAR_EPS:
+        alpha = math.atan2(R[1, 0], R[0, 0])
+        beta = math.atan2(-t31, math.hypot(R[0, 0], R[1, 0]))
+        gamma = math.atan2(R[2, 1], R[2, 2])
+        return Orientation("rpy", np.array([gamma, beta, alpha]))
+    beta = math.copysign(math.pi / 2, -t31)
+    gamma = math.atan2(math.copysign(1.0, -t31) * R[0, 1], R[1, 1])
+    note = "t31 = ±1: pitch β = ∓π/2, only γ ∓ α is defined; yaw α = 0 chosen"
+    return Orientation("rpy", np.array([gamma, beta, 0.0]), True, note)
+
+
+def matrix_to_axis_angle(R: np.ndarray) -> Orientation:
+    """R → [r, θ] with θ ∈ [0, π]. Singular at θ = 0 (any axis; z chosen) and θ = π (r and −r equal)."""
+    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])  # 2 sinθ · r
+    cos_t = float(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))
+    sin_t = float(np.linalg.norm(v)) / 2.0
+    theta = math.atan2(sin_t, cos_t)
+    if theta < SINGULAR_EPS:
+        return Orientation("axis_angle", np.array([0.0, 0.0, 1.0, 0.0]), True,
+                           "θ = 0: the axis is arbitrary; z chosen")
+    if cos_t > 0.0:
+        r = v / (2.0 * sin_t)
+    else:
+        # Near θ = π, 1/sinθ is ill-conditioned: use r·rᵀ = (sym(R) − cosθ·I) / (1 − cosθ).
+        rrt = ((R + R.T) / 2.0 - cos_t * np.eye(3)) / (1.0 - cos_t)
+        k = int(np.argmax(np.diag(rrt)))
+        r = rrt[:, k] / math.sqrt(max(rrt[k, k], SINGULAR_EPS))
+        if float(r @ v) < 0.0:
+            r = -r
+    r = r / np.linalg.norm(r)
+    if math.pi - theta < 1e-7:
+        # Canonical sign at θ = π: first non-zero component positive.
+        nz = r[np.abs(r) > 1e-12]
+        if nz.size and nz[0] < 0:
+            r = -r
+        return Orientation("axis_angle", np.array([*r, theta]), True,
+                           "θ = π: the rotations of axis r and −r are the same; r chosen with its first non-zero component > 0")
+    return Orientation("axis_angle", np.array([*r, theta]))
+
+
+def matrix_to_quaternion(R: np.ndarray) -> Orientation:
+    """R → [η, ε_x, ε_y, ε_z], η ≥ 0, computed from its largest component (the well-conditioned way)."""
+    squares = 0.25 * np.array([
+        1.0 + R[0, 0] + R[1, 1] + R[2, 2],   # η²
+        1.0 + R[0, 0] - R[1, 1] - R[2, 2],   # ε_x²
+        1.0 - R[0, 0] + R[1, 1] - R[2, 2],   # ε_y²
+        1.0 - R[0, 0] - R[1, 1] + R[2, 2],   # ε_z²
+    ])
+    k = int(np.argmax(squares))
+    big = math.sqrt(max(squares[k], 0.0))
+    # Off-diagonal relations: 4ηε_x = t32 − t23, 4ηε_y = t13 − t31, 4ηε_z = t21 − t12,
+    # 4ε_xε_y = t21 + t12, 4ε_xε_z = t13 + t31, 4ε_yε_z = t32 + t23.
+    d = 4.0 * big
+    if k == 0:
+        quat = [big, (R[2, 1] - R[1, 2]) / d, (R[0, 2] - R[2, 0]) / d, (R[1, 0] - R[0, 1]) / d]
+    elif k == 1:
+        quat = [(R[2, 1] - R[1, 2]) / d, big, (R[1, 0] + R[0, 1]) / d, (R[0, 2] + R[2, 0]) / d]
+    elif k == 2:
+        quat = [(R[0, 2] - R[2, 0]) / d, (R[1, 0] + R[0, 1]) / d, big, (R[2, 1] + R[1, 2]) / d]
+    else:
+        quat = [(R[1, 0] - R[0, 1]) / d, (R[0, 2] + R[2, 0]) / d, (R[2, 1] + R[1, 2]) / d, big]
+    quat = np.array(quat)
+    if quat[0] < 0.0:
+        quat = -quat
+    quat /= np.linalg.norm(quat)
+    names = ("η", "ε_x", "ε_y", "ε_z")
+    return Orientation("quaternion", quat, False, f"computed from its largest component, {names[k]}")
+
+
+def matrix_to_partial_cosines(R: np.ndarray) -> Orientation:
+    """R → [x_n; z_n], the first and third columns."""
+    return Orientation("partial_cosines", np.concatenate([R[:, 0], R[:, 2]]))
+
+
+_FROM_MATRIX = {
+    "bryant": matrix_to_bryant,
+    "euler_zxz": matrix_to_euler_zxz,
+    "rpy": matrix_to_rpy,
+    "axis_angle": matrix_to_axis_angle,
+    "quaternion": matrix_to_quaternion,
+    "partial_cosines": matrix_to_partial_cosines,
+    "matrix": lambda R: Orientation("matrix", np.array(R, dtype=float)),
+}
+
+
+def matrix_to(representation: str, R: np.ndarray) -> Orientation:
+    """Rotation matrix → the named representation (singular cases reported, never NaN)."""
+    _check_name(representation)
+    return _FROM_MATRIX[representation](np.asarray(R, dtype=float))
+
+
+def convert(src: str, value: Sequence[float] | Sequence[Sequence[float]], dst: str) -> Orientation:
+    """Convert an orientation from one representation to another (through the rotation matrix)."""
+    return matrix_to(dst, to_matrix(src, value))
+
+
+def _check_name(representation: str) -> int:
+    if representation not in REPRESENTATIONS:
+        known = ", ".join(REPRESENTATIONS)
+        raise ModelInputError("representation", f"unknown representation {representation!r}; known: {known}")
+    return REPRESENTATIONS[representation]
