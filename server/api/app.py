@@ -12,6 +12,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from server import __version__
+from server.api.limits import BodySizeLimit
 from server.api.responses import NumpyJSONResponse
 from server.api.routers import ROUTERS
 from server.models.errors import ModelInputError
@@ -70,12 +71,7 @@ def create_app() -> FastAPI:
     app.add_exception_handler(ModelInputError, _model_input_error)
     app.add_exception_handler(RequestValidationError, _request_validation_error)
 
-    @app.middleware("http")
-    async def limit_body_size(request: Request, call_next):
-        length = request.headers.get("content-length")
-        if length is not None and (not length.isdigit() or int(length) > MAX_BODY_BYTES):
-            return JSONResponse(status_code=413, content={"detail": f"request body over {MAX_BODY_BYTES} bytes"})
-        return await call_next(request)
+    app.add_middleware(BodySizeLimit, max_bytes=MAX_BODY_BYTES)
 
     @app.get("/health", tags=["service"])
     def health() -> dict[str, str]:

@@ -273,7 +273,7 @@ def _align_z(direction: np.ndarray) -> np.ndarray:
 
 def _link_xml(name: str, joint: Joint | None, segment: np.ndarray | None, radius: float) -> str:
     parts = [f'  <link name="{name}">']
-    if joint is not None and joint.has_inertia and joint.mass > 0:
+    if joint is not None and joint.has_inertia:
         I = joint.inertia
         parts += [
             "    <inertial>",

@@ -1,0 +1,40 @@
+"""The ``robolab`` command: ``robolab serve`` starts the REST API and the 3D lab in one process."""
+from __future__ import annotations
+
+import argparse
+
+import uvicorn
+
+
+def serve(host: str, api_port: int, lab_port: int) -> None:
+    """Start the lab (viser, its own server thread) and the REST API (uvicorn, this thread).
+
+    Ctrl-C stops uvicorn, after which the lab is stopped too.
+    """
+    from web.app import create_lab  # the lab is optional for API-only use, so import it here
+
+    lab = create_lab(host=host, port=lab_port)
+    shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
+    print(f"Robot Modeling Lab\n  lab:      http://{shown}:{lab_port}\n"
+          f"  REST API: http://{shown}:{api_port}  (docs: http://{shown}:{api_port}/docs)", flush=True)
+    try:
+        uvicorn.run("server.api.app:app", host=host, port=api_port, log_level="warning")
+    finally:
+        lab.stop()
+        print("Robot Modeling Lab stopped.", flush=True)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="robolab", description="Robot Modeling Lab")
+    commands = parser.add_subparsers(dest="command", required=True)
+    serve_cmd = commands.add_parser("serve", help="start the REST API and the 3D lab")
+    serve_cmd.add_argument("--host", default="127.0.0.1", help="interface to listen on (default 127.0.0.1)")
+    serve_cmd.add_argument("--api-port", type=int, default=8000, help="REST API port (default 8000)")
+    serve_cmd.add_argument("--lab-port", type=int, default=8080, help="lab port (default 8080)")
+    args = parser.parse_args(argv)
+    if args.command == "serve":
+        serve(args.host, args.api_port, args.lab_port)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,123 @@
+"""REST API of the foundation: health, robots, /v1/fk, /v1/fk/batch, /v1/rotations/convert, bad input."""
+import math
+
+import numpy as np
+import pytest
+
+from server.models.geometric import tool_transform
+from server.models.robot import load_robot
+
+
+def test_health(client):
+    assert client.get("/health").json()["status"] == "ok"
+
+
+def test_robot_list_and_description(client):
+    robots = {r["id"]: r for r in client.get("/v1/robots").json()}
+    assert robots["rrprrr"]["joints"] == "RRPRRR" and robots["rrprrr"]["dof"] == 6
+    assert robots["ur5"]["source"] == "urdf"
+    puma = client.get("/v1/robots/puma560").json()
+    assert len(puma["joints"]) == 6 and puma["joints"][2]["a"] == pytest.approx(0.4318)
+    # the description is accepted back inline and gives the same answer
+    q = [0.1, -0.5, 0.4, 0.2, 0.3, -0.1]
+    by_id = client.post("/v1/fk", json={"robot": "puma560", "q": q}).json()
+    inline = client.post("/v1/fk", json={"robot": {k: puma[k] for k in ("name", "joints", "base", "tool")}, "q": q}).json()
+    assert np.allclose(by_id["T"], inline["T"])
+    assert client.get("/v1/robots/nope").status_code == 404
+
+
+def test_urdf_export(client):
+    response = client.get("/v1/robots/scara/urdf")
+    assert response.status_code == 200 and response.headers["content-type"].startswith("application/xml")
+    assert response.text.count('type="revolute"') == 3 and response.text.count('type="prismatic"') == 1
+
+
+def test_fk_answers_the_forward_model(client):
+    q = [0.3, -0.7]
+    body = client.post("/v1/fk", json={"robot": "planar_2r", "q": q, "orientation": "quaternion"}).json()
+    x = 0.4 * math.cos(0.3) + 0.3 * math.cos(-0.4)
+    y = 0.4 * math.sin(0.3) + 0.3 * math.sin(-0.4)
+    assert np.allclose(body["position"], [x, y, 0]) and np.allclose(np.array(body["T"])[:3, 3], [x, y, 0])
+    assert len(body["frames"]) == 2 and len(body["transforms"]) == 2
+    assert np.allclose(np.array(body["transforms"])[1][:3, 3], [0.4, 0, 0])
+    assert body["orientation"]["representation"] == "quaternion"
+    assert np.allclose(body["orientation"]["value"], [math.cos(-0.2), 0, 0, math.sin(-0.2)])
+
+
+def test_fk_reports_a_singular_representation(client):
+    body = client.post("/v1/fk", json={"robot": "planar_2r", "q": [0, 0], "orientation": "euler_zxz"}).json()
+    assert body["orientation"]["singular"] is True and "t33" in body["orientation"]["note"]
+
+
+def test_fk_batch_equals_single(client):
+    robot = load_robot("tx2_60")
+    Q = np.random.default_rng(0).uniform(robot.q_lower, robot.q_upper, size=(1000, 6))
+    body = client.post("/v1/fk/batch", json={"robot": "tx2_60", "q": Q.tolist()}).json()
+    assert len(body["T"]) == 1000
+    for k in (0, 500, 999):
+        assert np.allclose(body["T"][k], tool_transform(robot, Q[k]))
+        assert np.allclose(body["positions"][k], tool_transform(robot, Q[k])[:3, 3])
+
+
+def test_rotation_conversion(client):
+    body = client.post("/v1/rotations/convert", json={"from": "axis_angle", "value": [0, 0, 1, math.pi / 2],
+                                                       "to": "matrix"}).json()
+    assert np.allclose(body["value"], [[0, -1, 0], [1, 0, 0], [0, 0, 1]]) and body["singular"] is False
+    body = client.post("/v1/rotations/convert", json={"from": "matrix", "value": np.eye(3).tolist(),
+                                                       "to": "axis_angle"}).json()
+    assert body["singular"] is True and body["value"][3] == 0.0
+
+
+BAD = [
+    ("/v1/fk", {"robot": "planar_2r", "q": [0.0]}, ["body", "q"], "2 joints"),
+    ("/v1/fk", {"robot": "planar_2r", "q": [0.0, 0.0], "orientation": "gibbs"}, ["body", "orientation"], "rpy"),
+    ("/v1/fk", {"robot": {"joints": [{"sigma": 2}]}, "q": [0.0]}, ["body", "robot", "inline", "joints", 0, "sigma"], "0 or 1"),
+    ("/v1/fk", {"robot": {"joints": [{"sigma": 0}] * 33}, "q": [0.0] * 33}, ["body", "robot", "inline", "joints"], "32"),
+    ("/v1/fk", {"robot": {"joints": [{"sigma": 0, "q_min": 1, "q_max": 0}]}, "q": [0.0]},
+     ["body", "robot", "joints", 0, "q_min"], "smaller"),
+    ("/v1/fk", {"robot": "planar_2r"}, ["body", "q"], "required"),
+    ("/v1/fk/batch", {"robot": "planar_2r", "q": [[0.0, 0.0]] * 100_001}, ["body", "q"], "100000"),
+    ("/v1/rotations/convert", {"from": "rpy", "value": [0, 0], "to": "matrix"}, ["body", "value"], "3 numbers"),
+    ("/v1/rotations/convert", {"from": "quaternion", "value": [0, 0, 0, 0], "to": "rpy"}, ["body", "value"], "non-zero"),
+]
+
+
+@pytest.mark.parametrize("path,payload,loc,reason", BAD)
+def test_bad_input_is_a_422_naming_the_field(client, path, payload, loc, reason):
+    response = client.post(path, json=payload)
+    assert response.status_code == 422
+    detail = response.json()["detail"]
+    assert any(d["loc"][:len(loc)] == loc and reason in d["msg"] for d in detail), detail
+    assert client.get("/health").status_code == 200
+
+
+def test_non_finite_numbers_and_malformed_json(client):
+    raw = b'{"robot": "planar_2r", "q": [NaN, Infinity]}'
+    response = client.post("/v1/fk", content=raw, headers={"content-type": "application/json"})
+    assert response.status_code == 422 and "finite" in response.text
+    response = client.post("/v1/fk", content=b'{"robot": "planar_2r", "q": [0, ', headers={"content-type": "application/json"})
+    assert response.status_code == 422 and response.json()["detail"][0]["type"] == "json_invalid"
+
+
+def test_unknown_robot_is_404(client):
+    response = client.post("/v1/fk", json={"robot": "r2d2", "q": [0.0]})
+    assert response.status_code == 404 and "r2d2" in response.json()["detail"]
+
+
+def test_oversized_body_is_413_declared_or_streamed(client):
+    response = client.post("/v1/fk", content=b" " * 16_000_001, headers={"content-type": "application/json"})
+    assert response.status_code == 413
+
+    def chunks():
+        for _ in range(17):
+            yield b" " * 1_000_000
+    response = client.post("/v1/fk", content=chunks(), headers={"content-type": "application/json"})
+    assert response.status_code == 413
+    assert client.get("/health").status_code == 200
+
+
+def test_openapi_documents_the_endpoints(client):
+    paths = client.get("/openapi.json").json()["paths"]
+    for path in ("/health", "/v1/robots", "/v1/robots/{robot_id}", "/v1/robots/{robot_id}/urdf", "/v1/fk",
+                 "/v1/fk/batch", "/v1/rotations/convert"):
+        assert path in paths
