@@ -15,9 +15,11 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
+import pinocchio as pin
 
 from server.models.errors import ModelInputError
 from server.models.limits import MAX_BATCH
+from server.models.pinocchio_model import engine
 from server.models.robot import Robot
 from server.models.spatial import Orientation, matrix_to
 
@@ -36,10 +38,10 @@ class ForwardModel:
 
 def check_configuration(robot: Robot, q: Sequence[float], field: str = "q") -> np.ndarray:
     """q as a float array of the robot's dof, finite; raises ModelInputError otherwise."""
-    arr = np.asarray(q, dtype=float) if not isinstance(q, np.ndarray) else q.astype(float, copy=False)
+    arr = q if type(q) is np.ndarray and q.dtype == np.float64 else np.asarray(q, dtype=float)
     if arr.shape != (robot.dof,):
         raise ModelInputError(field, f"{robot.name} has {robot.dof} joints, got {arr.size} joint values")
-    if not np.all(np.isfinite(arr)):
+    if not math.isfinite(arr.sum()) and not np.all(np.isfinite(arr)):  # the sum is NaN/inf if any q_i is
         raise ModelInputError(field, "joint values must be finite numbers")
     return arr
 
@@ -88,9 +90,7 @@ def _frame12(T: np.ndarray) -> Frame12:
 
 
 def _to_matrix(F: Frame12) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :] = np.reshape(F, (3, 4))
-    return T
+    return np.array([*F, 0.0, 0.0, 0.0, 1.0]).reshape(4, 4)
 
 
 def _joint_terms(robot: Robot, q, cos: Callable, sin: Callable):
@@ -130,12 +130,17 @@ def forward(robot: Robot, q: Sequence[float]) -> ForwardModel:
 
 
 def tool_transform(robot: Robot, q: Sequence[float]) -> np.ndarray:
-    """world → tool frame R_{n+1} at q (4×4): base · T_{0,n}(q) · tool."""
+    """world → tool frame R_{n+1} at q (4×4): base · T_{0,n}(q) · tool.
+
+    The fast path for one pose (inverse models, trajectories): pinocchio evaluates the same chain
+    (its model is the DHM table, see server.models.pinocchio_model); the tests hold it equal to
+    :func:`forward`, the course's product.
+    """
     q = check_configuration(robot, q)
-    F = _frame12(robot.base)
-    for terms in _joint_terms(robot, q.tolist(), math.cos, math.sin):
-        F = _append_joint(F, *terms)
-    return _to_matrix(_compose_constant(F, robot.tool))
+    pr = engine(robot)
+    with pr.lock:
+        pin.forwardKinematics(pr.model, pr.data, q)
+        return pin.updateFramePlacement(pr.model, pr.data, pr.tool_frame_id).homogeneous
 
 
 def forward_batch(robot: Robot, Q: Sequence[Sequence[float]]) -> np.ndarray:

@@ -1,0 +1,140 @@
+"""Benchmark of the forward geometric model (issue 2), run by hand:
+
+    .venv/bin/python bench/bench_geometric.py
+
+Each figure stands beside its baseline measured in the same run: pinocchio's own forward kinematics for
+the single and batched FK, a constant FastAPI endpoint (the HTTP floor) for POST /v1/fk. Medians over
+repeated runs; the results replace the "geometric" section of bench/RESULTS.md.
+"""
+from __future__ import annotations
+
+import socket
+import statistics
+import threading
+import time
+from pathlib import Path
+
+import httpx
+import numpy as np
+import orjson
+import pinocchio as pin
+import uvicorn
+
+from server.api.app import create_app
+from server.models.geometric import forward, forward_batch, tool_transform
+from server.models.pinocchio_model import engine
+from server.models.robot import load_robot
+
+RESULTS = Path(__file__).with_name("RESULTS.md")
+
+
+def median_seconds(fn, number: int, repeat: int = 15) -> float:
+    samples = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        for _ in range(number):
+            fn()
+        samples.append((time.perf_counter() - start) / number)
+    return statistics.median(samples)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def http_medians(requests: dict[str, tuple[str, bytes]], count: int = 400) -> dict[str, float]:
+    app = create_app()
+
+    @app.post("/bench/floor")
+    def floor() -> dict:
+        return {"status": "ok"}
+
+    port = free_port()
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    while not server.started:
+        time.sleep(0.05)
+    out = {}
+    with httpx.Client(base_url=f"http://127.0.0.1:{port}", headers={"content-type": "application/json"}) as client:
+        for name, (path, body) in requests.items():
+            for _ in range(20):
+                client.post(path, content=body).raise_for_status()
+            samples = []
+            for _ in range(count):
+                start = time.perf_counter()
+                client.post(path, content=body).raise_for_status()
+                samples.append(time.perf_counter() - start)
+            out[name] = statistics.median(samples)
+    server.should_exit = True
+    thread.join(timeout=5)
+    return out
+
+
+def main() -> None:
+    robot = load_robot("puma560")
+    rng = np.random.default_rng(0)
+    q = rng.uniform(robot.q_lower, robot.q_upper)
+    pr = engine(robot)
+
+    def pinocchio_fk():
+        pin.forwardKinematics(pr.model, pr.data, q)
+        return pin.updateFramePlacement(pr.model, pr.data, pr.tool_frame_id).homogeneous
+
+    single = median_seconds(lambda: tool_transform(robot, q), 2000)
+    single_pin = median_seconds(pinocchio_fk, 2000)
+    full = median_seconds(lambda: forward(robot, q), 200)
+
+    Q = rng.uniform(robot.q_lower, robot.q_upper, size=(10_000, 6))
+    batch = median_seconds(lambda: forward_batch(robot, Q), 5, repeat=9)
+
+    def pinocchio_loop():
+        for row in Q:
+            pin.forwardKinematics(pr.model, pr.data, row)
+            pin.updateFramePlacement(pr.model, pr.data, pr.tool_frame_id)
+    batch_pin = median_seconds(pinocchio_loop, 1, repeat=5)
+
+    fk_body = orjson.dumps({"robot": "puma560", "q": q.tolist()})
+    batch_body = orjson.dumps({"robot": "puma560", "q": Q[:1000].tolist()})
+    http = http_medians({"floor": ("/bench/floor", fk_body), "fk": ("/v1/fk", fk_body),
+                         "fk_batch": ("/v1/fk/batch", batch_body)})
+
+    rows = [
+        ("single FK, world → tool (Puma 560)", f"{single * 1e6:.2f} µs", f"pinocchio forwardKinematics + frame: {single_pin * 1e6:.2f} µs",
+         f"{single / single_pin:.2f}×", "≤ 3×"),
+        ("full forward model (all T_{i-1,i} and frames, the course's product)", f"{full * 1e6:.1f} µs", "—", "—", "—"),
+        ("batched FK, 10 000 configurations", f"{10_000 / batch / 1e6:.2f} M configs/s ({batch * 1e3:.2f} ms)",
+         f"pinocchio, Python loop: {10_000 / batch_pin / 1e6:.3f} M configs/s", f"{batch_pin / batch:.1f}× faster", "≥ 1.2 M/s"),
+        ("POST /v1/fk round trip", f"{http['fk'] * 1e3:.3f} ms", f"constant endpoint: {http['floor'] * 1e3:.3f} ms",
+         f"{http['fk'] / http['floor']:.2f}×", "≤ 1.5×"),
+        ("POST /v1/fk/batch, 1000 configurations", f"{http['fk_batch'] * 1e3:.2f} ms", "—", "—", "≤ 5 ms"),
+    ]
+    table = ["| measure | this project | baseline (same run) | ratio | target |", "|---|---|---|---|---|"]
+    table += [f"| {' | '.join(r)} |" for r in rows]
+    section = "\n".join([
+        "<!-- geometric:start -->",
+        "## Forward geometric model (issue 2)",
+        f"Run: `.venv/bin/python bench/bench_geometric.py`, {time.strftime('%Y-%m-%d %H:%M')}, "
+        "2-core machine, medians. HTTP over loopback with a keep-alive httpx client.",
+        "",
+        *table,
+        "<!-- geometric:end -->",
+    ])
+    write_section("geometric", section)
+    print(section)
+
+
+def write_section(name: str, section: str) -> None:
+    text = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n\nFigures written by the scripts of bench/.\n"
+    start, end = f"<!-- {name}:start -->", f"<!-- {name}:end -->"
+    if start in text and end in text:
+        text = text[: text.index(start)] + section + text[text.index(end) + len(end):]
+    else:
+        text = text.rstrip() + "\n\n" + section + "\n"
+    RESULTS.write_text(text)
+
+
+if __name__ == "__main__":
+    main()
