@@ -14,6 +14,9 @@ from __future__ import annotations
 import ast
 import math
 import operator
+import threading
+import uuid
+from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
@@ -318,15 +321,33 @@ def _load_preset(preset_id: str) -> Robot:
 
 
 _CACHE: dict[str, Robot] = {}
+_SAVED: "OrderedDict[str, Robot]" = OrderedDict()
+_SAVED_LOCK = threading.Lock()
+#: Saved robots kept in memory (the oldest is forgotten beyond this).
+MAX_SAVED = 256
 
 
 def load_robot(robot_id: str) -> Robot:
-    """The preset (or saved robot) with that id; raises UnknownRobotError."""
+    """The preset or saved robot with that id; raises UnknownRobotError."""
+    with _SAVED_LOCK:
+        if robot_id in _SAVED:
+            return _SAVED[robot_id]
     if robot_id not in _CACHE:
         if robot_id not in _preset_files():
             raise UnknownRobotError(robot_id)
         _CACHE[robot_id] = _load_preset(robot_id)
     return _CACHE[robot_id]
+
+
+def save_robot(robot: Robot) -> Robot:
+    """Keep a robot under a new id ("saved-…"), usable wherever a preset id is; returns it with its id.
+    Saved robots live in this process's memory, at most MAX_SAVED of them."""
+    saved = replace(robot, id=f"saved-{uuid.uuid4().hex[:10]}")
+    with _SAVED_LOCK:
+        _SAVED[saved.id] = saved
+        while len(_SAVED) > MAX_SAVED:
+            _SAVED.popitem(last=False)
+    return saved
 
 
 def list_presets() -> list[dict[str, Any]]:

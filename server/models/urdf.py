@@ -14,6 +14,7 @@ import math
 import sysconfig
 from dataclasses import replace
 from pathlib import Path
+from xml.etree import ElementTree
 from xml.sax.saxutils import escape
 
 import numpy as np
@@ -58,6 +59,12 @@ def robot_from_urdf(text: str, base_dir: Path | None = None, tool_link: str | No
     """A URDF document (its serial chain with the most actuated joints) → DHM Robot."""
     if len(text.encode()) > MAX_URDF_BYTES:
         raise ModelInputError("urdf", f"a URDF document is at most {MAX_URDF_BYTES} bytes")
+    try:
+        root = ElementTree.fromstring(text)
+    except ElementTree.ParseError as exc:
+        raise ModelInputError("urdf", f"not well-formed XML: {exc}") from exc
+    if root.tag != "robot" or not root.get("name"):
+        raise ModelInputError("urdf", "a URDF document is a <robot name=\"...\"> element")
     try:
         urdf = yourdfpy.URDF.load(io.BytesIO(text.encode()), load_meshes=False, build_scene_graph=False,
                                   build_collision_scene_graph=False, load_collision_meshes=False)

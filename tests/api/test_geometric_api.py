@@ -121,3 +121,26 @@ def test_openapi_documents_the_endpoints(client):
     for path in ("/health", "/v1/robots", "/v1/robots/{robot_id}", "/v1/robots/{robot_id}/urdf", "/v1/fk",
                  "/v1/fk/batch", "/v1/rotations/convert"):
         assert path in paths
+
+
+def test_saved_robot_is_usable_by_id(client):
+    robot = {"name": "RP", "joints": [{"sigma": 0, "r": 0.3}, {"sigma": 1, "a": 0.2, "alpha": math.pi / 2}]}
+    saved = client.post("/v1/robots", json={"robot": robot})
+    assert saved.status_code == 201 and saved.json()["joints"] == "RP"
+    robot_id = saved.json()["id"]
+    by_id = client.post("/v1/fk", json={"robot": robot_id, "q": [0.4, 0.1]}).json()
+    inline = client.post("/v1/fk", json={"robot": robot, "q": [0.4, 0.1]}).json()
+    assert np.allclose(by_id["T"], inline["T"])
+    assert client.get(f"/v1/robots/{robot_id}").json()["joints"][1]["sigma"] == 1
+
+
+def test_uploaded_urdf_is_converted_and_saved(client):
+    urdf = client.get("/v1/robots/scara/urdf").text
+    saved = client.post("/v1/robots/urdf", content=urdf, headers={"content-type": "application/xml"})
+    assert saved.status_code == 201 and saved.json()["joints"] == "RRPR"
+    q = [0.3, -0.4, 0.1, 0.7]
+    a = client.post("/v1/fk", json={"robot": saved.json()["id"], "q": q}).json()["T"]
+    b = client.post("/v1/fk", json={"robot": "scara", "q": q}).json()["T"]
+    assert np.allclose(a, b)
+    bad = client.post("/v1/robots/urdf", content="<robot", headers={"content-type": "application/xml"})
+    assert bad.status_code == 422 and "XML" in bad.json()["detail"][0]["msg"]

@@ -55,7 +55,8 @@ def test_export_round_trip_through_pinocchio(preset):
 
 
 @pytest.mark.parametrize("text,reason", [
-    ("<robot", "not a readable URDF"),
+    ("<robot", "not well-formed XML"),
+    ("<link name=\"a\"/>", "<robot name"),
     ('<robot name="x"><link name="a"/><link name="b"/><joint name="j" type="floating"><parent link="a"/>'
      '<child link="b"/></joint></robot>', "floating"),
     ('<robot name="x"><link name="a"/></robot>', "1 to 32 actuated"),

@@ -1,13 +1,16 @@
 """Robot presets: list them, read one's description, export it as URDF."""
 from __future__ import annotations
 
-from fastapi import APIRouter, HTTPException
+from fastapi import APIRouter, Body, HTTPException
 from fastapi.responses import Response
-from pydantic import BaseModel
+from pydantic import BaseModel, ConfigDict, Field
 
+from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
-from server.models.robot import UnknownRobotError, list_presets, load_robot
-from server.models.urdf import robot_to_urdf
+from server.api.schemas import RobotIn
+from server.models.limits import MAX_URDF_BYTES
+from server.models.robot import UnknownRobotError, list_presets, load_robot, save_robot
+from server.models.urdf import robot_from_urdf, robot_to_urdf
 
 router = APIRouter(prefix="/v1/robots", tags=["robots"])
 
@@ -19,6 +22,37 @@ class RobotSummary(BaseModel):
     joints: str
     source: str
     description: str = ""
+
+
+class SaveRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotIn
+
+
+class Saved(BaseModel):
+    id: str = Field(description="use it as `robot` in any request, like a preset id")
+    name: str
+    dof: int
+    joints: str
+
+
+def _saved(robot) -> NumpyJSONResponse:
+    saved = save_robot(robot)
+    return NumpyJSONResponse({"id": saved.id, "name": saved.name, "dof": saved.dof, "joints": saved.structure},
+                             status_code=201)
+
+
+@router.post("", response_model=Saved, status_code=201)
+def save(req: SaveRequest) -> NumpyJSONResponse:
+    """Save an inline DHM description under an id (kept in memory by this server, the 256 latest)."""
+    return _saved(resolve_robot(req.robot))
+
+
+@router.post("/urdf", response_model=Saved, status_code=201,
+             openapi_extra={"requestBody": {"content": {"application/xml": {"schema": {"type": "string"}}}}})
+def save_urdf(urdf: str = Body(..., media_type="application/xml", max_length=MAX_URDF_BYTES)) -> NumpyJSONResponse:
+    """Upload a URDF serial chain (at most 2 MB); it is converted to a DHM table and saved under an id."""
+    return _saved(robot_from_urdf(urdf))
 
 
 def _robot(robot_id: str):
