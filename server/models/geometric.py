@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -89,16 +89,24 @@ def _frame12(T: np.ndarray) -> Frame12:
     return [float(v) for v in T[:3, :].ravel()]
 
 
-def _to_matrix(F: Frame12) -> np.ndarray:
-    return np.array([*F, 0.0, 0.0, 0.0, 1.0]).reshape(4, 4)
+def _to_matrices(F: Frame12, count: int) -> np.ndarray:
+    """12 entries, each a float or an array of ``count`` values → (count, 4, 4)."""
+    out = np.zeros((count, 4, 4))
+    for k, value in enumerate(F):
+        out[:, k // 4, k % 4] = value
+    out[:, 3, 3] = 1.0
+    return out
 
 
-def _joint_terms(robot: Robot, q, cos: Callable, sin: Callable):
-    """Per joint: (cos α, sin α, a, cos θ, sin θ, r) with θ = θ_i + (1−σ_i)q_i and r = r_i + σ_i q_i."""
-    for j, qi in zip(robot.joints, q):
-        theta = j.theta if j.sigma else j.theta + qi
-        r = j.r + qi if j.sigma else j.r
-        yield math.cos(j.alpha), math.sin(j.alpha), j.a, cos(theta), sin(theta), r
+def _joint_terms(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(cos α, sin α, a, cos θ, sin θ, r) per joint, θ = θ_i + (1−σ_i)q_i and r = r_i + σ_i q_i.
+
+    q is (n,) — one value per joint — or (n, m) for m configurations; the results have its shape
+    (the constant parts broadcast)."""
+    a, alpha, r, theta = (v.reshape(-1, *([1] * (q.ndim - 1))) for v in robot.dhm)
+    sigma = robot.sigma.reshape(a.shape)
+    theta = theta + (1 - sigma) * q
+    return np.cos(alpha), np.sin(alpha), a, np.cos(theta), np.sin(theta), r + sigma * q
 
 
 # --- public models ------------------------------------------------------------------------------
@@ -107,26 +115,24 @@ def dhm_transform(a: float, alpha: float, r: float, theta: float) -> np.ndarray:
     """T_{i-1,i} = Rot(x, α_{i-1})·Trans(x, a_{i-1})·Rot(z, θ_i)·Trans(z, r_i), 4×4."""
     F = _append_joint(_frame12(np.eye(4)), math.cos(alpha), math.sin(alpha), a,
                       math.cos(theta), math.sin(theta), r)
-    return _to_matrix(F)
+    return _to_matrices(F, 1)[0]
 
 
 def joint_transforms(robot: Robot, q: Sequence[float]) -> np.ndarray:
-    """T_{i-1,i}(q_i) for i = 1..n, shape (n, 4, 4)."""
+    """T_{i-1,i}(q_i) for i = 1..n, shape (n, 4, 4) (all joints at once: the terms are arrays over i)."""
     q = check_configuration(robot, q)
-    identity = _frame12(np.eye(4))
-    return np.array([_to_matrix(_append_joint(identity, *terms))
-                     for terms in _joint_terms(robot, q.tolist(), math.cos, math.sin)])
+    return _to_matrices(_append_joint(_frame12(np.eye(4)), *_joint_terms(robot, q)), robot.dof)
 
 
 def forward(robot: Robot, q: Sequence[float]) -> ForwardModel:
-    """The whole forward model at q: each T_{i-1,i}, each frame world → R_i, and world → R_{n+1}."""
-    q = check_configuration(robot, q)
-    F = _frame12(robot.base)
-    frames = []
-    for terms in _joint_terms(robot, q.tolist(), math.cos, math.sin):
-        F = _append_joint(F, *terms)
-        frames.append(_to_matrix(F))
-    return ForwardModel(joint_transforms(robot, q), np.array(frames), _to_matrix(_compose_constant(F, robot.tool)))
+    """The whole forward model at q: each T_{i-1,i}, each frame world → R_i = T_{w,0}·T_{0,1}···T_{i-1,i},
+    and world → R_{n+1}."""
+    transforms = joint_transforms(robot, q)
+    frames = np.empty_like(transforms)
+    T = robot.base
+    for i, T_i in enumerate(transforms):
+        T = frames[i] = T @ T_i
+    return ForwardModel(transforms, frames, T @ robot.tool)
 
 
 def tool_transform(robot: Robot, q: Sequence[float]) -> np.ndarray:
@@ -146,14 +152,10 @@ def tool_transform(robot: Robot, q: Sequence[float]) -> np.ndarray:
 def forward_batch(robot: Robot, Q: Sequence[Sequence[float]]) -> np.ndarray:
     """world → tool frame for each row of Q (m, n) → (m, 4, 4); vectorised over configurations."""
     Q = check_configurations(robot, Q)
-    m = Q.shape[0]
-    F = [np.full(m, v) for v in _frame12(robot.base)]
-    for terms in _joint_terms(robot, Q.T, np.cos, np.sin):
+    F = _frame12(robot.base)
+    for terms in zip(*_joint_terms(robot, Q.T)):  # joint by joint, each term an array over configurations
         F = _append_joint(F, *terms)
-    out = np.zeros((m, 4, 4))
-    out[:, :3, :] = np.stack(_compose_constant(F, robot.tool), axis=1).reshape(m, 3, 4)
-    out[:, 3, 3] = 1.0
-    return out
+    return _to_matrices(_compose_constant(F, robot.tool), Q.shape[0])
 
 
 def operational_coordinates(T: np.ndarray, representation: str = "rpy") -> tuple[np.ndarray, Orientation]:

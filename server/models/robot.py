@@ -110,7 +110,13 @@ class Robot:
 
     @cached_property
     def sigma(self) -> np.ndarray:
+        """σ_i per joint (0 revolute, 1 prismatic)."""
         return np.array([j.sigma for j in self.joints], dtype=int)
+
+    @cached_property
+    def dhm(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The DHM table as arrays over the joints: (a_{i-1}, α_{i-1}, r_i, θ_i), constant parts."""
+        return tuple(np.array([getattr(j, k) for j in self.joints], dtype=float) for k in ("a", "alpha", "r", "theta"))
 
     @cached_property
     def q_lower(self) -> np.ndarray:
