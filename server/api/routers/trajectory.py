@@ -1,0 +1,237 @@
+"""Trajectory generation (ch. 8): joint-space profiles and Cartesian paths, sampled."""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from fastapi import APIRouter
+import numpy as np
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
+
+from server.api.deps import resolve_robot
+from server.api.responses import NumpyJSONResponse
+from server.api.schemas import FiniteFloat, RobotRef, Vec3
+from server.models.errors import ModelInputError
+from server.models.geometric import check_configuration, tool_transform
+from server.models.inverse_geometric import METHODS
+from server.models.limits import MAX_IK_SAMPLES, MAX_JOINTS, MAX_SAMPLES
+from server.models.robot import Robot
+from server.models.spatial import homogeneous, matrix_to, to_matrix
+from server.models.trajectory_cartesian import MAX_VIA_POINTS, sample_joint_path, task_trajectory
+from server.models.trajectory_joint import default_step, joint_trajectory
+
+router = APIRouter(prefix="/v1/trajectories", tags=["trajectories"])
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+JointVector = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
+
+
+def _one_or_many(value):
+    """A scalar bound applies to every axis: accept it as a one-element list."""
+    return [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else value
+
+
+# K_v / K_a: one number for every axis or one per axis (validated as a list, so errors name the element)
+Bounds = Annotated[
+    list[PositiveFloat], Field(min_length=1, max_length=MAX_JOINTS), BeforeValidator(_one_or_many),
+    WithJsonSchema({"anyOf": [{"type": "number", "exclusiveMinimum": 0},
+                              {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0},
+                               "minItems": 1, "maxItems": MAX_JOINTS}]}),
+]
+
+
+class JointTrajectoryIn(BaseModel):
+    """A point-to-point joint motion q0 → qf at minimum time under K_v, K_a."""
+
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef | None = Field(None, description="optional: its joint limits give the default kv and ka")
+    q0: JointVector = Field(description="start configuration, rad or m")
+    qf: JointVector = Field(description="end configuration, rad or m (same length as q0)")
+    kv: Bounds | None = Field(None, description="K_v > 0: one value for all axes or one per axis, rad/s or m/s; "
+                                                "default: the robot's qd_max")
+    ka: Bounds | None = Field(None, description="K_a > 0: one value or one per axis, rad/s² or m/s²; "
+                                                "default: the robot's qdd_max")
+    profile: Literal["cubic", "quintic", "trapezoid"] = "trapezoid"
+    synchronize: bool = Field(True, description="all axes start and end together (and share τ for the trapezoid)")
+    dt: PositiveFloat | None = Field(
+        None, description=f"sampling step, s; at most {MAX_SAMPLES} samples; default: about 1000 samples")
+
+
+class AxisOut(BaseModel):
+    model_config = ConfigDict(populate_by_name=True)
+    lambda_: float = Field(alias="lambda", description="peak |q̇| / K_v")
+    gamma: float = Field(description="peak |q̈| / K_a")
+    tf_min: float = Field(description="minimum time of this axis alone, s")
+    triangular: bool = Field(description="trapezoid only: K_v is never reached")
+    tau: float | None = Field(description="switching time of this axis, s (null for polynomials)")
+    tf: float = Field(description="end of this axis's motion, s")
+    delta: float = Field(description="q_f − q_0, rad or m")
+
+
+class JointTrajectoryOut(BaseModel):
+    tf: float = Field(description="final time, s")
+    tau: float | None = Field(description="switching time (shared when synchronised; of the slowest axis "
+                                          "otherwise), s; null for polynomials")
+    profile: str
+    synchronized: bool
+    case: str | None = Field(description='"equal_tau" or "general" for a synchronised trapezoid')
+    switching_times: list[float]
+    dt: float
+    t: list[float]
+    q: list[list[float]] = Field(description="one row per sample")
+    qd: list[list[float]]
+    qdd: list[list[float]]
+    axes: list[AxisOut]
+
+
+def _bounds(value, robot, limit: str, name: str):
+    if value is not None:
+        return value
+    if robot is None:
+        raise ModelInputError(name, "required when no robot is given")
+    return getattr(robot, limit)
+
+
+@router.post("/joint", response_model=JointTrajectoryOut)
+def joint(req: JointTrajectoryIn) -> NumpyJSONResponse:
+    """Cubic, quintic or trapezoidal joint motion with the minimum final time respecting K_v and K_a."""
+    robot = resolve_robot(req.robot) if req.robot is not None else None
+    if robot is not None and len(req.q0) != robot.dof:
+        raise ModelInputError("q0", f"expected {robot.dof} values (the robot's joints), got {len(req.q0)}")
+    kv = _bounds(req.kv, robot, "qd_max", "kv")
+    ka = _bounds(req.ka, robot, "qdd_max", "ka")
+    traj = joint_trajectory(req.q0, req.qf, kv, ka, req.profile, req.synchronize)
+    dt = req.dt if req.dt is not None else default_step(traj.tf)
+    s = traj.sample(dt)
+    return NumpyJSONResponse({
+        "tf": traj.tf, "tau": traj.tau, "profile": traj.profile, "synchronized": traj.synchronized,
+        "case": traj.case, "switching_times": traj.switching_times, "dt": dt,
+        "t": s.t, "q": s.q, "qd": s.qd, "qdd": s.qdd,
+        "axes": [{"lambda": a.lam, "gamma": a.gamma, "tf_min": a.tf_min, "triangular": a.triangular,
+                  "tau": a.tau, "tf": a.tf, "delta": a.delta} for a in traj.axes],
+    })
+
+
+# --- Cartesian ------------------------------------------------------------------------------------------
+
+Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
+
+
+class OrientationIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    representation: Representation
+    value: list[FiniteFloat] | list[list[FiniteFloat]] = Field(description="its values (a 3×3 list for matrix)")
+
+
+class PoseIn(BaseModel):
+    """A tool pose (world → tool), given by exactly one of: a configuration q (through the forward model),
+    a 4×4 T, or a position with an optional orientation (default: the start's orientation)."""
+
+    model_config = ConfigDict(extra="forbid")
+    q: JointVector | None = Field(None, description="configuration, rad or m")
+    T: Annotated[list[Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)]],
+                 Field(min_length=4, max_length=4)] | None = Field(None, description="4×4 world → tool")
+    position: Vec3 | None = Field(None, description="tool point, m")
+    orientation: OrientationIn | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> "PoseIn":
+        given = [k for k in ("q", "T", "position") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("give exactly one of q, T or position")
+        if self.orientation is not None and self.position is None:
+            raise ValueError("orientation goes with position")
+        return self
+
+
+class CartesianTrajectoryIn(BaseModel):
+    """Straight lines of the tool point start → via… → goal with constant-acceleration blends, the orientation
+    interpolated by the axis-angle of R_startᵀ·R_goal; every sample converted to q by the inverse models."""
+
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    start: PoseIn
+    goal: PoseIn
+    via: Annotated[list[Vec3], Field(max_length=MAX_VIA_POINTS)] = Field(
+        default_factory=list, description="via points of the tool point, m (passed near, with blends)")
+    vmax: PositiveFloat = Field(description="V_M: speed bound of the tool point, m/s")
+    amax: PositiveFloat = Field(description="A_M: acceleration bound of the tool point, m/s²")
+    wmax: PositiveFloat = Field(1.0, description="angular speed bound of the orientation law, rad/s")
+    wdmax: PositiveFloat = Field(1.0, description="angular acceleration bound of the orientation law, rad/s²")
+    segment_speeds: Annotated[list[PositiveFloat], Field(max_length=MAX_VIA_POINTS + 1)] | None = Field(
+        None, description="cruise speed of each segment (len(via) + 1 values ≤ vmax), m/s; default vmax")
+    blend_distance: PositiveFloat | None = Field(
+        None, description="d_1: blends start this far before each via point (default: the shortest blend "
+                          "within amax, ΔT = |V_2 K_BC − V_1 K_AB| / A_M)")
+    dt: PositiveFloat | None = Field(None, description=f"sampling step, s; at most {MAX_IK_SAMPLES} samples; "
+                                                        "default: about 200 samples")
+    q0: JointVector | None = Field(None, description="configuration the first inverse solve starts from "
+                                                     "(default: start.q, else the robot's home)")
+    method: Literal[METHODS] | None = Field(None, description="inverse geometric method (default: analytic when "
+                                                              "the robot has a closed form, else dls)")
+    representation: Representation = Field("quaternion", description="representation of `orientation`")
+
+
+class IssueOut(BaseModel):
+    t: float = Field(description="first sample with the problem, s")
+    t_end: float = Field(description="last consecutive sample with the problem, s")
+    kind: Literal["out of reach", "joint limit", "near singularity", "joint speed"]
+    detail: str
+    samples: int
+
+
+class CartesianTrajectoryOut(BaseModel):
+    tf: float
+    dt: float
+    switching_times: list[float]
+    t: list[float]
+    position: list[list[float]] = Field(description="tool point per sample, m")
+    velocity: list[list[float]] = Field(description="tool point velocity per sample, m/s")
+    orientation: list[list[float] | list[list[float]]] = Field(
+        description="commanded tool orientation per sample, in `representation` (a robot whose task has no "
+                    "orientation rows, e.g. a planar 2R, follows the position only)")
+    representation: str
+    q: list[list[float]] = Field(description="joint values per sample")
+    converged: list[bool]
+    reachable: bool
+    issues: list[IssueOut]
+
+
+def _pose(robot: Robot, pose: PoseIn, name: str, R_default: np.ndarray) -> np.ndarray:
+    if pose.q is not None:
+        return tool_transform(robot, check_configuration(robot, pose.q, f"{name}.q"))
+    if pose.T is not None:
+        return np.array(pose.T, dtype=float)
+    if pose.orientation is None:
+        return homogeneous(R_default, pose.position)
+    try:
+        R = to_matrix(pose.orientation.representation, pose.orientation.value)
+    except ModelInputError as exc:
+        raise ModelInputError(f"{name}.orientation.{exc.field}", exc.reason) from exc
+    return homogeneous(R, pose.position)
+
+
+@router.post("/cartesian", response_model=CartesianTrajectoryOut)
+def cartesian(req: CartesianTrajectoryIn) -> NumpyJSONResponse:
+    """Task-space motion of the tool, sampled and converted to joint values; unreachable samples, joint
+    limits, singularities and joint-speed jumps are reported in ``issues`` (200 with ``reachable: false``)."""
+    robot = resolve_robot(req.robot)
+    if req.q0 is not None:
+        q0 = check_configuration(robot, req.q0, "q0")
+    elif req.start.q is not None:
+        q0 = check_configuration(robot, req.start.q, "start.q")
+    else:
+        q0 = robot.q_home()
+    T_start = _pose(robot, req.start, "start", tool_transform(robot, q0)[:3, :3])
+    T_goal = _pose(robot, req.goal, "goal", T_start[:3, :3])
+    traj = task_trajectory(T_start, T_goal, req.via, req.vmax, req.amax, req.wmax, req.wdmax, req.blend_distance,
+                           req.segment_speeds)
+    dt = req.dt if req.dt is not None else default_step(traj.tf, 200)
+    s = sample_joint_path(robot, traj, dt, q0=q0, method=req.method)
+    return NumpyJSONResponse({
+        "tf": traj.tf, "dt": dt, "switching_times": traj.switching_times, "t": s.t,
+        "position": s.position, "velocity": s.velocity,
+        "orientation": [matrix_to(req.representation, R).value for R in s.rotation],
+        "representation": req.representation, "q": s.q, "converged": s.converged, "reachable": s.reachable,
+        "issues": [{"t": i.t, "t_end": i.t_end, "kind": i.kind, "detail": i.detail, "samples": i.samples}
+                   for i in s.issues],
+    })

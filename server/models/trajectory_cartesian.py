@@ -1,0 +1,365 @@
+"""Motion generation in the task space (ch. 8, §3): the tool point on straight lines with constant-acceleration
+blends at the via points, the orientation by the axis-angle of R_iᵀ·R_f with its own timing law.
+
+Path of the tool point through the corners P_0 (start), P_1 … P_{m-1} (via points), P_m (goal), with unit
+directions K_k = (P_{k+1} − P_k)/L_k and cruise speeds V_k ≤ V_M. At each corner k the velocity changes at
+constant acceleration from v_in = V_{k-1} K_{k-1} to v_out = V_k K_k (v_in = 0 at the start, v_out = 0 at the
+goal) during ΔT_k. Starting the blend at A' = P_k − d_in K_{k-1}:
+
+    P(t) = A' + v_in t + (v_out − v_in) t² / (2 ΔT),   P(ΔT) = A' + ΔT (v_in + v_out) / 2 = P_k + d_out K_k
+
+holds for every pair of directions iff d_in = |v_in| ΔT/2 and d_out = |v_out| ΔT/2 (the course's d_1 = V_1 ΔT/2,
+d_2 = V_2 ΔT/2). ΔT comes either from the speeds, ΔT = |v_out − v_in| / A_M (the shortest blend within A_M), or
+from a chosen d_1: ΔT = 2 d_1 / V_1, d_2 = d_1 V_2 / V_1. The start and the goal are blends from / to rest, so a
+single segment is the trapezoidal timing law of the course: t_1 = V_M/A_M, t_f = L/V_M + V_M/A_M (triangular,
+V = √(A_M L), when L < V_M²/A_M), with u(t) = A_M t²/2, V_M t − V_M²/(2A_M), L − A_M (t − t_f)²/2 on the three
+phases (u in m along the line; the notes' third phase, −A_M (t − t_f)²/2 + V_M t − V_M²/A_M, is not continuous
+with the second). Between blends the point cruises at V_k on the line; when the blends of a
+segment would overlap, V_k is lowered until they fit.
+
+Orientation: R = R_iᵀ·R_f = Rot(r, θ_{if}); R(t) = R_i·Rot(r, θ(t)) with a trapezoidal θ(t) under (ω_M, ω̇_M);
+ω(t) = θ̇(t)·R_i r in the world frame. Position and orientation start and end together: the slower one sets
+t_f; a slower path is time-scaled (speeds / k, accelerations / k²), a faster rotation is stretched to t_f.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from server.models.differential import analyze, default_task, task_rows, tool_jacobian
+from server.models.errors import ModelInputError
+from server.models.geometric import forward
+from server.models.inverse_geometric import solve_ik
+from server.models.limits import MAX_IK_SAMPLES
+from server.models.robot import Robot
+from server.models.spatial import axis_angle_to_matrix, check_rotation, matrix_to
+from server.models.trajectory_joint import (sample_count, sample_times, trapezoid_for_duration, trapezoid_law,
+                                            trapezoid_times)
+
+MAX_VIA_POINTS = 100          # via points of one Cartesian path
+_SPEED_ITERATIONS = 200       # rounds of lowering the cruise speeds until the blends fit
+_FIT_RTOL = 1e-12
+
+
+@dataclass(frozen=True)
+class Blend:
+    """The constant-acceleration transition at corner k: from A' (= start) to B' (= end), ΔT in s,
+    distances d_in, d_out from the corner in m, acceleration in m/s²."""
+
+    corner: int
+    start: np.ndarray
+    end: np.ndarray
+    duration: float
+    d_in: float
+    d_out: float
+    acceleration: np.ndarray
+
+
+@dataclass(frozen=True)
+class PointPath:
+    """Timed path of the tool point: a chain of constant-acceleration phases (blends and cruises).
+
+    Phase i starts at t0[i] (s) at p0[i] (m) with velocity v0[i] (m/s) and acceleration a[i] (m/s²)."""
+
+    corners: np.ndarray
+    speeds: np.ndarray
+    blends: tuple[Blend, ...]
+    t0: np.ndarray
+    p0: np.ndarray
+    v0: np.ndarray
+    a: np.ndarray
+    tf: float
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """P, Ṗ, P̈ (m, 3) at times t (m,) in s (held at the ends outside [0, t_f])."""
+        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, self.tf)
+        i = np.clip(np.searchsorted(self.t0, t, side="right") - 1, 0, len(self.t0) - 1)
+        h = (t - self.t0[i])[:, None]
+        a = self.a[i]
+        p = self.p0[i] + self.v0[i] * h + 0.5 * a * h * h
+        v = self.v0[i] + a * h
+        return p, v, np.where((t >= self.tf)[:, None], 0.0, a)
+
+    def scaled(self, k: float) -> "PointPath":
+        """The same path run k ≥ 1 times slower: times × k, speeds / k, accelerations / k²."""
+        blends = tuple(Blend(b.corner, b.start, b.end, b.duration * k, b.d_in, b.d_out, b.acceleration / k**2)
+                       for b in self.blends)
+        return PointPath(self.corners, self.speeds / k, blends, self.t0 * k, self.p0, self.v0 / k, self.a / k**2,
+                         self.tf * k)
+
+
+def _blend_durations(dirs, speeds, amax, blend_distance):
+    """ΔT_k at every corner (from the speeds, or from d_1 at the via points) and the velocities in and out."""
+    m = len(speeds)
+    v_seg = dirs * speeds[:, None]
+    zero = np.zeros((1, 3))
+    v_in = np.vstack([zero, v_seg])
+    v_out = np.vstack([v_seg, zero])
+    jump = np.linalg.norm(v_out - v_in, axis=1)
+    dT = jump / amax
+    if blend_distance is not None and m > 1:
+        dT[1:m] = 2.0 * blend_distance / speeds[:m - 1]
+        too_hard = jump[1:m] / dT[1:m] > amax * (1 + 1e-9)
+        if np.any(too_hard):
+            k = int(np.argmax(too_hard)) + 1
+            raise ModelInputError("blend_distance", f"a blend of d_1 = {blend_distance:g} m at via point {k} needs "
+                                  f"{jump[k] / dT[k]:.3g} m/s² > amax; choose a longer blend or a lower vmax")
+    return dT, v_in, v_out
+
+
+def _consumption(dirs, speeds, amax, blend_distance):
+    """Length of each segment taken by the blends at its two ends (m), then per corner ΔT, d_in, d_out, v_in,
+    v_out."""
+    dT, v_in, v_out = _blend_durations(dirs, speeds, amax, blend_distance)
+    d_in = np.linalg.norm(v_in, axis=1) * dT / 2.0
+    d_out = np.linalg.norm(v_out, axis=1) * dT / 2.0
+    return d_out[:-1] + d_in[1:], dT, d_in, d_out, v_in, v_out
+
+
+def point_path(corners, vmax: float, amax: float, blend_distance: float | None = None,
+               speeds=None) -> PointPath:
+    """The timed path of the tool point through ``corners`` (k, 3): start, via points, goal (m); V_M, A_M > 0;
+    ``speeds`` optional cruise speed V_k of each segment (m/s, ≤ V_M; default V_M), lowered where blends would
+    overlap."""
+    pts = np.asarray(corners, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 3 or not np.all(np.isfinite(pts)):
+        raise ModelInputError("via", "points must be finite [x, y, z] triples")
+    if pts.shape[0] > MAX_VIA_POINTS + 2:
+        raise ModelInputError("via", f"at most {MAX_VIA_POINTS} via points")
+    for name, value in (("vmax", vmax), ("amax", amax)):
+        if not (math.isfinite(value) and value > 0):
+            raise ModelInputError(name, "must be a finite number > 0")
+    if blend_distance is not None and not (math.isfinite(blend_distance) and blend_distance > 0):
+        raise ModelInputError("blend_distance", "must be a finite number > 0 m")
+    seg = np.diff(pts, axis=0)
+    lengths = np.linalg.norm(seg, axis=1)
+    if pts.shape[0] == 2 and lengths[0] == 0.0:
+        z = np.zeros((1, 3))
+        return PointPath(pts, np.zeros(1), (), np.zeros(1), pts[:1], z, z, 0.0)
+    if np.any(lengths < 1e-12):
+        k = int(np.argmax(lengths < 1e-12))
+        raise ModelInputError("via", f"points {k} and {k + 1} of the path (start, via…, goal) coincide")
+    dirs = seg / lengths[:, None]
+    if speeds is None:
+        speeds = np.full(len(lengths), float(vmax))
+    else:
+        speeds = np.asarray(speeds, dtype=float).reshape(-1)
+        if speeds.shape != lengths.shape or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+            raise ModelInputError("segment_speeds", f"expected {len(lengths)} speeds > 0 (one per segment)")
+        if np.any(speeds > vmax * (1 + 1e-12)):
+            raise ModelInputError("segment_speeds", f"a segment speed exceeds vmax = {vmax:g} m/s")
+        speeds = speeds.copy()
+    for _ in range(_SPEED_ITERATIONS):
+        used, *_ = _consumption(dirs, speeds, amax, blend_distance)
+        over = used > lengths * (1 + _FIT_RTOL)
+        if not over.any():
+            break
+        if blend_distance is not None and pts.shape[0] > 2:
+            k = int(np.argmax(over))
+            raise ModelInputError("blend_distance", f"blends of d_1 = {blend_distance:g} m do not fit on segment "
+                                  f"{k} ({lengths[k]:.3g} m long)")
+        speeds[over] *= np.sqrt(lengths[over] / used[over]) * (1 - 1e-12)
+    else:  # a speed set that always fits: V_k ≤ √(A_M min(L_{k-1}, L_k, L_{k+1}) / 2)
+        near = np.minimum.reduce([lengths, np.r_[lengths[0], lengths[:-1]], np.r_[lengths[1:], lengths[-1]]])
+        speeds = np.minimum(speeds, np.sqrt(amax * near / 2.0))
+    used, dT, d_in, d_out, v_in, v_out = _consumption(dirs, speeds, amax, blend_distance)
+    cruise = np.maximum(lengths - used, 0.0) / speeds
+    t0, p0, v0, acc, blends = [], [], [], [], []
+    t = 0.0
+    for k in range(len(pts)):
+        start = pts[k] - d_in[k] * (dirs[k - 1] if k > 0 else 0.0)
+        a_k = (v_out[k] - v_in[k]) / dT[k] if dT[k] > 0 else np.zeros(3)  # ΔT = 0: straight through
+        end = pts[k] + d_out[k] * (dirs[k] if k < len(dirs) else 0.0)
+        blends.append(Blend(k, start, end, float(dT[k]), float(d_in[k]), float(d_out[k]), a_k))
+        t0.append(t), p0.append(start), v0.append(v_in[k]), acc.append(a_k)
+        t += dT[k]
+        if k < len(dirs):
+            t0.append(t), p0.append(end), v0.append(v_out[k]), acc.append(np.zeros(3))
+            t += cruise[k]
+    return PointPath(pts, speeds, tuple(blends), np.array(t0), np.array(p0), np.array(v0), np.array(acc), t)
+
+
+@dataclass(frozen=True)
+class OrientationLaw:
+    """R(t) = R_i·Rot(r, θ(t)) with θ: 0 → θ_{if} on a trapezoid (τ, t_f, peak ω, ω̇); r in R_i."""
+
+    R_i: np.ndarray
+    axis: np.ndarray
+    angle: float
+    tau: float
+    tf: float
+    w: float
+    wd: float
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """θ (m,) in rad, R (m, 3, 3) world → tool, ω (m, 3) in rad/s in the world frame."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if self.angle == 0.0:
+            return np.zeros(len(t)), np.broadcast_to(self.R_i, (len(t), 3, 3)).copy(), np.zeros((len(t), 3))
+        u, du, _ = trapezoid_law(t, self.tf, self.tau, self.w / self.angle, self.wd / self.angle)
+        theta = self.angle * u
+        R = np.array([self.R_i @ axis_angle_to_matrix([*self.axis, th]) for th in theta])
+        return theta, R, (self.angle * du)[:, None] * (self.R_i @ self.axis)
+
+
+def orientation_law(R_i, R_f, wmax: float, wdmax: float, tf: float | None = None) -> OrientationLaw:
+    """The axis-angle interpolation R_i → R_f; minimum time under ω_M, ω̇_M, or stretched to a longer t_f."""
+    R_i = check_rotation(np.asarray(R_i, dtype=float), "start.orientation")
+    R_f = check_rotation(np.asarray(R_f, dtype=float), "goal.orientation")
+    for name, value in (("wmax", wmax), ("wdmax", wdmax)):
+        if not (math.isfinite(value) and value > 0):
+            raise ModelInputError(name, "must be a finite number > 0")
+    aa = matrix_to("axis_angle", R_i.T @ R_f).value
+    axis, angle = aa[:3], float(aa[3])
+    if angle == 0.0:
+        return OrientationLaw(R_i, axis, 0.0, 0.0, 0.0, 0.0, 0.0)
+    tau, t_min, w, _ = trapezoid_times(angle, wmax, wdmax)
+    if tf is not None and tf > t_min:
+        tau, w = trapezoid_for_duration(angle, wdmax, tf)
+        t_min = tf
+    return OrientationLaw(R_i, axis, angle, tau, t_min, w, w / tau)
+
+
+@dataclass(frozen=True)
+class TaskTrajectory:
+    """Position and orientation of the tool, both on [0, t_f]."""
+
+    path: PointPath
+    orientation: OrientationLaw
+    tf: float
+
+    @property
+    def switching_times(self) -> list[float]:
+        """Phase changes of the point path and of the orientation law, s."""
+        times = set(self.path.t0.tolist()) | {self.tf}
+        if self.orientation.angle:
+            times |= {self.orientation.tau, self.orientation.tf - self.orientation.tau}
+        return sorted(times)
+
+
+def task_trajectory(T_start, T_goal, via=(), vmax: float = 0.1, amax: float = 0.5, wmax: float = 1.0,
+                    wdmax: float = 1.0, blend_distance: float | None = None,
+                    segment_speeds=None) -> TaskTrajectory:
+    """Straight lines of the tool point start → via… → goal (V_M m/s, A_M m/s², optional cruise speed per
+    segment) with blends, and the orientation R_start → R_goal (ω_M rad/s, ω̇_M rad/s²); both start and end
+    together."""
+    T_start, T_goal = np.asarray(T_start, dtype=float), np.asarray(T_goal, dtype=float)
+    via = np.asarray(via, dtype=float).reshape(-1, 3) if len(via) else np.zeros((0, 3))
+    path = point_path(np.vstack([T_start[:3, 3], via, T_goal[:3, 3]]), vmax, amax, blend_distance, segment_speeds)
+    rot = orientation_law(T_start[:3, :3], T_goal[:3, :3], wmax, wdmax)
+    if rot.tf > path.tf and path.tf > 0:
+        path = path.scaled(rot.tf / path.tf)
+    elif path.tf > rot.tf and rot.angle:
+        rot = orientation_law(T_start[:3, :3], T_goal[:3, :3], wmax, wdmax, path.tf)
+    return TaskTrajectory(path, rot, max(path.tf, rot.tf))
+
+
+# --- samples converted to joint values by the inverse models ---------------------------------------------
+
+#: Condition number κ of the task Jacobian above which a sample is reported near a singularity.
+NEAR_SINGULAR_KAPPA = 100.0
+#: Distance (rad or m) under which a joint counts as at its limit.
+LIMIT_MARGIN = 1e-9
+
+
+@dataclass(frozen=True)
+class Issue:
+    """A run of consecutive samples with the same problem: from t to t_end (s), ``kind`` one of
+    "out of reach", "joint limit", "near singularity", "joint speed"; ``detail`` a sentence."""
+
+    t: float
+    t_end: float
+    kind: str
+    detail: str
+    samples: int
+
+
+@dataclass(frozen=True)
+class CartesianSamples:
+    """The sampled task trajectory and its joint values: t (m,) s; position, velocity (m, 3) m, m/s;
+    rotation (m, 3, 3) world → tool; omega (m, 3) rad/s; q (m, n); ``converged`` (m,) per sample;
+    ``reachable`` when every sample was solved within the joint limits."""
+
+    trajectory: TaskTrajectory
+    t: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    rotation: np.ndarray
+    omega: np.ndarray
+    q: np.ndarray
+    converged: np.ndarray
+    reachable: bool
+    issues: tuple[Issue, ...]
+
+
+def _merge(events: list[tuple[int, str, str]], t: np.ndarray) -> tuple[Issue, ...]:
+    """Consecutive samples with the same kind → one Issue (detail of the first)."""
+    out: list[Issue] = []
+    open_runs: dict[str, list] = {}
+    for k, kind, detail in sorted(events):
+        run = open_runs.get(kind)
+        if run is not None and run[1] == k - 1:
+            run[1], run[3] = k, run[3] + 1
+        else:
+            if run is not None:
+                out.append(Issue(float(t[run[0]]), float(t[run[1]]), kind, run[2], run[3]))
+            open_runs[kind] = [k, k, detail, 1]
+    out.extend(Issue(float(t[r[0]]), float(t[r[1]]), kind, r[2], r[3]) for kind, r in open_runs.items())
+    return tuple(sorted(out, key=lambda i: (i.t, i.kind)))
+
+
+def sample_joint_path(robot: Robot, trajectory: TaskTrajectory, dt: float, q0=None, method: str | None = None,
+                      task: str | None = None) -> CartesianSamples:
+    """Sample the task trajectory every dt (s) and solve the inverse geometric model at each sample, warm-started
+    from the previous one (q0, or the robot's home configuration, for the first). Reports the samples out of
+    reach, against a joint limit, near a singularity (κ > NEAR_SINGULAR_KAPPA) or whose joint speed
+    |Δq|/dt exceeds K_v (a jump of solution branch or the approach of a singularity). A sample that is not
+    reached keeps the previous sample's q (the IK's best effort for the first one)."""
+    if sample_count(trajectory.tf, dt) > MAX_IK_SAMPLES:
+        finest = trajectory.tf / (MAX_IK_SAMPLES - 2)
+        raise ModelInputError("dt", f"a step of {dt:g} s over t_f = {trajectory.tf:.3g} s needs more than "
+                              f"{MAX_IK_SAMPLES} inverse-model solves; use dt ≥ {finest:.3g} s")
+    task = task or default_task(robot)
+    rows = list(task_rows(task, robot))
+    t = sample_times(trajectory.tf, dt)
+    P, V, _ = trajectory.path.evaluate(t)
+    _, R, W = trajectory.orientation.evaluate(t)
+    lo, hi, kv = robot.q_lower, robot.q_upper, robot.qd_max
+    q_prev = None if q0 is None else np.asarray(q0, dtype=float)
+    Q = np.empty((len(t), robot.dof))
+    ok = np.zeros(len(t), dtype=bool)
+    events: list[tuple[int, str, str]] = []
+    for k in range(len(t)):
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = R[k], P[k]
+        res = solve_ik(robot, T, method=method, q0=q_prev, task=task, restarts=10 if k == 0 else 0)
+        q = np.asarray(res.q, dtype=float)
+        at_limit = (q <= lo + LIMIT_MARGIN) | (q >= hi - LIMIT_MARGIN)
+        if res.converged:
+            ok[k] = True
+        elif "limit" in res.reason or at_limit.any():
+            names = [f"q{j + 1}" for j in np.flatnonzero(at_limit)]
+            where = f"{', '.join(names)} at {'its limit' if len(names) == 1 else 'their limits'}" if names \
+                else "joint limits"
+            events.append((k, "joint limit", f"{where}: {res.reason}"))
+        else:
+            events.append((k, "out of reach", res.reason))
+        kappa = analyze(tool_jacobian(robot, forward(robot, q))[rows]).condition_number
+        if res.converged and (kappa == 0.0 or kappa > NEAR_SINGULAR_KAPPA):
+            events.append((k, "near singularity", f"condition number κ = {kappa:.3g} of the Jacobian"
+                           if kappa else "the Jacobian has rank 0"))
+        if k > 0 and ok[k] and ok[k - 1]:
+            speed = np.abs(q - Q[k - 1]) / (t[k] - t[k - 1])
+            fast = speed > kv
+            if fast.any():
+                j = int(np.argmax(speed / kv))
+                events.append((k, "joint speed", f"q{j + 1} would move at {speed[j]:.3g} > K_v = {kv[j]:.3g}"))
+        if not res.converged and k > 0:
+            q = Q[k - 1]  # the robot holds its last reached configuration
+        Q[k] = q
+        q_prev = q
+    issues = _merge(events, t)
+    reachable = not any(i.kind in ("out of reach", "joint limit") for i in issues)
+    return CartesianSamples(trajectory, t, P, V, R, W, Q, ok, reachable, issues)

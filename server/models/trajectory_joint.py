@@ -1,0 +1,314 @@
+"""Motion generation in joint space (ch. 8, §2): polynomial laws and the trapezoidal velocity profile.
+
+Every law moves axis j from q_{0,j} to q_{f,j} with zero boundary velocity; D_j = q_{f,j} − q_{0,j}.
+
+Polynomial laws, q_j(t) = q_{0,j} + D_j·p(s), s = t / t_f ∈ [0, 1]:
+
+* cubic    p = 3s² − 2s³           (q̇ = q̈-discontinuous at the ends)
+  max |p'| = 3/2 at s = ½, max |p''| = 6 at s = 0, 1, so
+  t_f ≥ 3|D| / (2 K_v)  and  t_f ≥ √(6|D| / K_a)   (the notes print 2D/(3K_v) for the first bound: a slip).
+* quintic  p = 10s³ − 15s⁴ + 6s⁵    (zero boundary accelerations too)
+  max |p'| = 15/8 at s = ½, max |p''| = 10/√3 at s = ½ ∓ 1/(2√3), so
+  t_f ≥ 15|D| / (8 K_v)  and  t_f ≥ √(10|D| / (√3 K_a)).
+  The minimum time of an axis is the larger of its two bounds.
+
+Trapezoidal profile (bang–coast–bang) with peak speed V and acceleration A on |D|:
+  τ = V / A and t_f = τ + |D| / V when |D| ≥ V² / A; otherwise the speed never reaches V
+  (triangular case): τ = √(|D| / A), t_f = 2τ, peak speed A·τ.
+  q = q_0 + sgn(D)·A t²/2 on [0, τ), q_0 + sgn(D)·V (t − τ/2) on [τ, t_f − τ),
+  q_f − sgn(D)·A (t_f − t)²/2 on [t_f − τ, t_f].
+
+Synchronisation (§3-2): all axes start and end together and share τ. Then axis j moves as
+q_j = q_{0,j} + D_j·s(t) with one normalised trapezoid s: [0, t_f] → [0, 1] whose speed and acceleration
+bounds are v_s = min_j K_{v,j}/|D_j| and a_s = min_j K_{a,j}/|D_j|; λ_j = |D_j| ṡ_max / K_{v,j} and
+γ_j = |D_j| a_s / K_{a,j}. With two axes this is the course's λ_1 = min(1, K_{v2} D_1 / (K_{v1} D_2)),
+γ_1 = min(1, K_{a2} D_1 / (K_{a1} D_2)), λ_2 = λ_1 (K_{v1} D_2)/(K_{v2} D_1), γ_2 = γ_1 (K_{a1} D_2)/(K_{a2} D_1).
+When every axis has the same τ_j = K_{v,j}/K_{a,j} ("equal τ" case) the slowest axis keeps its own
+profile and t_f = max_j t_{f,j}; otherwise ("general" case) the speed-limiting and the acceleration-limiting
+axes may differ and t_f ≥ max_j t_{f,j}. Axes with D_j = 0 stay still (λ_j = γ_j = 0).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from server.models.errors import ModelInputError
+from server.models.limits import MAX_JOINTS, MAX_SAMPLES
+
+Profile = Literal["cubic", "quintic", "trapezoid"]
+PROFILES: tuple[str, ...] = ("cubic", "quintic", "trapezoid")
+
+# max |p'(s)| and max |p''(s)| of the normalised polynomial laws (derived in the module docstring)
+_POLY_PEAKS = {"cubic": (1.5, 6.0), "quintic": (15.0 / 8.0, 10.0 / math.sqrt(3.0))}
+_TAU_RTOL = 1e-9
+
+
+@dataclass(frozen=True)
+class AxisMotion:
+    """What one axis does: displacement D (rad or m), bounds K_v, K_a, its own end time t_f (s), its switching
+    time τ (s, None for polynomials), the minimum time it would need alone, and the used fractions
+    λ = peak |q̇| / K_v, γ = peak |q̈| / K_a."""
+
+    delta: float
+    kv: float
+    ka: float
+    tf: float
+    tau: float | None
+    tf_min: float
+    lam: float
+    gamma: float
+    triangular: bool
+
+
+@dataclass(frozen=True)
+class TrajectorySamples:
+    """Sampled motion: t (m,) in s; q, qd, qdd (m, n), one row per sample."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """A joint-space motion q(t), t ∈ [0, t_f]; evaluate it anywhere with :meth:`evaluate`, sample it with
+    :meth:`sample`. ``case`` is "equal_tau" / "general" for a synchronised trapezoid, None otherwise.
+
+    Internally q_j(t) = q_{0,j} + D_j·u_k(t) with a normalised law u_k: [0, t_{f,k}] → [0, 1]; k runs over one
+    shared law (synchronised) or over the axes (each its own law)."""
+
+    profile: str
+    q0: np.ndarray
+    qf: np.ndarray
+    tf: float
+    tau: float | None
+    synchronized: bool
+    case: str | None
+    axes: tuple[AxisMotion, ...]
+    _law: tuple[np.ndarray, ...] = field(repr=False)  # (t_f, τ, ṡ_max, s̈) of each normalised law, shape (k,)
+
+    @property
+    def dof(self) -> int:
+        return int(self.q0.shape[0])
+
+    @property
+    def switching_times(self) -> list[float]:
+        """Times (s) where some axis changes phase: τ_j and t_{f,j} − τ_j (trapezoid) and each axis's end."""
+        tf = np.array([a.tf for a in self.axes])
+        moving = tf > 0
+        times = set(tf[moving].tolist())
+        if self.profile == "trapezoid":
+            tau = np.array([a.tau for a in self.axes])[moving]
+            times.update(tau.tolist())
+            times.update((tf[moving] - tau).tolist())
+        return sorted(times)
+
+    def evaluate(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, q̇, q̈ (m, n) at times t (m,) in s; before 0 the robot is at q_0, after an axis's t_f at q_f."""
+        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, None)
+        d = self.qf - self.q0
+        shared = self._law[0].shape[0] == 1
+        # one shared law: evaluate it on a column (m, 1) and scale by D; one law per axis: rows (n, m)
+        law = [x[None, :] if shared else x[:, None] for x in self._law]
+        tcol = t[:, None] if shared else t[None, :]
+        u, du, ddu = (trapezoid_law if self.profile == "trapezoid" else _polynomial_law[self.profile])(tcol, *law)
+        done = tcol >= law[0]  # at rest at q_f: exactly q_f, not q_0 + D·1.0 rounded
+        if shared:
+            return np.where(done, self.qf, self.q0 + u * d), du * d, ddu * d
+        q = np.ascontiguousarray(np.where(done.T, self.qf, self.q0 + (u * d[:, None]).T))
+        return q, np.ascontiguousarray((du * d[:, None]).T), np.ascontiguousarray((ddu * d[:, None]).T)
+
+    def sample(self, dt: float) -> TrajectorySamples:
+        """Samples every dt seconds from 0, the last one exactly at t_f (bounded by MAX_SAMPLES)."""
+        t = sample_times(self.tf, dt)
+        q, qd, qdd = self.evaluate(t)
+        return TrajectorySamples(t, q, qd, qdd)
+
+
+def trapezoid_law(t, tf, tau, v, a):
+    """Normalised bang–coast–bang u(t) ∈ [0, 1], u̇, ü at times t (s), for a switching time τ, an end t_f,
+    a peak speed v = a·τ and an acceleration a (per unit of distance); arrays broadcast together."""
+    tt = np.minimum(t, tf)
+    rem = tf - tt
+    acc = tt < tau
+    dec = ~acc & (rem <= tau)
+    u = np.where(acc, 0.5 * a * tt * tt, np.where(dec, 1.0 - 0.5 * a * rem * rem, v * (tt - 0.5 * tau)))
+    du = np.where(acc, a * tt, np.where(dec, a * rem, v))
+    ddu = np.where(t >= tf, 0.0, np.where(acc, a, np.where(dec, -a, 0.0)))
+    return u, du, ddu
+
+
+def _cubic_law(t, tf, *_):
+    """u = 3s² − 2s³, s = t/t_f, and its time derivatives."""
+    safe = np.where(tf > 0, tf, 1.0)
+    s = np.minimum(t, tf) / safe
+    return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s) / safe, np.where(t >= tf, 0.0, (6.0 - 12.0 * s) / safe**2)
+
+
+def _quintic_law(t, tf, *_):
+    """u = 10s³ − 15s⁴ + 6s⁵, s = t/t_f, and its time derivatives."""
+    safe = np.where(tf > 0, tf, 1.0)
+    s = np.minimum(t, tf) / safe
+    s2 = s * s
+    return (s2 * s * (10.0 + s * (-15.0 + 6.0 * s)), 30.0 * s2 * (1.0 - s) ** 2 / safe,
+            60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / safe**2)
+
+
+_polynomial_law = {"cubic": _cubic_law, "quintic": _quintic_law}
+
+
+def sample_count(tf: float, dt: float, field_name: str = "dt") -> int:
+    """Number of samples of [0, t_f] at step dt (the end point t_f always included); refuses dt ≤ 0 and a
+    count over MAX_SAMPLES with ModelInputError(field_name, ...)."""
+    if not (math.isfinite(dt) and dt > 0):
+        raise ModelInputError(field_name, "the time step must be a finite number > 0 s")
+    steps = tf / dt
+    if not math.isfinite(steps) or steps + 2 > MAX_SAMPLES:
+        raise ModelInputError(
+            field_name, f"a step of {dt:g} s over t_f = {tf:g} s gives more than {MAX_SAMPLES} samples; use dt ≥ "
+            f"{tf / (MAX_SAMPLES - 2):.3g} s")
+    m = int(math.floor(steps + 1e-9)) + 1
+    return m if abs((m - 1) * dt - tf) <= 1e-9 * max(1.0, tf) else m + 1
+
+
+def sample_times(tf: float, dt: float, field_name: str = "dt") -> np.ndarray:
+    """0, dt, 2dt, ... and t_f itself (s); bounded as :func:`sample_count`."""
+    m = sample_count(tf, dt, field_name)
+    t = np.arange(m, dtype=float) * dt
+    t[-1] = tf
+    return t
+
+
+def default_step(tf: float, target: int = 1000) -> float:
+    """A step (s) that samples [0, t_f] with about ``target`` points, never finer than 1 ms."""
+    return max(tf / target, 1e-3) if tf > 0 else 1e-3
+
+
+def _vector(name: str, value, n: int | None = None) -> np.ndarray:
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.ndim != 1:
+        raise ModelInputError(name, "expected a list of numbers")
+    if not np.all(np.isfinite(arr)):
+        raise ModelInputError(name, "values must be finite")
+    if n is not None:
+        if arr.shape[0] == 1:
+            arr = np.full(n, arr[0])
+        elif arr.shape[0] != n:
+            raise ModelInputError(name, f"expected one value or {n} values (one per axis), got {arr.shape[0]}")
+    return arr
+
+
+def _bounds(name: str, value, n: int) -> np.ndarray:
+    arr = _vector(name, value, n)
+    if np.any(arr <= 0):
+        raise ModelInputError(name, "bounds must be > 0 (K_v in rad/s or m/s, K_a in rad/s² or m/s²)")
+    return arr
+
+
+def trapezoid_times(distance: float, v: float, a: float) -> tuple[float, float, float, bool]:
+    """Bang–coast–bang over a distance ≥ 0 with speed bound v and acceleration a:
+    (τ, t_f, peak speed, triangular)."""
+    if distance <= 0:
+        return 0.0, 0.0, 0.0, False
+    if distance * a >= v * v:
+        tau = v / a
+        return tau, tau + distance / v, v, False
+    tau = math.sqrt(distance / a)
+    return tau, 2.0 * tau, a * tau, True
+
+
+def trapezoid_for_duration(distance: float, a: float, tf: float) -> tuple[float, float]:
+    """The bang–coast–bang of acceleration a that covers a distance ≥ 0 in exactly t_f (≥ 2√(distance/a)):
+    (τ, V) from distance = V (t_f − V/a), the smaller root V = (a t_f − √(a² t_f² − 4 a·distance)) / 2."""
+    if distance <= 0:
+        return 0.0, 0.0
+    disc = max(a * a * tf * tf - 4.0 * a * distance, 0.0)
+    v = 0.5 * (a * tf - math.sqrt(disc))
+    return v / a, v
+
+
+def polynomial_min_time(profile: str, distance: float, kv: float, ka: float) -> float:
+    """Minimum t_f (s) of the cubic or quintic law over a distance ≥ 0 with bounds K_v, K_a."""
+    cv, ca = _POLY_PEAKS[profile]
+    return max(cv * distance / kv, math.sqrt(ca * distance / ka))
+
+
+def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize: bool = True) -> JointTrajectory:
+    """The minimum-time motion q_0 → q_f of the given profile under K_v, K_a (scalars or one per axis).
+
+    Synchronised: every axis ends at the same t_f (the slowest sets it) and, for the trapezoid, shares τ.
+    Not synchronised: each axis runs its own minimum-time law and then holds q_f.
+    """
+    if profile not in PROFILES:
+        raise ModelInputError("profile", f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
+    q0 = _vector("q0", q0)
+    n = q0.shape[0]
+    if n > MAX_JOINTS:
+        raise ModelInputError("q0", f"at most {MAX_JOINTS} axes")
+    qf = _vector("qf", qf)
+    if qf.shape[0] != n:
+        raise ModelInputError("qf", f"expected {n} values like q0, got {qf.shape[0]}")
+    kv = _bounds("kv", kv, n)
+    ka = _bounds("ka", ka, n)
+    d = qf - q0
+    dist = np.abs(d)
+    moving = dist > 0
+    if profile == "trapezoid":
+        return _trapezoid(q0, qf, d, dist, moving, kv, ka, synchronize)
+    return _polynomial(profile, q0, qf, d, dist, kv, ka, synchronize)
+
+
+def _polynomial(profile, q0, qf, d, dist, kv, ka, synchronize) -> JointTrajectory:
+    n = q0.shape[0]
+    cv, ca = _POLY_PEAKS[profile]
+    tf_min = np.array([polynomial_min_time(profile, dist[j], kv[j], ka[j]) for j in range(n)])
+    tf_all = float(tf_min.max(initial=0.0))
+    tf = np.where(dist > 0, tf_all if synchronize else tf_min, 0.0)
+    safe = np.where(tf > 0, tf, 1.0)
+    lam = np.where(tf > 0, cv * dist / (safe * kv), 0.0)
+    gam = np.where(tf > 0, ca * dist / (safe * safe * ka), 0.0)
+    axes = tuple(AxisMotion(float(d[j]), float(kv[j]), float(ka[j]), float(tf[j]), None, float(tf_min[j]),
+                            float(lam[j]), float(gam[j]), False) for j in range(n))
+    law_tf = np.array([tf_all]) if synchronize else tf
+    zero = np.zeros_like(law_tf)
+    return JointTrajectory(profile, q0, qf, tf_all, None, synchronize, None, axes, (law_tf, zero, zero, zero))
+
+
+def _trapezoid(q0, qf, d, dist, moving, kv, ka, synchronize) -> JointTrajectory:
+    n = q0.shape[0]
+    own = [trapezoid_times(dist[j], kv[j], ka[j]) for j in range(n)]
+    tf_min = np.array([o[1] for o in own])
+    case = None
+    if synchronize and moving.any():
+        # one normalised trapezoid s(t) ∈ [0, 1] shared by every moving axis
+        v_s = float(np.min(kv[moving] / dist[moving]))
+        a_s = float(np.min(ka[moving] / dist[moving]))
+        tau_s, tf_s, vpeak_s, tri_s = trapezoid_times(1.0, v_s, a_s)
+        tau = np.where(moving, tau_s, 0.0)
+        tf = np.where(moving, tf_s, 0.0)
+        vpeak = dist * vpeak_s
+        acc = dist * a_s
+        triangular = moving & tri_s
+        taus = (kv / ka)[moving]
+        case = "equal_tau" if np.allclose(taus, taus[0], rtol=_TAU_RTOL, atol=0.0) else "general"
+        tau_all = tau_s
+        law = (np.array([tf_s]), np.array([tau_s]), np.array([vpeak_s]), np.array([a_s]))
+    else:
+        tau = np.array([o[0] for o in own])
+        tf = tf_min.copy()
+        vpeak = np.array([o[2] for o in own])
+        acc = np.where(moving, ka, 0.0)
+        triangular = np.array([o[3] for o in own], dtype=bool)
+        tau_all = float(tau[int(np.argmax(tf))]) if moving.any() else 0.0
+        norm = np.where(moving, dist, 1.0)
+        law = (tf, tau, vpeak / norm, acc / norm)
+    lam = vpeak / kv
+    gam = acc / ka
+    axes = tuple(AxisMotion(float(d[j]), float(kv[j]), float(ka[j]), float(tf[j]), float(tau[j]),
+                            float(tf_min[j]), float(lam[j]), float(gam[j]), bool(triangular[j])) for j in range(n))
+    tf_all = float(tf.max(initial=0.0))
+    return JointTrajectory("trapezoid", q0, qf, tf_all, tau_all, synchronize, case, axes, law)
