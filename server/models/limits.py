@@ -11,3 +11,7 @@ MAX_BODY_BYTES = 16_000_000 # size of one HTTP request body
 MAX_WAYPOINTS = 1_000       # waypoints of one mobile-robot reference path
 MAX_WHEELS = 32             # wheels of one steerable-wheel robot
 MAX_CHRISTOFFEL_JOINTS = 12 # joints of a robot whose Christoffel symbols (n³ values) are served
+MAX_IK_SAMPLES = 5_000      # inverse-model solves (samples) of one Cartesian trajectory
+MAX_SYMBOLIC_DYNAMICS_JOINTS = 3  # joints of a robot whose dynamic model is derived symbolically (Lagrange)
+SYMBOLIC_TIMEOUT_S = 20.0   # wall-clock bound of one symbolic derivation (its worker is killed beyond)
+MAX_SYMBOLIC_WORKERS = 2    # symbolic derivations running at once (each in its own subprocess)

@@ -1,0 +1,193 @@
+"""Differential and inverse models: Jacobians and singularities, MGI (IK), MDI and statics."""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import numpy as np
+from fastapi import APIRouter
+from pydantic import BaseModel, ConfigDict, Field
+
+from server.api.deps import resolve_robot
+from server.api.responses import NumpyJSONResponse
+from server.api.schemas import FiniteFloat, RobotRef, Vec3
+from server.models import differential as diff
+from server.models.errors import ModelInputError
+from server.models.geometric import check_configuration, forward
+from server.models.inverse_geometric import solve_ik
+from server.models.limits import MAX_ITERATIONS, MAX_JOINTS, MAX_RESTARTS
+from server.models.spatial import homogeneous, to_matrix
+
+router = APIRouter(prefix="/v1", tags=["differential"])
+
+Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
+Task = Literal["full", "position_yaw", "position", "planar_pose", "planar"]
+Vector = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
+Matrix = list[list[float]]
+
+
+class JacobianRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    q: Vector = Field(description="joint values (rad for R, m for P)", examples=[[0.3, 0.8]])
+    kind: Literal["geometric", "analytic"] = Field("geometric", description="J = [J_P; J_O] or J_a")
+    frame: int | Literal["world", "tool"] = Field(
+        "world", description="projection frame of the geometric J: 'world', 'tool' or an index 0..n+1 (R_b)")
+    representation: Representation = Field("rpy", description="orientation representation of J_a")
+    task: Task | None = Field(None, description="rows of [v; ω] kept (default: the robot's own task)")
+
+
+class EllipsoidOut(BaseModel):
+    center: list[float] = Field(description="tool point, world, m")
+    axes: Matrix = Field(description="unit axes as rows, world")
+    radii: list[float] = Field(description="σ_i along each axis, m/s per unit ‖q̇‖")
+
+
+class JacobianResponse(BaseModel):
+    J: Matrix
+    singular_values: list[float]
+    rank: int
+    condition_number: float = Field(description="κ = σ_1/σ_r (r = rank)")
+    manipulability: float = Field(description="w = √det(J·Jᵀ) = Π σ_i")
+    singular: bool = Field(description="rank < min(m, n), or a representation singularity of J_a")
+    ellipsoid: EllipsoidOut = Field(description="velocity ellipsoid of the tool point (linear task rows)")
+
+
+@router.post("/jacobian", response_model=JacobianResponse)
+def jacobian(req: JacobianRequest) -> NumpyJSONResponse:
+    """J(q) (geometric, world or R_b axes) or J_a(q), its SVD, rank, κ, w and the velocity ellipsoid."""
+    robot = resolve_robot(req.robot)
+    q = check_configuration(robot, req.q)
+    fm = forward(robot, q)
+    J_world = diff.tool_jacobian(robot, fm)
+    rows = diff.task_rows(req.task, robot)
+    representation_singular = False
+    if req.kind == "analytic":
+        J = diff.analytic_jacobian(robot, q, req.representation)
+        matrix, representation_singular = J.J, J.singular
+    else:
+        frame = None if req.frame == "world" else req.frame
+        matrix = diff.project(J_world, diff.frame_rotation(robot, fm, frame))[list(rows)]
+    info = diff.analyze(matrix)
+    ell = diff.velocity_ellipsoid(J_world, fm.T[:3, 3], rows)
+    return NumpyJSONResponse({
+        "J": matrix, "singular_values": info.singular_values, "rank": info.rank,
+        "condition_number": info.condition_number, "manipulability": info.manipulability,
+        "singular": bool(info.singular or representation_singular),
+        "ellipsoid": {"center": ell.center, "axes": ell.axes, "radii": ell.radii},
+    })
+
+
+class OrientationIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    representation: Representation
+    value: list[FiniteFloat] | list[list[FiniteFloat]] = Field(description="values of the representation")
+
+
+class TargetT(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    T: Annotated[list[Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)]],
+                 Field(min_length=4, max_length=4)] = Field(description="world → tool frame, 4×4")
+
+
+class TargetX(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    position: Vec3 = Field(description="tool point, world, m")
+    orientation: OrientationIn | None = Field(None, description="tool orientation (identity when omitted)")
+
+
+class IKRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    target: TargetT | TargetX
+    method: Literal["analytic", "newton", "gradient", "pinv", "dls"] | None = Field(
+        None, description="analytic | newton | gradient | pinv | dls (default: analytic where it exists, else dls)")
+    q0: Vector | None = Field(None, description="initial guess / preferred configuration")
+    tolerance: FiniteFloat = Field(1e-9, gt=0, description="accepted ‖e‖ (m and rad)")
+    max_iterations: int | None = Field(None, ge=1, le=MAX_ITERATIONS, description="per attempt")
+    restarts: int = Field(40, ge=0, le=MAX_RESTARTS, description="random restarts within the joint limits")
+    task: Task | None = Field(None, description="coordinates to match (default: the robot's own task)")
+
+
+class IKResponse(BaseModel):
+    converged: bool
+    q: list[float]
+    solutions: list[list[float]] = Field(description="every analytic solution within limits; one for a numeric method")
+    iterations: int
+    error: float = Field(description="‖e‖ of q, task rows of [p_d − p; θu]")
+    reason: str
+    history: list[float] = Field(description="‖e‖ after each numeric iteration")
+
+
+@router.post("/ik", response_model=IKResponse)
+def ik(req: IKRequest) -> NumpyJSONResponse:
+    """The inverse geometric model: every closed-form solution, or a bounded numeric solve."""
+    robot = resolve_robot(req.robot)
+    if isinstance(req.target, TargetT):
+        T = np.asarray(req.target.T, dtype=float)
+    else:
+        o = req.target.orientation
+        R = np.eye(3) if o is None else to_matrix(o.representation, o.value)
+        T = homogeneous(R, req.target.position)
+    res = solve_ik(robot, T, req.method, req.q0, req.tolerance, req.max_iterations, req.restarts, req.task)
+    return NumpyJSONResponse({
+        "converged": res.converged, "q": res.q, "solutions": res.solutions, "iterations": res.iterations,
+        "error": res.error, "reason": res.reason, "history": res.history,
+    })
+
+
+_TASK_OF_SIZE = {6: "full", 4: "position_yaw", 3: "position", 2: "planar"}
+
+
+class MDIRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    q: Vector
+    xdot: Annotated[list[FiniteFloat], Field(min_length=2, max_length=6)] = Field(
+        description="task velocity ẋ: 6 → [v; ω], 4 → [v; ω_z], 3 → v, 2 → (v_x, v_y), world axes")
+    method: Literal["inverse", "pinv", "weighted", "dls"] = "pinv"
+    weights: list[FiniteFloat] | list[list[FiniteFloat]] | None = Field(None, description="W (n) or (n×n)")
+    damping: FiniteFloat = Field(0.05, gt=0, description="μ of the damped least squares")
+    qdot0: Vector | Literal["joint_limits", "manipulability"] | None = Field(
+        None, description="q̇_0 of the null-space term (I − K·J)·q̇_0, or a named secondary objective")
+    task: Task | None = Field(None, description="rows of [v; ω] (default from the length of ẋ)")
+
+
+class MDIResponse(BaseModel):
+    qdot: list[float]
+    residual: list[float] = Field(description="ẋ − J·q̇")
+    compatible: bool = Field(description="rank([J | ẋ]) = rank(J)")
+
+
+@router.post("/mdi", response_model=MDIResponse)
+def mdi(req: MDIRequest) -> NumpyJSONResponse:
+    """The inverse differential model q̇ = K(q)·ẋ (+ null-space term)."""
+    robot = resolve_robot(req.robot)
+    q = check_configuration(robot, req.q)
+    task = req.task or _TASK_OF_SIZE.get(len(req.xdot))
+    if task is None:
+        raise ModelInputError("xdot", "ẋ has 2, 3, 4 or 6 values (or name the task)")
+    J = diff.tool_jacobian(robot, forward(robot, q))[list(diff.task_rows(task))]
+    qdot0 = req.qdot0
+    if isinstance(qdot0, str):
+        qdot0 = diff.secondary_velocity(robot, q, qdot0, task=task)
+    res = diff.solve_mdi(J, req.xdot, req.method, req.weights, req.damping, qdot0)
+    return NumpyJSONResponse({"qdot": res.qdot, "residual": res.residual, "compatible": res.compatible})
+
+
+class StaticsRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    q: Vector
+    wrench: Annotated[list[FiniteFloat], Field(min_length=6, max_length=6)] = Field(
+        description="F = [f; m] exerted by the tool at O_{n+1}, world axes, N and N·m")
+
+
+class StaticsResponse(BaseModel):
+    tau: list[float] = Field(description="τ = Jᵀ·F, N·m or N")
+
+
+@router.post("/statics", response_model=StaticsResponse)
+def statics(req: StaticsRequest) -> NumpyJSONResponse:
+    """Statics τ = Jᵀ(q)·F."""
+    robot = resolve_robot(req.robot)
+    return NumpyJSONResponse({"tau": diff.statics(robot, req.q, req.wrench)})

@@ -1,0 +1,475 @@
+"""Direct and inverse differential models (chapters 5–7): Jacobians, singularities, manipulability,
+ellipsoids, statics, the inverse differential model (MDI) and redundancy.
+
+Frames and units: "world" is R_0 placed by ``robot.base``; a Jacobian stacks linear over angular rows,
+``J = [J_P; J_O]`` (m/rad or m/m over rad/rad or rad/m), so that ``[v; ω] = J(q)·q̇`` with v the velocity
+of the chosen point and ω the angular velocity of its body, both in the world frame unless projected.
+
+Column j of the geometric Jacobian of a point P fixed to body k (j ≤ k, course ch. 5 §3):
+    revolute  (σ_j = 0): [z_j × (P − O_j); z_j]        prismatic (σ_j = 1): [z_j; 0]
+with z_j, O_j the axis and origin of R_j in the world frame; columns j > k are zero.
+
+Analytic Jacobian (ch. 5 §4): ẋ = [ẋ_p; ẋ_o] = [[I, D], [0, C]]·J_n·q̇, with J_n the Jacobian of O_n,
+D = −skew(R_{0,n}·O_nO_{n+1}) (the tool offset) and C the map ω → ẋ_o of the orientation
+representation; C does not exist at a representation singularity, which is then reported.
+
+Tasks select rows of [v; ω] (see ``TASKS``): "full" (6), "position" (3), "planar" (x, y),
+"planar_pose" (x, y, ω_z), "position_yaw" (x, y, z, ω_z: SCARA-like).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from server.models.errors import ModelInputError
+from server.models.geometric import ForwardModel, forward
+from server.models.pinocchio_model import engine
+from server.models.robot import Robot
+from server.models.spatial import REPRESENTATIONS, Orientation, matrix_to, rot_x, rot_y, rot_z, skew
+
+#: Task name → rows of [v_x, v_y, v_z, ω_x, ω_y, ω_z] it keeps.
+TASKS: dict[str, tuple[int, ...]] = {
+    "full": (0, 1, 2, 3, 4, 5),
+    "position_yaw": (0, 1, 2, 5),
+    "position": (0, 1, 2),
+    "planar_pose": (0, 1, 5),
+    "planar": (0, 1),
+}
+#: A singular value below RANK_TOL·max(1, σ_1) counts as zero (numerical rank).
+RANK_TOL = 1e-8
+#: Radius reported for a force-ellipsoid axis along which J has no rank (the structure bears any force).
+FORCE_RADIUS_CAP = 1e9
+#: pinocchio's name for "world axes, at the frame's origin": [v; ω] as in the course.
+_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+#: Finite-difference step of the manipulability gradient, rad or m.
+GRADIENT_STEP = 1e-6
+
+
+# --- geometric Jacobian ---------------------------------------------------------------------
+
+def _check_q(robot: Robot, q) -> np.ndarray:
+    if not (isinstance(q, np.ndarray) and q.dtype == np.float64 and q.ndim == 1):
+        q = np.asarray(q, dtype=float).reshape(-1)
+    if q.shape != (robot.dof,):
+        raise ModelInputError("q", f"the robot has {robot.dof} joints, q has {q.size} values")
+    if not math.isfinite(float(q @ q)):
+        raise ModelInputError("q", "joint values must be finite numbers")
+    return q
+
+
+def _sigma(robot: Robot) -> np.ndarray:
+    return np.array([j.sigma for j in robot.joints], dtype=bool)
+
+
+def jacobian_from_frames(sigma: np.ndarray, frames: np.ndarray, point: np.ndarray, body: int) -> np.ndarray:
+    """[J_P; J_O] (6, n) of the world point ``point`` fixed to body ``body`` (1..n), from the frames
+    world→R_i of the forward model (``frames[i-1]`` is R_i) and σ (True for prismatic)."""
+    n = frames.shape[0]
+    J = np.zeros((6, n))
+    z = frames[:body, :3, 2]                    # (k, 3) axes z_j in the world frame
+    d = point - frames[:body, :3, 3]            # (k, 3) O_j → P
+    rev = ~sigma[:body]
+    cross = np.empty_like(z)
+    cross[:, 0] = z[:, 1] * d[:, 2] - z[:, 2] * d[:, 1]
+    cross[:, 1] = z[:, 2] * d[:, 0] - z[:, 0] * d[:, 2]
+    cross[:, 2] = z[:, 0] * d[:, 1] - z[:, 1] * d[:, 0]
+    J[:3, :body] = np.where(rev[:, None], cross, z).T
+    J[3:, :body] = (z * rev[:, None]).T
+    return J
+
+
+def point_jacobian(robot: Robot, q, body: int, point=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Geometric Jacobian (6, n), world frame, of a point fixed to body ``body`` (1..n, the body carrying
+    R_body), the point given in R_body coordinates (m). Columns j > body are zero."""
+    q = _check_q(robot, q)
+    if not 1 <= int(body) <= robot.dof:
+        raise ModelInputError("body", f"body must be in 1..{robot.dof}, got {body}")
+    p = np.asarray(point, dtype=float).reshape(3)
+    fm = forward(robot, q)
+    frame = fm.frames[int(body) - 1]
+    return jacobian_from_frames(_sigma(robot), fm.frames, frame[:3, :3] @ p + frame[:3, 3], int(body))
+
+
+def frame_rotation(robot: Robot, fm: ForwardModel, frame: int | str | None) -> np.ndarray | None:
+    """World → R_b rotation R_{world,b} for ``frame`` = None/"world", 0 (R_0), 1..n (R_i), n+1 or "tool"."""
+    if frame is None or frame == "world":
+        return None
+    if frame == "tool" or frame == robot.dof + 1:
+        return fm.T[:3, :3]
+    if isinstance(frame, (int, np.integer)) and 0 <= frame <= robot.dof:
+        return robot.base[:3, :3] if frame == 0 else fm.frames[frame - 1][:3, :3]
+    raise ModelInputError("frame", f"frame must be 'world', 'tool' or an index 0..{robot.dof + 1}, got {frame!r}")
+
+
+def project(J: np.ndarray, R_wb: np.ndarray | None) -> np.ndarray:
+    """J_b = diag(R_{b,w}, R_{b,w})·J: the same velocities expressed in the axes of R_b (ch. 5 §3.2)."""
+    if R_wb is None:
+        return J
+    out = np.empty_like(J)
+    out[:3] = R_wb.T @ J[:3]
+    out[3:] = R_wb.T @ J[3:]
+    return out
+
+
+def tool_jacobian(robot: Robot, fm: ForwardModel) -> np.ndarray:
+    """World-frame Jacobian (6, n) of the tool point O_{n+1} from an already computed forward model."""
+    return jacobian_from_frames(_sigma(robot), fm.frames, fm.T[:3, 3], robot.dof)
+
+
+def tool_pose_and_jacobian(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(world → tool T (4, 4), world-axes tool Jacobian J (6, n)) at a checked q, in one pass.
+
+    The fast path for loops (numeric MGI, drag): pinocchio evaluates the same chain and the same J (its
+    model is the DHM table, ``server.models.pinocchio_model``); the tests hold J equal to
+    :func:`tool_jacobian`, the course's column formula, and to finite differences."""
+    pr = engine(robot)
+    with pr.lock:
+        J = pin.computeFrameJacobian(pr.model, pr.data, q, pr.tool_frame_id, _WORLD_ALIGNED)
+        T = pin.updateFramePlacement(pr.model, pr.data, pr.tool_frame_id).homogeneous
+    return T, (J if J.ndim == 2 else J.reshape(6, 1))
+
+
+def geometric_jacobian(robot: Robot, q, frame: int | str | None = None) -> np.ndarray:
+    """Geometric Jacobian (6, n) of the tool point O_{n+1} and the tool body: world axes, or R_b's axes
+    when ``frame`` names R_b (0..n, n+1/"tool"). Evaluated by pinocchio, see :func:`tool_pose_and_jacobian`."""
+    q = _check_q(robot, q)
+    if frame is None or frame == "world":
+        pr = engine(robot)
+        with pr.lock:
+            J = pin.computeFrameJacobian(pr.model, pr.data, q, pr.tool_frame_id, _WORLD_ALIGNED)
+        return J if J.ndim == 2 else J.reshape(6, 1)         # pinocchio gives (6,) for a single joint
+    T, J = tool_pose_and_jacobian(robot, q)
+    if frame == "tool" or frame == robot.dof + 1:
+        return project(J, T[:3, :3])
+    return project(J, frame_rotation(robot, forward(robot, q), frame))
+
+
+# --- analytic Jacobian ----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class AnalyticJacobian:
+    """J_a (3 + k, n) for a representation with k values; ``singular`` flags a representation singularity
+    (then the orientation rows are a least-squares C, still finite)."""
+
+    J: np.ndarray
+    representation: str
+    orientation: Orientation
+    singular: bool
+    note: str = ""
+
+
+def _euler_map(representation: str, angles: np.ndarray) -> np.ndarray:
+    """E (3, 3) with ω = E·ẋ_o for the angle sets: columns are the rotation axes in the world frame."""
+    a, b, c = angles
+    ex, ey, ez = np.eye(3)
+    if representation == "bryant":          # Rx(λ)·Ry(μ)·Rz(ν), moving axes
+        return np.column_stack([ex, rot_x(a) @ ey, rot_x(a) @ rot_y(b) @ ez])
+    if representation == "euler_zxz":       # Rz(ψ)·Rx(θ)·Rz(φ), moving axes
+        return np.column_stack([ez, rot_z(a) @ ex, rot_z(a) @ rot_x(b) @ ez])
+    # rpy [γ, β, α]: Rz(α)·Ry(β)·Rx(γ), fixed axes x, y, z
+    return np.column_stack([rot_z(c) @ rot_y(b) @ ex, rot_z(c) @ ey, ez])
+
+
+def orientation_rate_map(representation: str, R: np.ndarray) -> tuple[np.ndarray, Orientation, bool, str]:
+    """C (k, 3) with ẋ_o = C·ω for the orientation R in ``representation``; returns (C, x_o, singular, note)."""
+    orient = matrix_to(representation, R)
+    v = orient.value
+    if representation == "matrix":          # Ṙ = skew(ω)·R, row-major: d t_ab = −skew(R[:, b])[a]·ω
+        C = np.vstack([-skew(R[:, b])[a] for a in range(3) for b in range(3)])
+        return C, orient, False, ""
+    if representation == "partial_cosines":   # ẋ_n = ω × x_n, ż_n = ω × z_n
+        return np.vstack([-skew(v[:3]), -skew(v[3:])]), orient, False, ""
+    if representation == "quaternion":      # η̇ = −½ εᵀω, ε̇ = ½ (η I − skew(ε))·ω
+        eta, eps = v[0], v[1:]
+        return 0.5 * np.vstack([-eps[None, :], eta * np.eye(3) - skew(eps)]), orient, False, ""
+    if representation == "axis_angle":      # θ̇ = rᵀω, ṙ = −½ (skew(r) + cot(θ/2)·skew(r)²)·ω
+        r, theta = v[:3], v[3]
+        if theta < 1e-6:
+            note = "θ = 0: the axis r is undefined, its rate has no value (rows set to 0)"
+            return np.vstack([np.zeros((3, 3)), r[None, :]]), orient, True, note
+        S = skew(r)
+        C = np.vstack([-0.5 * (S + S @ S / math.tan(theta / 2)), r[None, :]])
+        return C, orient, orient.singular, orient.note
+    E = _euler_map(representation, v)
+    if abs(np.linalg.det(E)) < 1e-9:
+        note = f"{representation} is singular here ({orient.note or 'det E = 0'}): C = E⁺, not a true inverse"
+        return np.linalg.pinv(E), orient, True, note
+    return np.linalg.inv(E), orient, False, ""
+
+
+def analytic_jacobian(robot: Robot, q, representation: str = "rpy") -> AnalyticJacobian:
+    """J_a = [[I, D], [0, C]]·J_n (3 + k, n): rates of the tool position (world) and of the orientation
+    values of ``representation`` (names of ``spatial.REPRESENTATIONS``)."""
+    if representation not in REPRESENTATIONS:
+        raise ModelInputError("representation", f"unknown representation {representation!r}; known: "
+                              + ", ".join(REPRESENTATIONS))
+    q = _check_q(robot, q)
+    fm = forward(robot, q)
+    frame_n = fm.frames[-1]
+    J_n = jacobian_from_frames(_sigma(robot), fm.frames, frame_n[:3, 3], robot.dof)
+    D = -skew(fm.T[:3, 3] - frame_n[:3, 3])
+    C, orient, singular, note = orientation_rate_map(representation, fm.T[:3, :3])
+    J_a = np.vstack([J_n[:3] + D @ J_n[3:], C @ J_n[3:]])
+    return AnalyticJacobian(J_a, representation, orient, singular, note)
+
+
+# --- singular values, manipulability, ellipsoids --------------------------------------------
+
+def task_rows(task: str | None, robot: Robot | None = None) -> tuple[int, ...]:
+    """Rows of [v; ω] kept by ``task`` (None: the default task of ``robot``, see ``default_task``)."""
+    if task is None:
+        task = default_task(robot) if robot is not None else "full"
+    if task not in TASKS:
+        raise ModelInputError("task", f"unknown task {task!r}; known: " + ", ".join(TASKS))
+    return TASKS[task]
+
+
+#: default_task answers by robot description (bounded: cleared when full).
+_DEFAULT_TASKS: dict[tuple, str] = {}
+_DEFAULT_TASKS_SIZE = 256
+
+
+def default_task(robot: Robot) -> str:
+    """The largest task of ``TASKS`` (in its order) that the robot can perform in full, judged by the rank
+    of its tool Jacobian at a fixed generic configuration; "position" when none fits."""
+    key = (tuple((j.sigma, j.a, j.alpha, j.r, j.theta) for j in robot.joints), robot.q_lower.tobytes(),
+           robot.q_upper.tobytes(), robot.base.tobytes(), robot.tool.tobytes())
+    task = _DEFAULT_TASKS.get(key)
+    if task is None:
+        if len(_DEFAULT_TASKS) >= _DEFAULT_TASKS_SIZE:
+            _DEFAULT_TASKS.clear()
+        task = _DEFAULT_TASKS[key] = _largest_task(robot)
+    return task
+
+
+def _largest_task(robot: Robot) -> str:
+    q = np.clip(np.linspace(0.31, 0.83, robot.dof) * np.where(_sigma(robot), 0.2, 1.0),
+                robot.q_lower, robot.q_upper)
+    J = tool_jacobian(robot, forward(robot, q))
+    for name, rows in TASKS.items():
+        if len(rows) <= robot.dof and np.linalg.matrix_rank(J[list(rows)], tol=1e-6) == len(rows):
+            return name
+    return "position"
+
+
+@dataclass(frozen=True)
+class Ellipsoid:
+    """An ellipsoid in the world frame: centre (3,), unit axes as rows (3, 3), radii (3,)."""
+
+    center: np.ndarray
+    axes: np.ndarray
+    radii: np.ndarray
+
+
+@dataclass(frozen=True)
+class JacobianAnalysis:
+    """SVD J = U·Σ·Vᵀ of the task Jacobian and what it says (ch. 6 §3–4).
+
+    ``rank`` numerical rank; ``det`` for a square J (else None); ``condition_number`` κ = σ_1/σ_r;
+    ``manipulability`` w = √det(J·Jᵀ) = Π σ_i (0 when m > n); ``singular`` rank < min(m, n);
+    ``task_directions`` rows: unit task-space directions J cannot produce (U columns of zero σ);
+    ``null_space`` rows: joint velocities giving no task motion (V columns of zero σ, plus n − m)."""
+
+    J: np.ndarray
+    singular_values: np.ndarray
+    rank: int
+    det: float | None
+    condition_number: float
+    manipulability: float
+    singular: bool
+    task_directions: np.ndarray
+    null_space: np.ndarray
+    U: np.ndarray = field(repr=False)
+    Vt: np.ndarray = field(repr=False)
+
+
+def analyze(J: np.ndarray) -> JacobianAnalysis:
+    """SVD, rank, det, κ, w and singular directions of a Jacobian (any m × n)."""
+    m, n = J.shape
+    U, s, Vt = np.linalg.svd(J)
+    tol = RANK_TOL * max(1.0, float(s[0]) if s.size else 1.0)
+    rank = int(np.sum(s > tol))
+    kappa = float(s[0] / s[rank - 1]) if rank else 0.0
+    w = float(np.prod(s)) if m <= n else 0.0
+    return JacobianAnalysis(
+        J=J, singular_values=s, rank=rank,
+        det=float(np.linalg.det(J)) if m == n else None,
+        condition_number=kappa, manipulability=w, singular=rank < min(m, n),
+        task_directions=U[:, rank:].T.copy(), null_space=Vt[rank:].copy(), U=U, Vt=Vt,
+    )
+
+
+def manipulability(robot: Robot, q, task: str | None = None) -> float:
+    """w(q) = √det(J·Jᵀ) of the tool Jacobian restricted to the task rows."""
+    J = tool_jacobian(robot, forward(robot, _check_q(robot, q)))
+    return analyze(J[list(task_rows(task, robot))]).manipulability
+
+
+def _linear_block(J: np.ndarray, rows: tuple[int, ...]) -> tuple[np.ndarray, list[int]]:
+    lin = [r for r in rows if r < 3] or [0, 1, 2]
+    return J[lin], lin
+
+
+def velocity_ellipsoid(J: np.ndarray, center, rows: tuple[int, ...] = (0, 1, 2)) -> Ellipsoid:
+    """Image of ‖q̇‖ ≤ 1 by the linear rows of J among ``rows``: axes U_i, radii σ_i (m/s per unit q̇).
+    With fewer than 3 linear rows (planar task) the missing directions get radius 0."""
+    return _ellipsoid(J, center, rows, force=False)
+
+
+def force_ellipsoid(J: np.ndarray, center, rows: tuple[int, ...] = (0, 1, 2)) -> Ellipsoid:
+    """Forces f with ‖J_Pᵀ f‖ ≤ 1 (unit joint effort): axes U_i, radii 1/σ_i (N per unit τ), capped at
+    ``FORCE_RADIUS_CAP`` along singular directions."""
+    return _ellipsoid(J, center, rows, force=True)
+
+
+def _ellipsoid(J: np.ndarray, center, rows: tuple[int, ...], force: bool) -> Ellipsoid:
+    Jl, lin = _linear_block(J, rows)
+    U, s, _ = np.linalg.svd(Jl)
+    sig = np.zeros(len(lin))
+    sig[: s.size] = s
+    axes = np.zeros((3, 3))
+    axes[np.ix_(range(len(lin)), lin)] = U.T     # rows: axes in world coordinates
+    radii = np.zeros(3)
+    if force:
+        radii[: len(lin)] = np.minimum(1.0 / np.maximum(sig, 1.0 / FORCE_RADIUS_CAP), FORCE_RADIUS_CAP)
+    else:
+        radii[: len(lin)] = sig
+    missing = [k for k in range(3) if k not in lin]
+    for row, k in zip(range(len(lin), 3), missing):
+        axes[row, k] = 1.0
+    return Ellipsoid(np.asarray(center, dtype=float).copy(), axes, radii)
+
+
+# --- statics ------------------------------------------------------------------------------
+
+def statics(robot: Robot, q, wrench) -> np.ndarray:
+    """τ = Jᵀ·F (n,): the joint efforts (N·m or N) with which the tool exerts, at rest, the wrench
+    F = [f; m] (N, N·m, world axes, moment about O_{n+1}) on the environment (virtual work, ch. 6 §4)."""
+    F = np.asarray(wrench, dtype=float).reshape(-1)
+    if F.shape != (6,) or not np.all(np.isfinite(F)):
+        raise ModelInputError("wrench", "a wrench is 6 finite numbers [f_x, f_y, f_z, m_x, m_y, m_z]")
+    return geometric_jacobian(robot, q).T @ F
+
+
+# --- inverse differential model -------------------------------------------------------------
+
+MDI_METHODS = ("inverse", "pinv", "weighted", "dls")
+SECONDARY_OBJECTIVES = ("joint_limits", "manipulability")
+
+
+@dataclass(frozen=True)
+class MDIResult:
+    """q̇ (n,), residual ẋ − J·q̇ (m,), compatible: rank([J | ẋ]) = rank(J) (an exact solution exists)."""
+
+    qdot: np.ndarray
+    residual: np.ndarray
+    compatible: bool
+    note: str = ""
+
+
+def pseudo_inverse(J: np.ndarray) -> np.ndarray:
+    """J⁺ = V·Σ⁺·Uᵀ (SVD; singular values under the rank tolerance are dropped)."""
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
+    tol = RANK_TOL * max(1.0, float(s[0]) if s.size else 1.0)
+    inv = np.where(s > tol, 1.0 / np.where(s > tol, s, 1.0), 0.0)
+    return (Vt.T * inv) @ U.T
+
+
+def damped_inverse(J: np.ndarray, damping: float) -> np.ndarray:
+    """J_DLS = Jᵀ(J·Jᵀ + μ²I)⁻¹ = V·diag(σ/(σ² + μ²))·Uᵀ: bounded by 1/(2μ) at any configuration."""
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
+    return (Vt.T * (s / (s * s + damping * damping))) @ U.T
+
+
+def _weights_matrix(weights, n: int) -> np.ndarray:
+    W = np.asarray(weights, dtype=float)
+    if W.shape == (n,):
+        W = np.diag(W)
+    if W.shape != (n, n) or not np.all(np.isfinite(W)):
+        raise ModelInputError("weights", f"W is {n} positive weights or an {n}×{n} symmetric positive matrix")
+    if not np.allclose(W, W.T) or np.linalg.eigvalsh(W).min() <= 0:
+        raise ModelInputError("weights", "W must be symmetric positive definite")
+    return W
+
+
+def weighted_pseudo_inverse(J: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """J_W⁺ = W⁻¹Jᵀ(J·W⁻¹·Jᵀ)⁻¹, minimising q̇ᵀ·W·q̇ under J·q̇ = ẋ; computed as W^{-½}(J·W^{-½})⁺."""
+    vals, vecs = np.linalg.eigh(W)
+    W_inv_half = (vecs / np.sqrt(vals)) @ vecs.T
+    return W_inv_half @ pseudo_inverse(J @ W_inv_half)
+
+
+def joint_limit_gradient(robot: Robot, q) -> np.ndarray:
+    """q̇_0 = −∇H of H(q) = Σ ((q_i − q̄_i)/(q_max,i − q_min,i))²: pushes each joint to its mid-range q̄_i."""
+    q = _check_q(robot, q)
+    lo, hi = robot.q_lower, robot.q_upper
+    span = np.maximum(hi - lo, 1e-9)
+    return -2.0 * (q - 0.5 * (lo + hi)) / span**2
+
+
+def manipulability_gradient(robot: Robot, q, task: str | None = None) -> np.ndarray:
+    """∇w(q) by central differences of ``manipulability`` (step ``GRADIENT_STEP``)."""
+    q = _check_q(robot, q)
+    grad = np.zeros(robot.dof)
+    for i in range(robot.dof):
+        dq = np.zeros(robot.dof)
+        dq[i] = GRADIENT_STEP
+        grad[i] = (manipulability(robot, q + dq, task) - manipulability(robot, q - dq, task)) / (2 * GRADIENT_STEP)
+    return grad
+
+
+def secondary_velocity(robot: Robot, q, objective: str, gain: float = 1.0, task: str | None = None) -> np.ndarray:
+    """q̇_0 of a named secondary objective: "joint_limits" (−∇H) or "manipulability" (+∇w), times ``gain``."""
+    if objective == "joint_limits":
+        return gain * joint_limit_gradient(robot, q)
+    if objective == "manipulability":
+        return gain * manipulability_gradient(robot, q, task)
+    raise ModelInputError("qdot0", f"unknown secondary objective {objective!r}; known: "
+                          + ", ".join(SECONDARY_OBJECTIVES))
+
+
+def solve_mdi(J: np.ndarray, xdot, method: str = "pinv", weights=None, damping: float = 0.05,
+              qdot0=None) -> MDIResult:
+    """q̇ = K(q)·ẋ (+ (I − K·J)·q̇_0) for the task Jacobian J (m, n) and the task velocity ẋ (m,).
+
+    K: "inverse" J⁻¹ (square J; at a singularity J⁺ is used and said), "pinv" J⁺, "weighted" J_W⁺ with
+    ``weights`` W, "dls" J_DLS with damping μ. The null-space term (I − K·J)·q̇_0 (q̇_0 (n,)) leaves
+    J·q̇ unchanged (it is exact for "inverse", "pinv" and "weighted"; with "dls" the projector of J⁺ is used).
+    """
+    m, n = J.shape
+    xdot = np.asarray(xdot, dtype=float).reshape(-1)
+    if xdot.shape != (m,) or not np.all(np.isfinite(xdot)):
+        raise ModelInputError("xdot", f"ẋ has {m} finite values for this task, got {xdot.size}")
+    note = ""
+    if method == "inverse":
+        if m != n:
+            raise ModelInputError("method", f"J is {m}×{n}: the inverse needs a square J (use pinv, weighted or dls)")
+        info = analyze(J)
+        if info.singular:
+            K, note = pseudo_inverse(J), "J is singular: J⁺ used instead of J⁻¹"
+        else:
+            K = np.linalg.inv(J)
+    elif method == "pinv":
+        K = pseudo_inverse(J)
+    elif method == "weighted":
+        K = weighted_pseudo_inverse(J, _weights_matrix(np.ones(n) if weights is None else weights, n))
+    elif method == "dls":
+        if not (math.isfinite(damping) and damping > 0):
+            raise ModelInputError("damping", "μ must be a positive number")
+        K = damped_inverse(J, damping)
+    else:
+        raise ModelInputError("method", f"unknown method {method!r}; known: " + ", ".join(MDI_METHODS))
+    qdot = K @ xdot
+    if qdot0 is not None:
+        z = np.asarray(qdot0, dtype=float).reshape(-1)
+        if z.shape != (n,) or not np.all(np.isfinite(z)):
+            raise ModelInputError("qdot0", f"q̇_0 has {n} finite values")
+        P = K if method in ("inverse", "pinv", "weighted") else pseudo_inverse(J)
+        qdot = qdot + z - P @ (J @ z)
+    residual = xdot - J @ qdot
+    rank_j = analyze(J).rank
+    rank_aug = analyze(np.column_stack([J, xdot])).rank if np.any(xdot) else rank_j
+    return MDIResult(qdot, residual, rank_aug == rank_j, note)

@@ -1,0 +1,221 @@
+"""Closed-form inverse geometric models (MGI, chapter 4), recognised from the structure of the DHM table.
+
+A family is recognised from σ_i, α_{i-1}, a_{i-1}, r_i only, so a user's own table of the same structure
+is solved like the preset. Each solver returns *every* candidate q (n,) built from the equation types of
+``server.models.equations``; the caller checks each one with the forward model.
+
+Families
+    ``parallel``  all α_{i-1} ∈ {0, π} (every z_i parallel to z_0), 2 or 3 revolute joints and at most one
+        prismatic joint: planar 2R (task x, y), planar 3R (x, y, yaw), RRP (x, y, z), SCARA RRPR
+        (x, y, z, yaw). Revolute joint k turns the chain about z_0 by ψ_k = ±θ_k (sign of z_k·z_0); the
+        constant links between two revolute joints reduce the plane problem to a type 6 (two-link arm);
+        the prismatic joint gives z directly.
+    ``wrist``  six joints ending in a spherical wrist (a_4 = r_5 = a_5 = 0, |sin α_4| = |sin α_5| = 1,
+        joints 4–6 revolute), a shoulder with |sin α_1| = 1, and either a revolute elbow parallel to the
+        shoulder (α_2 = 0, a_2 ≠ 0: Puma 560, Stäubli TX2-60, up to 8 solutions) or a prismatic arm with
+        |sin α_2| = 1 (RRPRRR / Stanford, up to 4 solutions in range). The wrist centre O_4 depends on
+        q_1..q_3 only: q_1 from a type 1, (q_2, q_3) from a type 6 (revolute elbow) or a type 3 / sum of
+        squares (prismatic arm); then R_{3,6} = R_{0,3}ᵀ·R_{0,6} gives q_5 (type 1), q_4 and q_6 (type 2).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from server.models import equations as eq
+from server.models.geometric import dhm_transform
+from server.models.robot import Robot
+from server.models.spatial import inverse_transform, rot_x, rot_z
+
+ANGLE_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class ClosedForm:
+    """A recognised family: its name, the task it solves (``differential.TASKS``) and a short description."""
+
+    family: str
+    task: str
+    description: str
+
+
+def _is(angle: float, value: float) -> bool:
+    return abs(math.remainder(angle - value, 2 * math.pi)) < ANGLE_TOL
+
+
+def recognise(robot: Robot) -> ClosedForm | None:
+    """The closed-form family of ``robot`` from its DHM table, or None when there is none."""
+    joints = robot.joints
+    if all(_is(j.alpha, 0.0) or _is(j.alpha, math.pi) for j in joints):
+        n_rev = sum(1 for j in joints if not j.sigma)
+        n_pri = len(joints) - n_rev
+        flat_prismatic = all(abs(j.theta) < ANGLE_TOL for j in joints if j.sigma)
+        if joints[0].sigma == 0 and n_rev in (2, 3) and n_pri <= 1 and flat_prismatic:
+            task = {(2, 0): "planar", (3, 0): "planar_pose", (2, 1): "position", (3, 1): "position_yaw"}[(n_rev, n_pri)]
+            return ClosedForm("parallel", task, f"parallel axes, {robot.structure}: planar two-link arm (type 6)")
+    if robot.dof == 6 and robot.structure in ("RRRRRR", "RRPRRR"):
+        j = joints
+        wrist = (abs(j[4].a) < ANGLE_TOL and abs(j[4].r) < ANGLE_TOL and abs(j[5].a) < ANGLE_TOL
+                 and abs(abs(math.sin(j[4].alpha)) - 1) < ANGLE_TOL and abs(abs(math.sin(j[5].alpha)) - 1) < ANGLE_TOL)
+        shoulder = abs(abs(math.sin(j[1].alpha)) - 1) < ANGLE_TOL
+        if j[2].sigma == 0:
+            elbow = _is(j[2].alpha, 0.0) and abs(j[2].a) > ANGLE_TOL
+        else:
+            elbow = abs(abs(math.sin(j[2].alpha)) - 1) < ANGLE_TOL
+        if wrist and shoulder and elbow:
+            return ClosedForm("wrist", "full", f"{robot.structure} with a spherical wrist (types 1, 6/3, 2)")
+    return None
+
+
+# --- parallel-axes chains -----------------------------------------------------------------------
+
+def _solve_parallel(robot: Robot, T: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
+    """Parallel-axes chains: plane problem as a two-link arm (type 6), z from the prismatic joint."""
+    Tl = inverse_transform(robot.base) @ T           # target in R_0
+    joints = robot.joints
+    n = len(joints)
+    sign = []                                        # s_i = z_i·z_0 = ±1
+    s = 1.0
+    for jt in joints:
+        s *= 1.0 if _is(jt.alpha, 0.0) else -1.0
+        sign.append(s)
+    rev = [i for i, jt in enumerate(joints) if not jt.sigma]
+    pri = [i for i, jt in enumerate(joints) if jt.sigma]
+    # Links in the plane: a_{i-1} lies along x_{i-1}, whose direction is fixed between revolute joints.
+    # P_xy = L_0 + Rz(Ψ_1)·L_1 + Rz(Ψ_2)·L_2 (+ Rz(Ψ_3)·L_3), Ψ_k = ψ_1 + … + ψ_k, ψ_k = s_k·θ_k.
+    links = [np.zeros(2) for _ in range(len(rev) + 1)]
+    for i, jt in enumerate(joints):
+        k = sum(1 for r in rev if r < i)             # revolute joints before joint i
+        links[k][0] += jt.a
+    tool = robot.tool
+    links[-1] += np.array([tool[0, 3], sign[-1] * tool[1, 3]])
+    # Tool x axis in the plane, relative to x_n: yaw offset of the tool.
+    tool_yaw = math.atan2(sign[-1] * tool[1, 0], tool[0, 0])
+    p = Tl[:3, 3]
+    target = p[:2] - links[0]
+    psi_sets: list[list[float]] = []
+    if len(rev) == 3:
+        yaw = math.atan2(Tl[1, 0], Tl[0, 0]) - tool_yaw      # Ψ_3
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        target = target - np.array([c * links[3][0] - s_ * links[3][1], s_ * links[3][0] + c * links[3][1]])
+        pairs = _two_link(links[1], links[2], target, free_first=sign[rev[0]] * (free[rev[0]] + joints[rev[0]].theta))
+        for psi1, psi2 in pairs:
+            psi_sets.append([psi1, psi2, yaw - psi1 - psi2])
+    else:
+        pairs = _two_link(links[1], links[2], target, free_first=sign[rev[0]] * (free[rev[0]] + joints[rev[0]].theta))
+        psi_sets = [[a, b] for a, b in pairs]
+    out = []
+    for psis in psi_sets:
+        q = np.array(free, dtype=float)
+        for k, i in enumerate(rev):
+            q[i] = sign[i] * psis[k] - joints[i].theta
+        if pri:
+            i = pri[0]
+            # z of the tool point: Σ s_i·r_i (+ s_i·q_i for the prismatic joint) + s_n·t_z
+            z_const = sum(sign[k] * joints[k].r for k in range(n)) + sign[-1] * tool[2, 3]
+            q[i] = (p[2] - z_const) / sign[i]
+        out.append(q)
+    return out
+
+
+def _two_link(L1: np.ndarray, L2: np.ndarray, target: np.ndarray, free_first: float) -> list[tuple[float, float]]:
+    """World angles (Ψ_1, ψ_2) with Rz(Ψ_1)·(L_1 + Rz(ψ_2)·L_2) = target (type 6, L_1 along x)."""
+    X, Y = float(L1[0]), float(np.hypot(*L2))
+    beta = math.atan2(L2[1], L2[0])
+    if Y < eq.EPS:                                   # the second joint moves nothing in the plane
+        psi1 = math.atan2(target[1], target[0])
+        return [(psi1, 0.0)] if abs(np.hypot(*target) - X) < 1e-9 else []
+    return [(a, b - beta) for a, b in eq.type6(X, Y, float(target[0]), float(target[1]), free=free_first)]
+
+
+# --- spherical-wrist arms ------------------------------------------------------------------------
+
+def _solve_wrist(robot: Robot, T: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
+    j = robot.joints
+    T06 = inverse_transform(robot.base) @ T @ inverse_transform(robot.tool)
+    # Remove the constant Rot(x, α_0)·Trans(x, a_0) of joint 1: P = A_0⁻¹·O_4.
+    A0 = dhm_transform(j[0].a, j[0].alpha, 0.0, 0.0)
+    centre = T06[:3, 3] - j[5].r * T06[:3, 2]         # O_4 = O_6 − r_6·z_6
+    P = inverse_transform(A0)[:3, :3] @ centre + inverse_transform(A0)[:3, 3]
+    # O_4 in R_3: Rot(x, α_3)·(a_3, 0, r_4)
+    c3 = np.array([j[3].a, -math.sin(j[3].alpha) * j[3].r, math.cos(j[3].alpha) * j[3].r])
+    s1 = math.sin(j[1].alpha)
+    arms: list[tuple[float, float, float]] = []      # (θ_1, θ_2, θ_3 or r_3 total)
+    if j[2].sigma == 0:
+        p2z = c3[2] + j[2].r                         # O_4 in R_2, z: constant (α_2 = 0)
+    else:
+        s2a = math.sin(j[2].alpha)
+        c3r = np.array([math.cos(j[2].theta) * c3[0] - math.sin(j[2].theta) * c3[1],
+                        math.sin(j[2].theta) * c3[0] + math.cos(j[2].theta) * c3[1]])
+        p2z = s2a * c3r[1]                           # constant (θ_3 fixed)
+        e = j[2].a + c3r[0]
+    d = -s1 * (p2z + j[1].r)                         # O_4 in R_1, y: constant
+    for th1 in eq.type1(P[1], -P[0], d, free=free[0] + j[0].theta):
+        U = math.cos(th1) * P[0] + math.sin(th1) * P[1] - j[1].a
+        V = (P[2] - j[0].r) / s1
+        if j[2].sigma == 0:
+            X, Y = j[2].a, math.hypot(c3[0], c3[1])
+            beta = math.atan2(c3[1], c3[0])
+            for th2, th23 in eq.type6(X, Y, U, V, free=free[1] + j[1].theta):
+                arms.append((th1, th2, th23 - beta))
+        else:
+            # (U, V) = Rz(θ_2)·(e, p2y), p2y = −sin α_2·(c3z + r_3 + q_3): e = 0 is the course's type 3.
+            if abs(e) < eq.EPS:
+                for th2, p2y in eq.type3(-1.0, U, 1.0, V):
+                    arms.append((th1, th2, -p2y / s2a - c3[2]))
+            else:
+                rho2 = U * U + V * V - e * e
+                if rho2 < -1e-12:
+                    continue
+                for p2y in {math.sqrt(max(rho2, 0.0)), -math.sqrt(max(rho2, 0.0))}:
+                    for th2 in eq.type2(-p2y, e, U, e, p2y, V):
+                        arms.append((th1, th2, -p2y / s2a - c3[2]))
+    out = []
+    s4, s5 = math.sin(j[4].alpha), math.sin(j[5].alpha)
+    # R_{0,3} = Rx(α_0)·Rz(θ_1)·Rx(α_1)·Rz(θ_2)·Rx(α_2)·Rz(θ_3) (translations do not turn the frames)
+    Rx0, Rx1, Rx2 = rot_x(j[0].alpha), rot_x(j[1].alpha), rot_x(j[2].alpha)
+    W = rot_x(j[3].alpha).T
+    R06 = T06[:3, :3]
+    if not arms:
+        return out
+    arm = np.array(arms)                                 # (k, 3): θ_1, θ_2, θ_3 or r_3
+    th3 = arm[:, 2] if j[2].sigma == 0 else np.full(len(arms), j[2].theta)
+    R03 = Rx0 @ _rz_batch(arm[:, 0]) @ Rx1 @ _rz_batch(arm[:, 1]) @ Rx2 @ _rz_batch(th3)
+    Ms = (W @ np.swapaxes(R03, 1, 2) @ R06).tolist()   # each = Rz(θ4)·Rx(α4)·Rz(θ5)·Rx(α5)·Rz(θ6)
+    f = [float(v) for v in free]
+    for (th1, th2, x3), M in zip(arms, Ms):
+        q = [th1 - j[0].theta, th2 - j[1].theta, x3 - (j[2].theta if j[2].sigma == 0 else j[2].r)]
+        c5 = min(1.0, max(-1.0, -s4 * s5 * M[2][2]))
+        for th5 in eq.type1(1.0, 0.0, c5):
+            sth5 = math.sin(th5)
+            if abs(sth5) < 1e-9:                         # wrist singular: keep θ_4, solve θ_6
+                th4 = f[3] + j[3].theta
+                K = rot_x(j[4].alpha) @ rot_z(th5) @ rot_x(j[5].alpha)
+                N = K.T @ rot_z(th4).T @ np.array(M)
+                th6 = math.atan2(N[1, 0], N[0, 0])
+            else:
+                th4s = eq.type2(0.0, s5 * sth5, M[0][2], s5 * sth5, 0.0, M[1][2])
+                th6s = eq.type2(0.0, s4 * sth5, M[2][0], -s4 * sth5, 0.0, M[2][1])
+                if not th4s or not th6s:
+                    continue
+                th4, th6 = th4s[0], th6s[0]
+            out.append(np.array([*q, th4 - j[3].theta, th5 - j[4].theta, th6 - j[5].theta]))
+    return out
+
+
+def _rz_batch(angles: np.ndarray) -> np.ndarray:
+    """Rot(z, θ_k) for each angle, (k, 3, 3) (the batched form of ``spatial.rot_z``)."""
+    c, s = np.cos(angles), np.sin(angles)
+    R = np.zeros((angles.size, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
+    return R
+
+
+def candidates(robot: Robot, form: ClosedForm, T: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
+    """Every closed-form candidate q reaching world → tool ``T`` (unchecked); ``free`` fills the joints a
+    singular case leaves undetermined (and the joints a family does not solve)."""
+    if form.family == "parallel":
+        return _solve_parallel(robot, T, free)
+    return _solve_wrist(robot, T, free)

@@ -1,0 +1,294 @@
+"""Inverse geometric model (MGI, chapters 4 and 6 §4c): closed form (all solutions) and numeric.
+
+    solve_ik(robot, T_target, method=None, q0=None, tolerance=1e-9, max_iterations=None,
+             restarts=40, task=None, seed=0) -> IKResult
+
+``T_target`` (4, 4) is the wanted world → tool frame R_{n+1}. ``task`` (names of ``differential.TASKS``:
+"full", "position_yaw", "position", "planar_pose", "planar"; default: the robot's ``default_task``) says
+which coordinates must match. ``method``:
+
+* "analytic": closed form of ``inverse_closed_form`` (recognised from the DHM table) → every solution
+  within the joint limits, each checked by the forward model; ``q`` is the one closest to ``q0``.
+* "newton":   q_{k+1} = q_k + J⁻¹·e  (J⁺·e when J is not square or singular)
+* "gradient": q_{k+1} = q_k + α_k·Jᵀ·e, α_k = (eᵀJJᵀe)/‖JJᵀe‖² (the best step along Jᵀe)
+* "pinv":     q_{k+1} = q_k + J⁺·e (SVD, truncated at the rank)
+* "dls":      Levenberg–Marquardt q_{k+1} = q_k + (JᵀJ + λ_k I)⁻¹Jᵀ·e, λ_k = 0.05‖e‖² + λ_0
+Default: "analytic" when the robot has a closed form for the task, else "dls".
+
+e is the task error [p_d − p; θ·u] (θ·u the rotation vector of R_d·Rᵀ, world axes) restricted to the
+task rows; J the world Jacobian of the tool point, same rows. Every numeric iterate is kept within the
+joint limits (revolute joints with a 2π range wrap, others are clipped). A numeric solve runs at most
+``max_iterations`` per attempt, then restarts from a random q within the limits (``restarts`` times,
+``seed`` fixed: reproducible); the whole solve is bounded by ``limits.MAX_ITERATIONS`` iterations.
+Nothing raises for an unreachable target: ``converged`` is False and ``reason`` says why.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg.lapack import dposv
+
+from server.models import inverse_closed_form as closed
+from server.models.differential import TASKS, default_task, pseudo_inverse, task_rows, tool_pose_and_jacobian
+from server.models.errors import ModelInputError
+from server.models.geometric import check_configuration, tool_transform
+from server.models.limits import MAX_ITERATIONS, MAX_RESTARTS
+from server.models.robot import Robot
+from server.models.spatial import check_rotation
+
+METHODS = ("analytic", "newton", "gradient", "pinv", "dls")
+#: Default iterations per attempt of each numeric method.
+DEFAULT_ITERATIONS = {"newton": 60, "gradient": 2000, "pinv": 60, "dls": 100}
+#: Levenberg–Marquardt damping λ_k = LM_GAIN·‖e‖² + LM_DAMPING (m², rad²): strong far from the target,
+#: vanishing near it (quadratic convergence at the end); the gain was tuned on the Puma 560 bench.
+LM_GAIN = 0.05
+LM_DAMPING = 1e-12
+#: Largest joint step of one numeric iteration (rad or m): keeps Newton sane near singularities.
+MAX_STEP = 1.0
+#: Task error accepted for a closed-form solution checked by the forward model.
+ANALYTIC_CHECK_TOL = 1e-7
+
+
+@dataclass
+class IKResult:
+    """Answer of the MGI. ``q`` (n,) best configuration; ``solutions`` every solution found (analytic:
+    all within limits; numeric: the converged one, or none); ``iterations`` done; ``error`` ‖e‖ of ``q``
+    (m and rad mixed); ``reason`` a sentence; ``history`` ‖e‖ at each numeric iteration, before its step."""
+
+    converged: bool
+    q: np.ndarray
+    solutions: list[np.ndarray]
+    iterations: int
+    error: float
+    reason: str
+    history: list[float] = field(default_factory=list)
+    method: str = ""
+    task: str = "full"
+
+
+# --- task error -----------------------------------------------------------------------------
+
+def pose_error(T: np.ndarray, T_target: np.ndarray) -> np.ndarray:
+    """e = [p_d − p; θ·u] (6,), θ·u = log(R_d·Rᵀ) the rotation vector of the remaining rotation, world axes
+    (θ ∈ [0, π]; pinocchio's log3, well conditioned up to θ = π)."""
+    out = np.empty(6)
+    out[:3] = T_target[:3, 3] - T[:3, 3]
+    out[3:] = pin.log3(T_target[:3, :3] @ T[:3, :3].T)
+    return out
+
+
+def task_error(T: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np.ndarray:
+    """The task rows of ``pose_error``."""
+    return pose_error(T, T_target)[list(rows)]
+
+
+# --- joint limits ---------------------------------------------------------------------------
+
+def _limit_projector(robot: Robot):
+    """q ↦ q within the limits: revolute joints whose range spans 2π wrap, the others are clipped."""
+    lo, hi = robot.q_lower, robot.q_upper
+    wraps = (robot.sigma == 0) & (hi - lo >= 2 * math.pi - 1e-9)
+    if not wraps.any():
+        return lambda q: np.minimum(np.maximum(q, lo), hi)
+
+    def project(q: np.ndarray) -> np.ndarray:
+        q = np.where(wraps, lo + np.mod(q - lo, 2 * math.pi), q)
+        return np.minimum(np.maximum(q, lo), hi)
+    return project
+
+
+def within_limits(robot: Robot, Q: np.ndarray, q_ref: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Each row of Q (m, n) with its revolute angles moved by multiples of 2π into the limits (the
+    representative closest to ``q_ref``): (Q', ok (m,)), ok False where some joint cannot be brought
+    inside its limits."""
+    Q = np.atleast_2d(Q)
+    lo, hi = robot.q_lower - 1e-9, robot.q_upper + 1e-9
+    ref = Q if q_ref is None else q_ref[None, :]
+    rev = robot.sigma == 0
+    two_pi = 2 * math.pi
+    base = np.where(rev, Q + two_pi * np.round((ref - Q) / two_pi), Q)          # (m, n)
+    shifts = np.where(rev, two_pi, 0.0)[None, None, :] * np.array([0.0, -1.0, 1.0])[:, None, None]
+    cand = base[None] + shifts                                                  # (3, m, n)
+    valid = (cand >= lo) & (cand <= hi)
+    ok = valid.any(axis=0).all(axis=1)
+    pick = np.argmax(valid, axis=0)                  # first valid of: base, base − 2π, base + 2π
+    out = np.take_along_axis(cand, pick[None], axis=0)[0]
+    return np.clip(out, robot.q_lower, robot.q_upper), ok
+
+
+def _batch_task_errors(Ts: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np.ndarray:
+    """‖task rows of pose_error(T_k, T_target)‖ for each T_k of Ts (m, 4, 4), vectorised."""
+    R_err = np.einsum("ij,mkj->mik", T_target[:3, :3], Ts[:, :3, :3])
+    v = 0.5 * np.stack([R_err[:, 2, 1] - R_err[:, 1, 2], R_err[:, 0, 2] - R_err[:, 2, 0],
+                        R_err[:, 1, 0] - R_err[:, 0, 1]], axis=1)
+    sin_t = np.linalg.norm(v, axis=1)
+    cos_t = 0.5 * (np.trace(R_err, axis1=1, axis2=2) - 1.0)
+    theta = np.arctan2(sin_t, cos_t)
+    scale = np.where(sin_t > 1e-12, theta / np.where(sin_t > 1e-12, sin_t, 1.0), 1.0)
+    e = np.concatenate([T_target[None, :3, 3] - Ts[:, :3, 3], v * scale[:, None]], axis=1)
+    err = np.linalg.norm(e[:, list(rows)], axis=1)
+    far = cos_t <= -0.99                            # θ near π: the skew part loses the axis
+    for k in np.flatnonzero(far):
+        err[k] = float(np.linalg.norm(task_error(Ts[k], T_target, rows)))
+    return err
+
+
+# --- closed form --------------------------------------------------------------------------------
+
+def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -> IKResult | None:
+    """All closed-form solutions within the joint limits, each checked by the forward model; None when
+    the robot has no closed form for ``task``."""
+    form = closed.recognise(robot)
+    if form is None or form.task != task:
+        return None
+    rows = TASKS[task]
+    raw = closed.candidates(robot, form, T_target, q0)
+    checked: list[np.ndarray] = []
+    errors: list[float] = []
+    reaching = 0
+    best, best_err = q0, math.inf
+    if raw:
+        Q = np.array(raw)
+        errs = _batch_task_errors(np.array([tool_transform(robot, q) for q in Q]), T_target, rows)
+        Q_in, ok = within_limits(robot, Q, q0)
+        for q, err, q_in, inside in zip(Q, errs, Q_in, ok):
+            err = float(err)
+            if err < best_err:
+                best, best_err = q, err
+            if err > ANALYTIC_CHECK_TOL:
+                continue
+            reaching += 1
+            if inside and not any(float(np.max(np.abs(q_in - s))) < 1e-9 for s in checked):
+                checked.append(q_in)
+                errors.append(err)
+    if not checked:
+        reason = ("out of reach: every solution is beyond the joint limits" if reaching
+                  else "out of reach: the target is outside the workspace")
+        # the best pose within the limits: q0, or the closest candidate clipped into the limits
+        poses = [q0, np.clip(best, robot.q_lower, robot.q_upper)]
+        errs = [float(np.linalg.norm(task_error(tool_transform(robot, p), T_target, rows))) for p in poses]
+        k = int(np.argmin(errs))
+        return IKResult(False, poses[k], [], 0, errs[k], reason, [], "analytic", task)
+    order = np.argsort([float(np.linalg.norm(s - q0)) for s in checked])
+    sols = [checked[k] for k in order]
+    n = len(sols)
+    reason = f"{n} solution{'s' if n > 1 else ''} ({form.description})"
+    return IKResult(True, sols[0], sols, 0, errors[order[0]], reason, [], "analytic", task)
+
+
+def has_closed_form(robot: Robot, task: str | None = None) -> bool:
+    """True when ``inverse_closed_form`` solves this robot for ``task`` (default: its default task)."""
+    form = closed.recognise(robot)
+    return form is not None and form.task == (task or default_task(robot))
+
+
+# --- numeric --------------------------------------------------------------------------------
+
+def _step(method: str, J: np.ndarray, e: np.ndarray) -> np.ndarray:
+    if method == "newton":
+        if J.shape[0] == J.shape[1]:
+            try:
+                return np.linalg.solve(J, e)
+            except np.linalg.LinAlgError:
+                pass
+        return pseudo_inverse(J) @ e
+    if method == "pinv":
+        return pseudo_inverse(J) @ e
+    if method == "gradient":
+        g = J.T @ e
+        Jg = J @ g
+        denom = float(Jg @ Jg)
+        return g * (float(e @ Jg) / denom) if denom > 0 else g
+    A = J.T @ J                                            # dls / Levenberg–Marquardt
+    A.flat[:: A.shape[0] + 1] += LM_GAIN * float(e @ e) + LM_DAMPING
+    _, dq, info = dposv(A, J.T @ e)                        # A is symmetric positive definite: Cholesky
+    return dq if info == 0 else np.linalg.lstsq(A, J.T @ e, rcond=None)[0]
+
+
+def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, task: str,
+               tolerance: float, max_iterations: int, restarts: int, seed: int = 0) -> IKResult:
+    """Iterate ``method`` from q0, then from random starts within the limits, until ‖e‖ ≤ tolerance."""
+    rows = list(TASKS[task])
+    full = len(rows) == 6
+    project = _limit_projector(robot)
+    rng = np.random.default_rng(seed)
+    history: list[float] = []
+    best_q, best_err = project(q0.copy()), math.inf
+    total = 0
+    for attempt in range(restarts + 1):
+        q = project(q0.copy()) if attempt == 0 else rng.uniform(robot.q_lower, robot.q_upper)
+        stall, last = 0, math.inf
+        for _ in range(max_iterations):
+            if total >= MAX_ITERATIONS:
+                break
+            T, J = tool_pose_and_jacobian(robot, q)
+            e = pose_error(T, T_target)
+            if not full:
+                e, J = e[rows], J[rows]
+            err = math.sqrt(float(e @ e))
+            if err < best_err:
+                best_q, best_err = q.copy(), err
+            if err <= tolerance:
+                return IKResult(True, q, [q.copy()], total, err,
+                                f"converged in {total} iterations" + (f" after {attempt} restarts" if attempt else ""),
+                                history, method, task)
+            stall = stall + 1 if err > 0.999 * last else 0
+            if stall >= 8:
+                break
+            last = err
+            dq = _step(method, J, e)
+            big = float(np.max(np.abs(dq))) if dq.size else 0.0
+            if big > MAX_STEP:
+                dq *= MAX_STEP / big
+            q = project(q + dq)
+            total += 1
+            history.append(err)
+        if total >= MAX_ITERATIONS:
+            break
+    reason = (f"not converged after {total} iterations and {restarts} restarts: the target seems out of reach "
+              f"(best task error {best_err:.3g})")
+    return IKResult(False, best_q, [], total, best_err, reason, history, method, task)
+
+
+# --- entry point ----------------------------------------------------------------------------------
+
+def _check_target(T_target) -> np.ndarray:
+    T = np.asarray(T_target, dtype=float)
+    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        raise ModelInputError("target.T", "T is a 4×4 matrix of finite numbers")
+    if float(np.max(np.abs(T[3] - (0.0, 0.0, 0.0, 1.0)))) > 1e-9:
+        raise ModelInputError("target.T", "the last row of a homogeneous matrix is [0, 0, 0, 1]")
+    check_rotation(T[:3, :3], "target.T")
+    return T
+
+
+def solve_ik(robot: Robot, T_target, method: str | None = None, q0=None, tolerance: float = 1e-9,
+             max_iterations: int | None = None, restarts: int = 40, task: str | None = None,
+             seed: int = 0) -> IKResult:
+    """The MGI of ``robot`` for the world → tool frame ``T_target``: see the module docstring."""
+    T = _check_target(T_target)
+    task = task or default_task(robot)
+    task_rows(task)
+    q0 = robot.q_home() if q0 is None else check_configuration(robot, q0, "q0")
+    if method is None:
+        method = "analytic" if has_closed_form(robot, task) else "dls"
+    if method not in METHODS:
+        raise ModelInputError("method", f"unknown method {method!r}; known: " + ", ".join(METHODS))
+    if not (math.isfinite(tolerance) and tolerance > 0):
+        raise ModelInputError("tolerance", "the tolerance is a positive number")
+    if not 0 <= restarts <= MAX_RESTARTS:
+        raise ModelInputError("restarts", f"restarts is in 0..{MAX_RESTARTS}")
+    if method == "analytic":
+        result = analytic_ik(robot, T, q0, task)
+        if result is None:
+            e = float(np.linalg.norm(task_error(tool_transform(robot, q0), T, TASKS[task])))
+            return IKResult(False, q0, [], 0, e, f"no closed-form MGI for {robot.structure} and task {task!r}: "
+                            "use a numeric method (newton, gradient, pinv, dls)", [], "analytic", task)
+        return result
+    iterations = DEFAULT_ITERATIONS[method] if max_iterations is None else int(max_iterations)
+    if not 1 <= iterations <= MAX_ITERATIONS:
+        raise ModelInputError("max_iterations", f"max_iterations is in 1..{MAX_ITERATIONS}")
+    return numeric_ik(robot, T, method, q0, task, tolerance, iterations, restarts, seed)

@@ -1,0 +1,156 @@
+"""MGI: every closed-form solution reproduces its target and the set equals what a numeric solver finds
+from many seeds; numeric methods converge on reachable targets, respect the limits, and report the
+unreachable ones within their bounds."""
+import math
+
+import numpy as np
+import pytest
+
+from server.models import inverse_closed_form as closed
+from server.models.geometric import tool_transform
+from server.models.inverse_geometric import pose_error, solve_ik, task_error
+from server.models.differential import TASKS
+from server.models.limits import MAX_ITERATIONS
+from server.models.robot import load_robot, robot_from_dict
+
+ANALYTIC = {"planar_2r": 2, "planar_3r": 2, "rrp": 2, "scara": 2, "rrprrr": 4, "puma560": 8, "tx2_60": 8}
+
+
+def _targets(robot, count, seed=11):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        q = rng.uniform(robot.q_lower, robot.q_upper)
+        yield q, tool_transform(robot, q)
+
+
+def _same_q(robot, a, b, tol=1e-6):
+    diff = a - b
+    diff = np.where(robot.sigma == 0, np.remainder(diff + math.pi, 2 * math.pi) - math.pi, diff)
+    return np.max(np.abs(diff)) < tol
+
+
+@pytest.mark.parametrize("robot_id,max_solutions", ANALYTIC.items())
+def test_every_analytic_solution_reproduces_its_target(robot_id, max_solutions):
+    robot = load_robot(robot_id)
+    assert closed.recognise(robot) is not None
+    for q, T in _targets(robot, 15):
+        res = solve_ik(robot, T, "analytic")
+        assert res.converged, res.reason
+        assert 1 <= len(res.solutions) <= max_solutions
+        rows = TASKS[res.task]
+        for s in res.solutions:
+            assert np.all(s >= robot.q_lower - 1e-9) and np.all(s <= robot.q_upper + 1e-9)
+            assert np.linalg.norm(task_error(tool_transform(robot, s), T, rows)) < 1e-8
+        if res.task == "full" or robot_id in ("planar_2r", "planar_3r"):
+            assert any(_same_q(robot, s, q) for s in res.solutions)   # the generating q is found
+
+
+def test_puma_and_tx2_have_eight_solutions_before_joint_limits():
+    for robot_id in ("puma560", "tx2_60"):
+        robot = load_robot(robot_id)
+        form = closed.recognise(robot)
+        for _, T in _targets(robot, 10):
+            raw = closed.candidates(robot, form, T, robot.q_home())
+            assert len(raw) == 8
+            for q in raw:
+                assert np.linalg.norm(pose_error(tool_transform(robot, q), T)) < 1e-9
+            assert not any(_same_q(robot, raw[i], raw[k]) for i in range(8) for k in range(i))
+
+
+@pytest.mark.parametrize("robot_id", ["puma560", "rrprrr", "scara"])
+def test_analytic_set_matches_a_many_seed_numeric_search(robot_id):
+    robot = load_robot(robot_id)
+    q_true, T = next(_targets(robot, 1, seed=4))
+    analytic = solve_ik(robot, T, "analytic").solutions
+    rng = np.random.default_rng(0)
+    found = []
+    for _ in range(120):
+        res = solve_ik(robot, T, "dls", q0=rng.uniform(robot.q_lower, robot.q_upper), restarts=0,
+                       task=solve_ik(robot, T, "analytic").task)
+        if res.converged and not any(_same_q(robot, res.q, f, 1e-5) for f in found):
+            found.append(res.q)
+    assert all(any(_same_q(robot, f, a, 1e-5) for a in analytic) for f in found)   # nothing beyond the set
+    assert len(found) == len(analytic)                                              # and the whole set
+
+
+def test_a_users_own_table_of_the_same_structure_is_solved():
+    puma = load_robot("puma560").to_dict()
+    mine = dict(puma, name="my 6R")
+    joints = [dict(j) for j in puma["joints"]]
+    joints[2]["a"] = 0.55            # other link lengths and offsets, same structure
+    joints[2]["r"] = 0.12
+    joints[3]["r"] = 0.37
+    joints[0]["r"] = 0.6
+    mine["joints"] = joints
+    robot = robot_from_dict(mine)
+    assert closed.recognise(robot).family == "wrist"
+    for q, T in _targets(robot, 5):
+        res = solve_ik(robot, T)
+        assert res.method == "analytic" and res.converged
+        assert any(_same_q(robot, s, q) for s in res.solutions)
+    planar = robot_from_dict({"name": "my 2R", "joints": [{"sigma": 0, "r": 0.1}, {"sigma": 0, "a": 1.2}],
+                              "tool": {"xyz": [0.5, 0.2, 0.0], "rpy": [0, 0, 0]}})
+    q = np.array([0.7, -1.1])
+    res = solve_ik(planar, tool_transform(planar, q))
+    assert res.method == "analytic" and len(res.solutions) == 2 and any(_same_q(planar, s, q) for s in res.solutions)
+
+
+def test_analytic_at_a_wrist_singularity():
+    robot = load_robot("puma560")
+    q = np.array([0.2, -0.5, 0.3, 0.4, 0.0, 0.1])           # q5 = 0: z4 and z6 aligned
+    T = tool_transform(robot, q)
+    res = solve_ik(robot, T, "analytic", q0=q)
+    assert res.converged and np.linalg.norm(pose_error(tool_transform(robot, res.q), T)) < 1e-9
+
+
+def test_analytic_out_of_reach_is_a_stated_answer():
+    robot = load_robot("puma560")
+    T = np.eye(4)
+    T[:3, 3] = [3.0, 0.0, 0.0]
+    res = solve_ik(robot, T, "analytic")
+    assert not res.converged and "out of reach" in res.reason and res.solutions == []
+    assert np.all(np.isfinite(res.q)) and math.isfinite(res.error)
+
+
+@pytest.mark.parametrize("method", ["newton", "pinv", "dls"])
+@pytest.mark.parametrize("robot_id", ["puma560", "ur5", "panda", "prrrrp"])
+def test_numeric_ik_converges_on_reachable_targets_within_limits(robot_id, method):
+    robot = load_robot(robot_id)
+    for _, T in _targets(robot, 4, seed=21):
+        res = solve_ik(robot, T, method, q0=robot.q_home())
+        assert res.converged, res.reason
+        assert res.error <= 1e-9 and len(res.history) == res.iterations
+        assert np.all(res.q >= robot.q_lower) and np.all(res.q <= robot.q_upper)
+        rows = TASKS[res.task]
+        assert np.linalg.norm(task_error(tool_transform(robot, res.q), T, rows)) < 1e-8
+
+
+def test_gradient_method_converges_on_a_planar_arm():
+    robot = load_robot("planar_2r")
+    q = np.array([0.4, 1.2])
+    res = solve_ik(robot, tool_transform(robot, q), "gradient", q0=[0.0, 0.5], tolerance=1e-7)
+    assert res.converged and res.history[0] > res.history[-1]
+
+
+def test_numeric_out_of_reach_is_bounded_and_reported():
+    robot = load_robot("ur5")
+    T = np.eye(4)
+    T[:3, 3] = [4.0, 0.0, 0.0]
+    res = solve_ik(robot, T, "dls", max_iterations=50, restarts=5)
+    assert not res.converged and "out of reach" in res.reason
+    assert res.iterations <= 6 * 50 <= MAX_ITERATIONS
+    assert np.all(np.isfinite(res.q))
+
+
+def test_warm_started_solve_follows_a_small_target_motion():
+    robot = load_robot("panda")
+    q = robot.q_home() + 0.2
+    T = tool_transform(robot, q)
+    T[:3, 3] += [0.01, -0.005, 0.0]
+    res = solve_ik(robot, T, "dls", q0=q, restarts=0)
+    assert res.converged and res.iterations < 10 and np.linalg.norm(res.q - q) < 0.2
+
+
+def test_default_method_is_analytic_where_it_exists():
+    assert solve_ik(load_robot("puma560"), tool_transform(load_robot("puma560"), np.zeros(6))).method == "analytic"
+    assert solve_ik(load_robot("ur5"), tool_transform(load_robot("ur5"), np.full(6, 0.3))).method == "dls"
