@@ -1,0 +1,127 @@
+"""The state of one browser tab of the lab, and the contract every panel follows.
+
+One :class:`LabSession` exists per connected browser tab (viser client); the app creates it in
+``server.on_client_connect``. Two tabs therefore hold independent robots and configurations.
+
+What a session holds
+    ``client``    the viser ``ClientHandle``: ``client.gui`` for widgets, ``client.scene`` for 3D.
+    ``robot``     the current ``server.models.robot.Robot`` (never edited in place: it is frozen;
+                  build a new one with ``robot_from_dict`` / ``with_joints`` and call ``set_robot``).
+    ``q``         the joint configuration, ``np.ndarray`` of shape (n,), SI units
+                  (rad for a revolute joint σ_i = 0, m for a prismatic joint σ_i = 1).
+    ``language``  ``"en"`` or ``"fr"``; labels come from ``web.i18n.t(session, key)``.
+    ``presentation``  True when the large-text projector theme is on.
+    ``show_frames``, ``show_labels``  whether the frames R_i and their labels are drawn.
+    ``drawing``   the app's ``web.scene.RobotDrawing`` of the robot at q (read its ``size`` and
+                  ``axes_length`` to scale your own glyphs; do not move it yourself).
+
+How panels talk to each other
+    A panel never calls another panel. It changes the shared state with ``set_robot(robot)`` or
+    ``set_q(q)`` and reacts to the others with ``on_robot_change(cb)`` / ``on_q_change(cb)``;
+    a callback receives the session. ``set_robot(robot, q=None)`` sets ``q`` (default: the
+    robot's home configuration, 0 where the limits allow it; the Robot panel passes the old q
+    when it edits a cell) and fires only the robot callbacks: they must redraw with the new q.
+    ``set_q`` with an unchanged ``q`` (within ``Q_ECHO_TOLERANCE``) fires nothing, so a slider that
+    echoes a rounded value back cannot loop. Still, guard your own echo: assigning
+    ``handle.value`` from Python runs that widget's ``on_update`` synchronously, so set a
+    "syncing" flag while you copy q into your widgets (see ``web/panels/geometric.py``).
+    Callbacks run synchronously in the thread that made the change, under ``session.lock``.
+
+Scene nodes
+    Each panel draws under its own scene-name prefix, ``session.layer(key)`` (``"/<key>"``), a
+    frame whose visibility hides or shows everything the panel drew. viser 1.1.1 reports no
+    event when the active tab changes, so a panel that wants its drawing hidden offers its own
+    "show in 3D" checkbox bound to ``session.layer(key).visible``.
+
+Rebuilds
+    Switching the language rebuilds the whole GUI: the app calls ``clear_callbacks()``, removes
+    the tab group and calls every panel's ``build`` again. A panel must therefore register its
+    callbacks inside ``build`` only, and must not keep module-level state about a session.
+"""
+from __future__ import annotations
+
+import threading
+from typing import TYPE_CHECKING, Callable, Literal
+
+import numpy as np
+
+if TYPE_CHECKING:
+    import viser
+
+    from server.models.robot import Robot
+    from web.scene import RobotDrawing
+
+Language = Literal["en", "fr"]
+#: A change of q below this (rad or m, per joint) is a widget echoing rounded values: ignored.
+Q_ECHO_TOLERANCE = 1e-7
+SessionCallback = Callable[["LabSession"], None]
+
+
+class LabSession:
+    """Robot, configuration q and display preferences of one browser tab."""
+
+    def __init__(self, client: viser.ClientHandle, robot: Robot, language: Language = "en") -> None:
+        self.client = client
+        self.robot = robot
+        self.q = home_configuration(robot)
+        self.language: Language = language
+        self.presentation = False
+        self.show_frames = True
+        self.show_labels = True
+        self.drawing: RobotDrawing | None = None
+        self.lock = threading.RLock()
+        self._robot_callbacks: list[SessionCallback] = []
+        self._q_callbacks: list[SessionCallback] = []
+        self._layers: dict[str, viser.FrameHandle] = {}
+
+    def set_robot(self, robot: Robot, q: np.ndarray | None = None) -> None:
+        """Replace the robot and set q (default: its home configuration); fire the robot callbacks."""
+        with self.lock:
+            self.robot = robot
+            home = home_configuration(robot)
+            if q is not None and np.size(q) == robot.dof:
+                home = np.clip(np.asarray(q, dtype=float).reshape(-1), robot.q_lower, robot.q_upper)
+            self.q = home
+            for callback in list(self._robot_callbacks):
+                callback(self)
+
+    def set_q(self, q: np.ndarray) -> None:
+        """Set the configuration q (n,) in SI units, clipped into the joint limits; fire the q callbacks."""
+        with self.lock:
+            q = np.asarray(q, dtype=float).reshape(-1)
+            if q.shape != self.q.shape:
+                raise ValueError(f"q has {q.size} values, the robot has {self.robot.dof} joints")
+            q = np.clip(q, self.robot.q_lower, self.robot.q_upper)
+            if np.allclose(q, self.q, rtol=0.0, atol=Q_ECHO_TOLERANCE):
+                return
+            self.q = q
+            for callback in list(self._q_callbacks):
+                callback(self)
+
+    def on_robot_change(self, callback: SessionCallback) -> SessionCallback:
+        """Register ``callback(session)``, called after each ``set_robot``. Usable as a decorator."""
+        self._robot_callbacks.append(callback)
+        return callback
+
+    def on_q_change(self, callback: SessionCallback) -> SessionCallback:
+        """Register ``callback(session)``, called after each change of q. Usable as a decorator."""
+        self._q_callbacks.append(callback)
+        return callback
+
+    def clear_callbacks(self) -> None:
+        """Forget every registered callback (before the GUI is rebuilt)."""
+        self._robot_callbacks.clear()
+        self._q_callbacks.clear()
+
+    def layer(self, key: str) -> viser.FrameHandle:
+        """The scene node ``"/<key>"`` under which panel ``key`` draws; toggle its ``visible``."""
+        handle = self._layers.get(key)
+        if handle is None:
+            handle = self.client.scene.add_frame(f"/{key}", show_axes=False)
+            self._layers[key] = handle
+        return handle
+
+
+def home_configuration(robot: Robot) -> np.ndarray:
+    """The robot's home configuration (n,): 0 where the limits allow it (``Robot.q_home``)."""
+    return robot.q_home()
