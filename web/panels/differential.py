@@ -1,0 +1,124 @@
+"""Panel Differential (chapters 5–7): velocity and force ellipsoids, w, κ, σ_i, rank, singularity, statics.
+
+Everything comes from ``server.models.differential`` at the session's q: the task Jacobian (rows chosen
+by the task), its SVD (``analyze``), the ellipsoids drawn at the tool point O_{n+1}, and τ = Jᵀ·F for the
+wrench typed in (force in N, moment in N·m, world axes). Updated live when q changes.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import viser
+import viser.transforms as vtf
+
+from server.models import differential, geometric
+from server.models.errors import ModelInputError
+from web.display import matrix_html, note_html
+from web.i18n import t
+from web.scene import characteristic_length
+
+if TYPE_CHECKING:
+    from web.session import LabSession
+
+KEY = "differential"
+VELOCITY_COLOR = (60, 160, 240)
+FORCE_COLOR = (240, 90, 60)
+#: The velocity ellipsoid is drawn as the displacement in DRAWN_TIME seconds at ‖q̇‖ = 1 (m per m/s).
+DRAWN_TIME = 0.25
+#: Drawn size of the largest force-ellipsoid radius, as a fraction of the robot's size.
+FORCE_DRAWN_FRACTION = 0.3
+#: Smallest drawn semi-axis (m), so a flat ellipsoid stays visible.
+MIN_DRAWN = 1e-3
+
+
+def _rotation_of_axes(axes: np.ndarray) -> np.ndarray:
+    """The rotation whose columns are the ellipsoid's axes (rows of ``axes``), made right-handed."""
+    R = axes.T.copy()
+    if np.linalg.det(R) < 0:
+        R[:, 2] = -R[:, 2]
+    return R
+
+
+def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
+    """Add the Differential panel into ``tab``."""
+    gui, scene = session.client.gui, session.client.scene
+    layer = session.layer(KEY)
+    handles: dict = {}
+
+    with tab:
+        show = gui.add_checkbox(t(session, "differential.show"), initial_value=True)
+        show_force = gui.add_checkbox(t(session, "differential.force_ellipsoid"), initial_value=False)
+        task = gui.add_dropdown(t(session, "differential.task"), tuple(differential.TASKS),
+                                initial_value=differential.default_task(session.robot))
+        figures = gui.add_html("")
+        force = gui.add_vector3(t(session, "differential.force"), initial_value=(0.0, 0.0, 0.0), step=0.1)
+        moment = gui.add_vector3(t(session, "differential.moment"), initial_value=(0.0, 0.0, 0.0), step=0.1)
+        torques = gui.add_html("")
+
+    def draw(name: str, ell: differential.Ellipsoid, scale: float, color, visible: bool) -> None:
+        wxyz = vtf.SO3.from_matrix(_rotation_of_axes(ell.axes)).wxyz
+        radii = tuple(float(max(r * scale, MIN_DRAWN)) for r in ell.radii)
+        handle = handles.get(name)
+        if handle is None:
+            handle = scene.add_icosphere(f"/{KEY}/{name}", radius=1.0, color=color, subdivisions=3, opacity=0.45,
+                                         scale=radii, wxyz=wxyz, position=ell.center)
+            handles[name] = handle
+        else:
+            handle.scale, handle.wxyz, handle.position = radii, wxyz, ell.center
+        handle.visible = visible
+
+    def update(s: LabSession) -> None:
+        fm = geometric.forward(s.robot, s.q)
+        J = differential.tool_jacobian(s.robot, fm)
+        rows = differential.task_rows(task.value)
+        info = differential.analyze(J[list(rows)])
+        centre = fm.T[:3, 3]
+        vel = differential.velocity_ellipsoid(J, centre, rows)
+        draw("velocity", vel, DRAWN_TIME, VELOCITY_COLOR, True)
+        frc = differential.force_ellipsoid(J, centre, rows)
+        finite = frc.radii[frc.radii < differential.FORCE_RADIUS_CAP]
+        scale = FORCE_DRAWN_FRACTION * characteristic_length(s.robot) / max(float(finite.max(initial=1.0)), 1e-9)
+        draw("force", frc, scale, FORCE_COLOR, show_force.value)
+        html = [
+            matrix_html([info.manipulability, info.condition_number, info.rank], t(s, "differential.indices"),
+                        digits=[6, 3, 0], testid="differential-indices", headers=("w", "κ", "rank")),
+            matrix_html(info.singular_values, t(s, "differential.sigma"), digits=6, testid="differential-sigma"),
+            matrix_html(vel.radii, t(s, "differential.radii"), digits=6, testid="differential-radii"),
+        ]
+        if info.det is not None:
+            html.append(matrix_html([info.det], "det J", digits=6, testid="differential-det"))
+        if info.singular:
+            html.append(note_html(t(s, "differential.singular", rank=info.rank, m=len(rows)), level="warning",
+                                  testid="differential-singular"))
+        figures.content = "".join(html)
+        show_torques(s)
+
+    def show_torques(s: LabSession) -> None:
+        try:
+            tau = differential.statics(s.robot, s.q, [*force.value, *moment.value])
+        except ModelInputError as exc:
+            torques.content = note_html(exc.reason, level="error")
+            return
+        torques.content = matrix_html(tau, t(s, "differential.tau"), digits=4, testid="differential-tau")
+
+    def refresh(_: viser.GuiEvent) -> None:
+        with session.lock:
+            update(session)
+
+    task.on_update(refresh)
+    show_force.on_update(refresh)
+    force.on_update(lambda _: show_torques(session))
+    moment.on_update(lambda _: show_torques(session))
+
+    @show.on_update
+    def _show(_: viser.GuiEvent) -> None:
+        layer.visible = show.value
+
+    def on_robot(s: LabSession) -> None:
+        task.value = differential.default_task(s.robot)
+        update(s)
+
+    update(session)
+    session.on_q_change(update)
+    session.on_robot_change(on_robot)
