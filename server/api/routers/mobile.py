@@ -1,0 +1,260 @@
+"""Wheeled mobile robots (chapter 10): kinematic models, simulation with controllers, controllability, and the
+steerable-wheel robot. Parameters: unicycle {r, l} (wheel radius, half the distance between the wheels, m);
+car {L, phi_max} (wheelbase m, steering bound rad; optional phi_dot_max rad/s, r and l for rear wheel speeds)."""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from fastapi import APIRouter
+from pydantic import BaseModel, ConfigDict, Field
+
+from server.api.responses import NumpyJSONResponse
+from server.api.schemas import FiniteFloat
+from server.models.limits import MAX_SAMPLES, MAX_WAYPOINTS, MAX_WHEELS
+from server.models.mobile import (BROCKETT, controllability, kinematics, make_vehicle, simulate_spec,
+                                  steerable_wheel_commands)
+
+router = APIRouter(prefix="/v1/mobile", tags=["mobile robots"])
+
+Model = Literal["unicycle", "car"]
+Vec2 = Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)]
+Params = Annotated[dict[str, FiniteFloat | None], Field(
+    description="unicycle {r, l}: wheel radius and half-track (m); car {L, phi_max}: wheelbase (m) and steering "
+                "bound (rad, < π/2), optional phi_dot_max (rad/s), r and l (m, for the rear wheel speeds)",
+    examples=[{"r": 0.05, "l": 0.2}])]
+State = Annotated[list[FiniteFloat], Field(min_length=3, max_length=4,
+                                           description="unicycle [x, y, θ]; car [x, y, θ, φ] (m, rad)")]
+
+
+class InputsIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    wheel_speeds: Vec2 | None = Field(None, description="[ω_right, ω_left], rad/s (unicycle)")
+    v: FiniteFloat | None = Field(None, description="u_1 = v, m/s")
+    omega: FiniteFloat | None = Field(None, description="ω, rad/s (unicycle)")
+    phi_dot: FiniteFloat | None = Field(None, description="u_2 = φ̇, rad/s (car)")
+
+
+class KinematicsIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    model: Model
+    params: Params
+    state: State
+    inputs: InputsIn = Field(examples=[{"wheel_speeds": [10.0, 8.0]}])
+    point: Vec2 | None = Field(None, description="a body point P = (p, q) in the robot frame (m): its velocity "
+                                                 "(ẋ_P, ẏ_P) = H(X)·(v, ω); H is invertible iff p ≠ 0")
+
+
+class PointOut(BaseModel):
+    position: list[float]
+    velocity: list[float]
+    H: list[list[float]]
+    det_H: float
+    invertible: bool
+
+
+class KinematicsOut(BaseModel):
+    state_dot: list[float] = Field(description="Ẋ = B(X)·U")
+    v: float = Field(description="m/s")
+    omega: float = Field(description="rad/s")
+    inputs: list[float] = Field(description="U applied: (v, ω) or (v, φ̇) after the steering bounds")
+    wheel_speeds: list[float] | None = Field(description="[ω_right, ω_left] (rear wheels for the car), rad/s")
+    B: list[list[float]]
+    r_min: float | None = Field(description="car: minimum turning radius L / tan φ_max, m")
+    point: PointOut | None
+
+
+@router.post("/kinematics", response_model=KinematicsOut)
+def post_kinematics(req: KinematicsIn) -> NumpyJSONResponse:
+    """Ẋ = B(X)·U of the unicycle or the car; wheel speeds ↔ (v, ω); optionally a body point's velocity."""
+    vehicle = make_vehicle(req.model, req.params)
+    k = kinematics(vehicle, req.state, req.inputs.model_dump(), req.point)
+    point = None
+    if req.point is not None:
+        point = {"position": k.point_position, "velocity": k.point_velocity, "H": k.H, "det_H": k.det_H,
+                 "invertible": k.H_invertible}
+    return NumpyJSONResponse({"state_dot": k.state_dot, "v": k.v, "omega": k.omega, "inputs": list(k.U),
+                              "wheel_speeds": None if k.wheel_speeds is None else list(k.wheel_speeds), "B": k.B,
+                              "r_min": getattr(vehicle, "r_min", None), "point": point})
+
+
+class ReferenceIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    kind: Literal["line", "circle", "figure_eight", "waypoints"]
+    point: Vec2 | None = Field(None, description="line: a point (m)")
+    heading: FiniteFloat | None = Field(None, description="line: direction ψ (rad)")
+    center: Vec2 | None = Field(None, description="circle / figure_eight: centre (m)")
+    radius: FiniteFloat | None = Field(None, gt=0, description="circle: radius (m)")
+    clockwise: bool | None = Field(None, description="circle: run clockwise")
+    size: FiniteFloat | None = Field(None, gt=0, description="figure_eight: overall width (m)")
+    points: Annotated[list[Vec2], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None = Field(
+        None, description="waypoints [[x, y], …] (m)")
+    closed: bool | None = Field(None, description="waypoints: loop back to the first")
+
+
+class ControllerIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    kind: Literal["path_following", "tracking", "posture", "pure_pursuit"]
+    reference: ReferenceIn | None = Field(None, description="the path (not for posture)")
+    speed: FiniteFloat | None = Field(None, description="path speed, or the reference vehicle's speed (m/s)")
+    goal: Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)] | None = Field(
+        None, description="posture: [x, y, θ] (m, rad)")
+    point: Vec2 | None = Field(None, description="tracking: body point P = (p, q), p ≠ 0 (m)")
+    s0: FiniteFloat | None = Field(None, description="tracking: reference vehicle's start arc length (m)")
+    k: FiniteFloat | None = Field(None, description="tracking / posture gain (1/s)")
+    k_d: FiniteFloat | None = Field(None, description="path following: lateral gain (1/m²)")
+    k_theta: FiniteFloat | None = Field(None, description="path following: heading gain (1/m)")
+    gamma: FiniteFloat | None = Field(None, description="posture: distance gain γ (1/s)")
+    h: FiniteFloat | None = Field(None, description="posture: gain h on the goal direction")
+    v_max: FiniteFloat | None = Field(None, description="posture: speed bound (m/s)")
+    lookahead: FiniteFloat | None = Field(None, description="pure pursuit: look-ahead arc length L_d (m)")
+    goal_tolerance: FiniteFloat | None = Field(None, description="pure pursuit: stop radius at the end (m)")
+    steering_gain: FiniteFloat | None = Field(None, description="car: steering servo gain k_s (1/s)")
+
+
+class SimulateIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    model: Model
+    params: Params
+    x0: State
+    dt: FiniteFloat = Field(0.01, gt=0, description="step, s")
+    duration: FiniteFloat = Field(gt=0, description=f"s; duration / dt ≤ {MAX_SAMPLES - 1} steps")
+    inputs: Annotated[list[Vec2], Field(min_length=1, max_length=MAX_SAMPLES)] | None = Field(
+        None, description="one row U = [u_1, u_2] per step, or a single row held for the whole duration")
+    inputs_as: Literal["U", "wheel_speeds"] = Field(
+        "U", description="rows are U = (v, ω) / (v, φ̇), or unicycle wheel speeds [ω_right, ω_left] (rad/s)")
+    controller: ControllerIn | None = None
+
+
+class ReferenceOut(BaseModel):
+    path: list[list[float]] | None = Field(description="points of the reference path (or the goal), m")
+    points: list[list[float]] | None = Field(description="tracking: the reference vehicle's point per sample")
+
+
+class SimulateOut(BaseModel):
+    t: list[float]
+    states: list[list[float]]
+    inputs: list[list[float]] = Field(description="U per sample (the last one is the command at the end)")
+    wheel_speeds: list[list[float]] | None = Field(description="[ω_right, ω_left] per sample, rad/s")
+    errors: dict[str, list[float]] = Field(description="controller errors per sample, by name")
+    tolerance: dict[str, float] = Field(description="the controller's stated tolerance on |error| at the end")
+    converged: bool | None = Field(description="final errors within tolerance (null without a controller)")
+    state_names: list[str]
+    input_names: list[str]
+    steering_saturated: int = Field(description="car: samples where the steering bounds cut φ̇")
+    reference: ReferenceOut
+
+
+@router.post("/simulate", response_model=SimulateOut)
+def post_simulate(req: SimulateIn) -> NumpyJSONResponse:
+    """Fixed-step (RK4) simulation from an input sequence or a controller: path following, tracking of a
+    reference vehicle through P and H(X)⁻¹, posture stabilisation (unicycle), pure pursuit."""
+    vehicle = make_vehicle(req.model, req.params)
+    controller = None if req.controller is None else req.controller.model_dump(exclude_none=True)
+    if controller and "reference" in controller:
+        controller["reference"] = req.controller.reference.model_dump(exclude_none=True)
+    sim = simulate_spec(vehicle, req.x0, req.dt, req.duration, inputs=req.inputs, controller=controller,
+                        inputs_as=req.inputs_as)
+    return NumpyJSONResponse({
+        "t": sim.t, "states": sim.states, "inputs": sim.inputs, "wheel_speeds": sim.wheel_speeds,
+        "errors": sim.errors, "tolerance": sim.tolerance, "converged": sim.converged,
+        "state_names": list(vehicle.state_names), "input_names": list(vehicle.input_names),
+        "steering_saturated": sim.steering_saturated,
+        "reference": {"path": sim.reference_path, "points": sim.reference_points},
+    })
+
+
+class ControllabilityIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    model: Literal["unicycle", "car", "wheel"] = Field(
+        description="unicycle (x, y, θ), car (x, y, θ, φ), or one wheel rolling on the plane (x, y, θ, ψ)")
+    state: dict[str, FiniteFloat] | None = Field(
+        None, description="optional values (state names, L, r) where the rank is also evaluated",
+        examples=[{"theta": 0.5, "phi": 0.2}])
+
+
+class FieldOut(BaseModel):
+    name: str
+    components: list[str] = Field(description="one expression per state coordinate")
+    latex: str
+    adds_dimension: bool = Field(description="independent of the fields listed before it")
+
+
+class ControllabilityOut(BaseModel):
+    model: str
+    state_names: list[str]
+    input_names: list[str]
+    vector_fields: list[FieldOut] = Field(description="columns g_i of B(X)")
+    brackets: list[FieldOut] = Field(description="[g, h] = (∂h/∂X)·g − (∂g/∂X)·h, breadth first")
+    rank: int = Field(description="dimension of the Lie algebra at a generic point")
+    dimension: int = Field(description="n, the state dimension")
+    controllable: bool
+    rank_at_state: int | None
+    constraints: dict = Field(description="A(X) (columns: constraints A(X)ᵀ·Ẋ = 0) and the check A(X)ᵀ·B(X) = 0")
+    integrable_constraints: int = Field(description="n − p holonomic constraints (Frobenius)")
+    brockett: dict
+    tangent_linearization_controllable: bool
+
+
+def _field_out(f) -> dict:
+    return {"name": f.name, "components": f.text, "latex": f.latex, "adds_dimension": f.adds_dimension}
+
+
+@router.post("/controllability", response_model=ControllabilityOut)
+def post_controllability(req: ControllabilityIn) -> NumpyJSONResponse:
+    """Input vector fields, their Lie brackets, the rank test dim Lie(g_i) = n, and Brockett's condition."""
+    c = controllability(req.model)
+    A = c.constraints
+    return NumpyJSONResponse({
+        "model": c.model, "state_names": list(c.state), "input_names": list(c.inputs),
+        "vector_fields": [_field_out(f) for f in c.fields], "brackets": [_field_out(f) for f in c.brackets],
+        "rank": c.rank, "dimension": c.dimension, "controllable": c.controllable,
+        "rank_at_state": None if req.state is None else c.rank_at(req.state),
+        "constraints": {"A": [[str(A[i, j]) for j in range(A.shape[1])] for i in range(A.shape[0])],
+                        "count": A.shape[1], "annihilates_fields": c.constraints_annihilate_fields()},
+        "integrable_constraints": c.integrable_constraints,
+        "brockett": {"statement": BROCKETT, "inputs_rank": c.inputs_rank, "satisfied": c.brockett_satisfied,
+                     "consequence": ("a continuous static state feedback can stabilise a posture"
+                                     if c.brockett_satisfied else
+                                     f"rank(g_1, …, g_m) = {c.inputs_rank} < n = {c.dimension}: no continuous "
+                                     "static state feedback U = K(X) stabilises a fixed posture; use a "
+                                     "discontinuous or time-varying law")},
+        "tangent_linearization_controllable": c.tangent_linearization_controllable(),
+    })
+
+
+class WheelsIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    wheels: Annotated[list[Vec2], Field(min_length=1, max_length=MAX_WHEELS)] = Field(
+        description="contact points ρ_i = (a_i, b_i) in the robot frame, centre at the origin (m)",
+        examples=[[[0.3, 0.0], [-0.15, 0.26], [-0.15, -0.26]]])
+    theta: FiniteFloat = Field(description="direction of the centre's velocity in the robot frame, rad")
+    v: FiniteFloat = Field(description="speed of the centre along θ, m/s")
+    omega: FiniteFloat = Field(description="angular speed of the body, rad/s")
+    wheel_radius: FiniteFloat | None = Field(None, gt=0, description="m; gives each wheel's spin rate")
+
+
+class WheelOut(BaseModel):
+    position: list[float]
+    speed: float = Field(description="v_i = |V_i|, m/s")
+    angle: float = Field(description="θ_i ∈ [0, 2π[, wheel direction in the robot frame, rad")
+    velocity: list[float] = Field(description="V_i = V_C + ω × ρ_i, m/s")
+    spin_rate: float | None = Field(description="v_i / wheel_radius, rad/s")
+    slip: float = Field(description="lateral velocity of the wheel, m/s (0: rolling without slipping)")
+    at_icr: bool = Field(description="the wheel stands at the instantaneous centre of rotation")
+
+
+class WheelsOut(BaseModel):
+    wheels: list[WheelOut]
+    icr: list[float] | None = Field(description="instantaneous centre of rotation in the robot frame (null if ω = 0)")
+
+
+@router.post("/wheels", response_model=WheelsOut)
+def post_wheels(req: WheelsIn) -> NumpyJSONResponse:
+    """Steerable-wheel robot: each wheel's speed and angle (v_i, θ_i) for the body command (θ, v, ω)."""
+    w = steerable_wheel_commands(req.wheels, req.theta, req.v, req.omega, req.wheel_radius)
+    return NumpyJSONResponse({
+        "wheels": [{"position": req.wheels[i], "speed": w.speeds[i], "angle": w.angles[i], "velocity": w.velocities[i],
+                    "spin_rate": None if w.spin_rates is None else w.spin_rates[i], "slip": w.slip[i],
+                    "at_icr": bool(w.at_icr[i])} for i in range(len(req.wheels))],
+        "icr": w.icr,
+    })

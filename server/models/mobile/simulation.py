@@ -1,0 +1,216 @@
+"""Fixed-step simulation of a wheeled robot, from an input sequence or a controller.
+
+Each step holds the input U_k on [t_k, t_k + dt) and integrates Ẋ = B(X)·U with one Runge-Kutta 4 step; the car's
+steering is kept in [−φ_max, φ_max] (and |φ̇| ≤ φ̇_max when given). The number of samples is bounded by
+``limits.MAX_SAMPLES`` and checked before any work. All arrays have one row per time t_k = k·dt, k = 0…n; the
+last input row is the command at the final state (not applied).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from server.models.errors import ModelInputError
+from server.models.limits import MAX_SAMPLES
+from server.models.mobile.control import Controller, car_input, make_controller, reference_drawing
+from server.models.mobile.kinematics import Car, Unicycle, Vehicle, car_fields, check_state, unicycle_fields
+from server.models.mobile.paths import make_path
+
+#: Default steering servo gain of the car under a controller, 1/s.
+STEERING_GAIN = 10.0
+
+
+@dataclass
+class Simulation:
+    """t (s, n+1), states (n+1 × nx), inputs U (n+1 × 2), wheel_speeds (rad/s, n+1 × 2, or None for a car without
+    r and l), errors name → (n+1) array, with the controller's tolerance, whether the final errors meet it, the
+    reference to draw (k × 2 points) and the reference vehicle's point over time (n+1 × 2) when tracking."""
+
+    t: np.ndarray
+    states: np.ndarray
+    inputs: np.ndarray
+    wheel_speeds: np.ndarray | None
+    errors: dict[str, np.ndarray] = field(default_factory=dict)
+    tolerance: dict[str, float] = field(default_factory=dict)
+    converged: bool | None = None
+    reference_path: np.ndarray | None = None
+    reference_points: np.ndarray | None = None
+    steering_saturated: int = 0
+
+
+def step_count(dt: float, duration: float) -> int:
+    """n = ⌈duration / dt⌉ steps (ModelInputError if not finite, not positive, or over MAX_SAMPLES − 1)."""
+    if not (math.isfinite(dt) and dt > 0.0):
+        raise ModelInputError("dt", f"dt must be a finite number > 0 (s), got {dt}")
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ModelInputError("duration", f"duration must be a finite number > 0 (s), got {duration}")
+    ratio = duration / dt
+    if ratio > MAX_SAMPLES - 1:
+        raise ModelInputError("duration", f"duration / dt = {ratio:.0f} steps exceeds {MAX_SAMPLES - 1}")
+    return max(1, math.ceil(ratio - 1e-9))
+
+
+def rk4_step(vehicle: Vehicle, X: Sequence[float], U: Sequence[float], dt: float) -> list[float]:
+    """X(t + dt) for the input U held over the step (plain floats: this is the simulation's inner loop)."""
+    f, h = vehicle.state_dot, dt / 2
+    k1 = f(X, U)
+    k2 = f([x + h * k for x, k in zip(X, k1)], U)
+    k3 = f([x + h * k for x, k in zip(X, k2)], U)
+    k4 = f([x + dt * k for x, k in zip(X, k3)], U)
+    X = [x + dt / 6 * (a + 2 * b + 2 * c + d) for x, a, b, c, d in zip(X, k1, k2, k3, k4)]
+    if isinstance(vehicle, Car):
+        X[3] = vehicle.clamp_steering(X[3])
+    return X
+
+
+def _open_loop(vehicle: Vehicle, X0: list[float], U: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """RK4 with held inputs, vectorised over the steps: (states (n+1 × nx), applied inputs (n × 2), saturations).
+
+    θ̇ depends on U and φ only (and φ̇ = u_2 is held), so every RK4 stage of θ — hence of ẋ = v cos θ,
+    ẏ = v sin θ — is known from the step's start; the same stages as ``rk4_step``, summed with cumulative sums."""
+    n, h = len(U), dt / 2
+    v = U[:, 0]
+    saturated = 0
+    if isinstance(vehicle, Car):
+        phi, rate = np.empty(n + 1), np.empty(n)
+        phi[0] = X0[3]
+        for k in range(n):                       # the steering bounds: a cheap scalar recursion
+            rate[k] = vehicle.steering_rate(phi[k], U[k, 1])
+            phi[k + 1] = vehicle.clamp_steering(phi[k] + dt * rate[k])
+        saturated = int(np.count_nonzero(rate != U[:, 1]))
+
+        def theta_rate(ph: np.ndarray) -> np.ndarray:
+            return v * car_fields(0.0, vehicle.clamp_steering(ph), vehicle.L, tan=np.tan)[2][0]
+
+        k1 = theta_rate(phi[:-1])
+        k2 = theta_rate(phi[:-1] + h * rate)
+        k3, k4 = k2, theta_rate(phi[:-1] + dt * rate)
+        applied = np.column_stack([v, rate])
+    else:
+        k1 = k2 = k3 = k4 = U[:, 1]
+        applied = U
+    theta = np.cumsum(np.concatenate([[X0[2]], dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)]))
+    th = theta[:-1]
+    stages = (th, th + h * k1, th + h * k2, th + dt * k3)
+    rows = [unicycle_fields(s, np.cos, np.sin) for s in stages]           # ẋ, ẏ per unit v at each stage
+    columns = [X0[0], X0[1]]
+    for axis in (0, 1):
+        a, b, c, d = (v * r[axis][0] for r in rows)
+        columns[axis] = np.cumsum(np.concatenate([[X0[axis]], dt / 6 * (a + 2 * b + 2 * c + d)]))
+    states = np.column_stack([columns[0], columns[1], theta] + ([phi] if isinstance(vehicle, Car) else []))
+    return states, applied, saturated
+
+
+def _input_rows(vehicle: Vehicle, inputs: Sequence[Sequence[float]], n: int, inputs_as: str) -> np.ndarray:
+    U = np.asarray(inputs, dtype=float)
+    if U.ndim != 2 or U.shape[1] != 2:
+        raise ModelInputError("inputs", "inputs are rows [u_1, u_2]: (v, ω), (v, φ̇) or wheel speeds")
+    if len(U) not in (1, n):
+        raise ModelInputError("inputs", f"give one row per step ({n}) or a single row, got {len(U)}")
+    if not np.all(np.isfinite(U)):
+        raise ModelInputError("inputs", "inputs must be finite")
+    if inputs_as == "wheel_speeds":
+        if not isinstance(vehicle, Unicycle):
+            raise ModelInputError("inputs_as", "wheel speeds drive the unicycle only")
+        U = np.array([vehicle.body_speeds(wr, wl) for wr, wl in U])
+    elif inputs_as != "U":
+        raise ModelInputError("inputs_as", f"use 'U' or 'wheel_speeds', got {inputs_as!r}")
+    return np.repeat(U, n, axis=0) if len(U) == 1 else U
+
+
+def _closed_loop(vehicle: Vehicle, controller: Controller, X: list[float], t: np.ndarray, dt: float,
+                 steering_gain: float, states: np.ndarray, U_all: np.ndarray, wheels: np.ndarray,
+                 errors: np.ndarray, refs: np.ndarray | None) -> int:
+    """Step by step: the law reads X_k, its command is held over [t_k, t_k+1). Fills the arrays; returns how many
+    samples had φ̇ cut by the steering bounds. Stops (NaN left in place) if the state leaves the finite numbers."""
+    n = len(t) - 1
+    saturated = 0
+    for k in range(n + 1):
+        states[k] = X
+        (v, omega), errors[k] = controller.evaluate(t[k], X)
+        U = car_input(vehicle, X, v, omega, steering_gain, dt) if isinstance(vehicle, Car) else (v, omega)
+        if refs is not None:
+            refs[k] = controller.reference_point(t[k])
+        if isinstance(vehicle, Car):
+            applied = vehicle.steering_rate(X[3], U[1])
+            saturated += applied != U[1]
+            U = (U[0], applied)
+        U_all[k] = U
+        speeds = vehicle.wheel_speeds(*vehicle.body_rates(X, U))
+        wheels[k] = speeds if speeds is not None else np.nan
+        if k < n:
+            X = rk4_step(vehicle, X, U, dt)
+            if not math.isfinite(sum(X)):
+                states[k + 1:] = np.nan
+                break
+    return saturated
+
+
+def simulate(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: float,
+             inputs: Sequence[Sequence[float]] | None = None, controller: Controller | None = None,
+             inputs_as: str = "U", steering_gain: float = STEERING_GAIN) -> Simulation:
+    """Simulate ``vehicle`` from x0 over ``duration`` (s) with step dt (s), from ``inputs`` (rows of U, or of
+    wheel speeds [ω_right, ω_left] with inputs_as="wheel_speeds") or from a ``controller``."""
+    n = step_count(dt, duration)
+    X = check_state(vehicle, x0, "x0").tolist()
+    if (inputs is None) == (controller is None):
+        raise ModelInputError("inputs", "give either inputs or a controller")
+    rows = None if inputs is None else _input_rows(vehicle, inputs, n, inputs_as)
+    t = np.arange(n + 1) * dt
+    if controller is None:
+        with np.errstate(over="ignore", invalid="ignore"):
+            states, applied, saturated = _open_loop(vehicle, X, rows, dt)
+            U_all = np.vstack([applied, applied[-1:]])
+            if isinstance(vehicle, Car):       # the last row: the command at the final state, bounds applied
+                U_all[-1, 1] = vehicle.steering_rate(states[-1, 3], rows[-1, 1])
+            speeds = vehicle.wheel_speeds(*vehicle.body_rates(states, U_all))
+        wheels = None if speeds is None else np.column_stack(speeds)
+        if not (np.isfinite(states).all() and np.isfinite(U_all).all() and (wheels is None or np.isfinite(wheels).all())):
+            raise ModelInputError("inputs", "the simulation left the range of finite numbers: reduce the inputs or dt")
+        return Simulation(t=t, states=states, inputs=U_all, wheel_speeds=wheels, steering_saturated=saturated)
+    states = np.full((n + 1, len(X)), np.nan)
+    U_all = np.full((n + 1, 2), np.nan)
+    wheels = np.full((n + 1, 2), np.nan)
+    errors = np.full((n + 1, len(controller.error_names)), np.nan)
+    refs = np.full((n + 1, 2), np.nan) if controller.reference_point(0.0) is not None else None
+    saturated = 0
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            saturated = _closed_loop(vehicle, controller, X, t, dt, steering_gain, states, U_all, wheels, errors, refs)
+    except (ValueError, OverflowError, ZeroDivisionError):     # math on a state that left the finite numbers
+        states[-1] = np.nan
+    has_wheels = vehicle.wheel_speeds(1.0, 0.0) is not None
+    if not (np.isfinite(states).all() and np.isfinite(U_all).all() and np.isfinite(errors).all()
+            and (not has_wheels or np.isfinite(wheels).all()) and (refs is None or np.isfinite(refs).all())):
+        raise ModelInputError("controller", "the simulation left the range of finite numbers: reduce the gains, "
+                                            "the speed or dt")
+    errors_by_name = {name: errors[:, i] for i, name in enumerate(controller.error_names)}
+    tolerance = dict(controller.tolerance)
+    return Simulation(t=t, states=states, inputs=U_all, wheel_speeds=wheels if has_wheels else None,
+                      errors=errors_by_name, tolerance=tolerance,
+                      converged=all(abs(errors_by_name[name][-1]) <= tol for name, tol in tolerance.items()),
+                      reference_path=reference_drawing(controller, x0), reference_points=refs,
+                      steering_saturated=int(saturated))
+
+
+def simulate_spec(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: float,
+                  inputs: Sequence[Sequence[float]] | None = None, controller: dict | None = None,
+                  inputs_as: str = "U") -> Simulation:
+    """``simulate`` with the controller given by its description {kind, reference: {kind, …}, speed, gains…,
+    steering_gain} (the REST body and the lab's widgets)."""
+    step_count(dt, duration)
+    law = None
+    if controller is not None:
+        reference = controller.get("reference")
+        try:
+            path = make_path(reference) if reference else None
+        except ModelInputError as exc:
+            raise ModelInputError(f"controller.{exc.field}", exc.reason) from exc
+        law = make_controller(vehicle, controller, path)
+    gain = (controller or {}).get("steering_gain") or STEERING_GAIN
+    if not (math.isfinite(gain) and gain > 0):
+        raise ModelInputError("controller.steering_gain", f"must be > 0 (1/s), got {gain}")
+    return simulate(vehicle, x0, dt, duration, inputs=inputs, controller=law, inputs_as=inputs_as, steering_gain=gain)
