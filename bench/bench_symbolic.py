@@ -1,0 +1,90 @@
+"""Symbolic derivations: time per derivation (in-process and through the bounded worker), and the
+generated MGD algorithm against the numeric forward model (baseline measured in the same run).
+
+Run by hand: ``.venv/bin/python bench/bench_symbolic.py``; writes its section of bench/RESULTS.md.
+"""
+from __future__ import annotations
+
+import os
+import re
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from server.models.geometric import tool_transform  # noqa: E402
+from server.models.robot import load_robot  # noqa: E402
+from server.models.symbolic import run_bounded  # noqa: E402
+from server.models.symbolic.fk import forward_derivation  # noqa: E402
+from server.models.symbolic.jacobian import jacobian_derivation  # noqa: E402
+from server.models.symbolic.lagrange import dynamics_derivation  # noqa: E402
+
+RESULTS = Path(__file__).with_name("RESULTS.md")
+
+
+def median_time(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main() -> None:
+    rows = []
+    for rid in ("planar_2r", "rrp", "prrrrp", "rrprrr", "puma560"):
+        robot = load_robot(rid)
+        fk = median_time(lambda: forward_derivation(robot), 3)
+        jac = median_time(lambda: jacobian_derivation(robot, determinant=False), 3)
+        rows.append((rid, fk, jac))
+    det_2r = median_time(lambda: jacobian_derivation(load_robot("planar_2r")), 3)
+    det_rrprrr = median_time(lambda: jacobian_derivation(load_robot("rrprrr")), 1)
+    dyn_2r = median_time(lambda: dynamics_derivation(load_robot("planar_2r")), 3)
+    dyn_rrp = median_time(lambda: dynamics_derivation(load_robot("rrp")), 3)
+    run_bounded("fk", load_robot("planar_2r"))                       # start the worker
+    bounded = median_time(lambda: run_bounded("fk", load_robot("prrrrp")), 5)
+    puma_det = run_bounded("jacobian", load_robot("puma560"))
+    gram = run_bounded("jacobian", load_robot("prrrrp"))
+
+    robot = load_robot("prrrrp")
+    ns: dict = {}
+    exec(forward_derivation(robot).algorithm(), ns)
+    qs = [np.random.default_rng(k).uniform(robot.q_lower, robot.q_upper) for k in range(2000)]
+    qlists = [q.tolist() for q in qs]
+    algo = median_time(lambda: [ns["mgd"](q) for q in qlists], 5) / len(qs)
+    numeric = median_time(lambda: [tool_transform(robot, q) for q in qs], 5) / len(qs)
+
+    load = os.getloadavg()[0]
+    lines = ["<!-- symbolic:start -->", "## Symbolic derivations (`bench/bench_symbolic.py`)", "",
+             f"sympy, Python {sys.version.split()[0]}, 2 shared cores, load average {load:.1f} (compare ratios).", "",
+             "| robot | MGD with D_i (in-process) | J without det (in-process) |", "|---|---|---|"]
+    lines += [f"| {rid} | {fk * 1e3:.0f} ms | {jac * 1e3:.0f} ms |" for rid, fk, jac in rows]
+    lines += ["", "| measure | median |", "|---|---|",
+              f"| planar 2R: J + det + singularities | {det_2r * 1e3:.0f} ms |",
+              f"| RRPRRR: J + det (6×6, intermediate frame R_3) + singularities | {det_rrprrr:.1f} s |",
+              f"| planar 2R: Lagrange A, c_ijk, C, g | {dyn_2r * 1e3:.0f} ms |",
+              f"| RRP: Lagrange A, c_ijk, C, g | {dyn_rrp * 1e3:.0f} ms |",
+              f"| PRRRRP MGD through run_bounded (warm worker, pickling, rendering) | {bounded * 1e3:.0f} ms |",
+              f"| PUMA 560 J + det through run_bounded | timed_out={puma_det['timed_out']} after "
+              f"{puma_det['seconds']:.1f} s (J returned: {puma_det.get('J') is not None}) |",
+              f"| PRRRRP J + det(J_t·J_tᵀ) (rank 5: Gram determinant of 4 task rows) through run_bounded | "
+              f"timed_out={gram['timed_out']} after {gram['seconds']:.1f} s (J returned: {gram.get('J') is not None}) |",
+              f"| generated PRRRRP MGD algorithm, per pose | {algo * 1e6:.1f} µs |",
+              f"| baseline: numeric `geometric.tool_transform`, per pose (same run) | {numeric * 1e6:.1f} µs "
+              f"(algorithm ×{numeric / algo:.1f} faster) |",
+              "<!-- symbolic:end -->"]
+    section = "\n".join(lines)
+    text = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n"
+    pattern = re.compile(r"<!-- symbolic:start -->.*?<!-- symbolic:end -->", re.S)
+    text = pattern.sub(section, text) if pattern.search(text) else text.rstrip("\n") + "\n\n" + section + "\n"
+    RESULTS.write_text(text)
+    print(section)
+
+
+if __name__ == "__main__":
+    main()

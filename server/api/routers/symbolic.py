@@ -1,0 +1,124 @@
+"""Symbolic derivations (sympy), the course's way: T_{i-1,i}, the D_i and the MGD algorithm, J and
+det J, Lagrange's dynamic model, Paul's method. Each runs in a bounded worker; an answer over the
+bound is 200 with ``timed_out: true`` and a ``reason`` (with the parts finished in time, if any)."""
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter
+from pydantic import BaseModel, ConfigDict, Field
+
+from server.api.deps import resolve_robot
+from server.api.responses import NumpyJSONResponse
+from server.api.schemas import RobotRef
+from server.models.limits import MAX_JOINTS, SYMBOLIC_TIMEOUT_S
+from server.models.symbolic import run_bounded
+
+router = APIRouter(prefix="/v1/symbolic", tags=["symbolic"])
+
+SymbolNames = Annotated[list[Annotated[str, Field(max_length=16)]], Field(max_length=8 * MAX_JOINTS)]
+_SYMBOLS_DOC = ("table cells kept as symbols, named the course's way: a{i-1}, alpha{i-1} (row i's a_{i-1}, "
+                "α_{i-1}), r{i}, theta{i}; a{n} and r{n+1} the tool point's x and z in R_n; m{i}, cx{i} cy{i} "
+                "cz{i}, Ixx{i} … Iyz{i} the inertial parameters of body i; g the gravity magnitude")
+
+
+class SymbolicRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    symbols: SymbolNames = Field(default_factory=list, description=_SYMBOLS_DOC, examples=[["a2", "r7"]])
+
+
+class PaulRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    p: int = Field(ge=0, lt=MAX_JOINTS, description="the split: T_{p,p-1}···T_{1,0}·U_0 = T_{p,p+1}···T_{n-1,n}")
+
+
+class Bounded(BaseModel):
+    timed_out: bool = Field(description=f"true when the derivation exceeded its bound ({SYMBOLIC_TIMEOUT_S:g} s)")
+    complete: bool = Field(description="false when timed out or when sympy gave up")
+    reason: str | None = Field(None, description="why the answer is incomplete")
+    seconds: float = Field(description="wall time of the derivation, s")
+
+
+class Intermediate(BaseModel):
+    name: str
+    expr: str
+    latex: str
+    kind: str = Field(description='"D" (intermediate variable) or "abbreviation" (c34 = c3·c4 − s3·s4)')
+
+
+class FKSymbolicResponse(Bounded):
+    transforms: list[list[list[str]]] | None = Field(None, description="T_{i-1,i}, i = 1…n")
+    T: list[list[str]] | None = Field(None, description="T_{0,n} written with the D_i")
+    intermediates: list[Intermediate] | None = None
+    X: dict[str, str] | None = Field(None, description="x, y, z of O_{n+1} in R_0 and x_x … z_z")
+    latex: str | None = Field(None, description="the derivation as a LaTeX document")
+    mathml: dict[str, list[str]] | None = Field(None, description="presentation MathML blocks")
+    text: str | None = None
+    algorithm: str | None = Field(None, description="Python source of the MGD algorithm")
+
+
+class JacobianSymbolicResponse(Bounded):
+    J: list[list[str]] | None = Field(None, description="6×n, rows [v; ω] of O_{n+1}, axes of R_0")
+    det: str | None = Field(None, description="the determinant (course notation)")
+    det_of: str | None = Field(None, description="which determinant: det J_t or det(J_t·J_tᵀ)")
+    singular_configurations: list[dict[str, Any]] | None = None
+    latex: str | None = None
+    mathml: dict[str, list[str]] | None = None
+
+
+class DynamicsSymbolicResponse(Bounded):
+    A: list[list[str]] | None = None
+    christoffel: list[list[list[str]]] | None = Field(None, description="christoffel[i][j][k] = c_ijk")
+    C: list[list[str]] | None = Field(None, description="C_kj = Σ_i c_ijk q̇_i (q̇_i is qdot_i)")
+    g: list[str] | None = None
+    K: str | None = None
+    V: str | None = None
+    latex: str | None = None
+    mathml: dict[str, list[str]] | None = None
+
+
+class PaulEquationOut(BaseModel):
+    lhs: str
+    rhs: str
+    type: str | None = Field(None, description='course type "1"…"7", "linear" (X·q_j = Y) or null')
+    form: str | None = None
+    unknowns: list[str]
+    known: list[str] = Field(description="joint variables solved at earlier steps")
+    step: int | None = None
+    with_: int | None = Field(None, alias="with", description="index of the other equation of a system")
+
+
+class PaulSymbolicResponse(Bounded):
+    matrix_equation: str | None = None
+    equations: list[PaulEquationOut] | None = None
+    systems: list[dict[str, Any]] | None = None
+
+
+def _answer(result: dict) -> NumpyJSONResponse:
+    return NumpyJSONResponse(result)
+
+
+@router.post("/fk", response_model=FKSymbolicResponse)
+def symbolic_fk(req: SymbolicRequest) -> NumpyJSONResponse:
+    """T_{i-1,i}, T_{0,n} computed from the right with the intermediate variables D_i, X, the MGD algorithm."""
+    return _answer(run_bounded("fk", resolve_robot(req.robot), symbols=req.symbols))
+
+
+@router.post("/jacobian", response_model=JacobianSymbolicResponse)
+def symbolic_jacobian(req: SymbolicRequest) -> NumpyJSONResponse:
+    """The symbolic geometric Jacobian, its simplified determinant and the singular configurations."""
+    return _answer(run_bounded("jacobian", resolve_robot(req.robot), symbols=req.symbols))
+
+
+@router.post("/dynamics", response_model=DynamicsSymbolicResponse)
+def symbolic_dynamics(req: SymbolicRequest) -> NumpyJSONResponse:
+    """Lagrange: K, V, A(q), the c_ijk, C(q, q̇), g(q); robots of at most 3 joints (else 422)."""
+    return _answer(run_bounded("dynamics", resolve_robot(req.robot), symbols=req.symbols))
+
+
+@router.post("/paul", response_model=PaulSymbolicResponse)
+def symbolic_paul(req: PaulRequest) -> NumpyJSONResponse:
+    """Paul's method: the matrix equation of split p, its scalar equations and their course types."""
+    return _answer(run_bounded("paul", resolve_robot(req.robot), p=req.p))

@@ -1,0 +1,125 @@
+"""Run a symbolic derivation under a wall-clock bound, in a pool of worker processes.
+
+Each worker is a long-lived ``python -m server.models.symbolic.worker`` subprocess that has imported
+sympy and this package once; it runs one derivation at a time. A derivation is a generator of
+answers, each complete so far (the Jacobian before its determinant); the caller gets the last one
+received. Beyond the bound the worker is killed (and replaced by a fresh one) and the answer says so:
+``timed_out: True`` with a ``reason``. The caller (the API, the lab) never waits longer than the
+bound, and at most :data:`~server.models.limits.MAX_SYMBOLIC_WORKERS` derivations run at once.
+Malformed input (:class:`ModelInputError`) is re-raised in the caller.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import threading
+import time
+from multiprocessing.connection import Connection
+from pathlib import Path
+from typing import Any
+
+from server.models import limits
+from server.models.errors import ModelInputError
+from server.models.robot import Robot
+
+_ROOT = Path(__file__).resolve().parents[3]
+
+
+class _Worker:
+    """One worker subprocess and the two pipes to it."""
+
+    def __init__(self) -> None:
+        to_child_r, to_child_w = os.pipe()
+        from_child_r, from_child_w = os.pipe()
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(_ROOT), os.environ.get("PYTHONPATH", "")]))
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "server.models.symbolic.worker", str(to_child_r), str(from_child_w)],
+            pass_fds=(to_child_r, from_child_w), env=env, cwd=str(_ROOT), stdin=subprocess.DEVNULL)
+        os.close(to_child_r)
+        os.close(from_child_w)
+        self.requests = Connection(to_child_w, readable=False)
+        self.answers = Connection(from_child_r, writable=False)
+
+    def alive(self) -> bool:
+        return self.process.poll() is None
+
+    def kill(self) -> None:
+        self.process.kill()
+        self.process.wait(timeout=10)
+        self.requests.close()
+        self.answers.close()
+
+
+_LOCK = threading.Lock()
+_IDLE: list[_Worker] = []
+_SLOTS = threading.BoundedSemaphore(limits.MAX_SYMBOLIC_WORKERS)
+
+
+def _take() -> _Worker:
+    with _LOCK:
+        while _IDLE:
+            worker = _IDLE.pop()
+            if worker.alive():
+                return worker
+    return _Worker()
+
+
+def _give_back(worker: _Worker) -> None:
+    with _LOCK:
+        _IDLE.append(worker)
+
+
+def _replace(worker: _Worker) -> None:
+    worker.kill()
+    _give_back(_Worker())   # a fresh worker starts importing now, ready for the next derivation
+
+
+def run_bounded(task: str, robot: Robot, timeout: float | None = None, **kwargs: Any) -> dict[str, Any]:
+    """Run derivation ``task`` ("fk", "jacobian", "dynamics", "paul") of ``robot``; returns its last
+    answer (a dict) plus ``timed_out`` (bool), ``complete`` (bool), ``reason`` (str | None) and
+    ``seconds`` (wall time). ``timeout`` (s) defaults to, and is capped by, limits.SYMBOLIC_TIMEOUT_S."""
+    cap = limits.SYMBOLIC_TIMEOUT_S
+    bound = cap if timeout is None else min(float(timeout), cap)
+    start = time.monotonic()
+    if not _SLOTS.acquire(timeout=bound):
+        return {"timed_out": True, "complete": False, "seconds": round(time.monotonic() - start, 3),
+                "reason": f"all {limits.MAX_SYMBOLIC_WORKERS} symbolic workers stayed busy for {bound:g} s"}
+    try:
+        return _run(task, robot, kwargs, start, bound)
+    finally:
+        _SLOTS.release()
+
+
+def _run(task: str, robot: Robot, kwargs: dict[str, Any], start: float, bound: float) -> dict[str, Any]:
+    worker = _take()
+    answer: dict[str, Any] = {}
+    status, reason = "timeout", None
+    try:
+        worker.requests.send((task, robot, kwargs))
+        while True:
+            remaining = bound - (time.monotonic() - start)
+            if remaining <= 0 or not worker.answers.poll(remaining):
+                break
+            kind, payload = worker.answers.recv()
+            if kind == "partial":
+                answer = payload
+                continue
+            status = kind
+            if kind == "failed":
+                reason = f"sympy could not finish this derivation ({payload})"
+            break
+    except (EOFError, OSError, BrokenPipeError):
+        status, reason = "failed", "the symbolic worker stopped unexpectedly"
+    if status in ("done", "input", "failed") and worker.alive():
+        _give_back(worker)
+    else:
+        _replace(worker)
+    if status == "input":
+        raise ModelInputError(*payload)
+    timed_out = status == "timeout"
+    if timed_out:
+        reason = (f"the derivation exceeded the {bound:g} s bound" +
+                  (" (the answer holds the parts finished in time)" if answer else ""))
+    return {**answer, "timed_out": timed_out, "complete": status == "done", "reason": reason,
+            "seconds": round(time.monotonic() - start, 3)}
