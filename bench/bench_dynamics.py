@@ -1,0 +1,134 @@
+"""Benchmarks of the dynamic model (run by hand: ``.venv/bin/python bench/bench_dynamics.py``).
+
+Measured in one run, on the PUMA 560 preset (6 joints), with pinocchio's own calls timed in the same process
+on the same model:
+- inverse dynamics τ(q, q̇, q̈) per call beside ``pinocchio.rnea`` — target: within 3×;
+- A(q) per call beside ``pinocchio.crba`` — target: within 3×;
+  (each twice: the engine ``DynamicEngine`` used by loops, trusted arrays; and the validated module function);
+- a 5 s simulation at 1 kHz (5001 samples, RK4 and semi-implicit, energy recorded at every sample) —
+  target ≤ 0.2 s; beside the bare cost of its 4 × 5000 ``pinocchio.aba`` calls in a Python loop.
+Writes its section of bench/RESULTS.md (between ``<!-- dynamics:start -->`` and ``<!-- dynamics:end -->``).
+"""
+from __future__ import annotations
+
+import os
+import platform
+import re
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from server.models import dynamics
+from server.models.pinocchio_model import build_model
+from server.models.robot import load_robot
+
+ROBOT_ID = "puma560"
+CALLS = 20_000
+REPEAT = 7
+SIM_REPEAT = 5
+RESULTS = Path(__file__).with_name("RESULTS.md")
+START, END = "<!-- dynamics:start -->", "<!-- dynamics:end -->"
+
+
+def per_call(fn, calls: int = CALLS, repeat: int = REPEAT) -> float:
+    """Median over ``repeat`` runs of the time per call, µs."""
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        runs.append((time.perf_counter() - t0) / calls * 1e6)
+    return statistics.median(runs)
+
+
+def per_run(fn, repeat: int = SIM_REPEAT) -> float:
+    """Median wall time of ``fn()``, s."""
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        runs.append(time.perf_counter() - t0)
+    return statistics.median(runs)
+
+
+def main() -> None:
+    robot = load_robot(ROBOT_ID)
+    n = robot.dof
+    rng = np.random.default_rng(0)
+    q = rng.uniform(robot.q_lower, robot.q_upper)
+    qd, qdd = rng.normal(size=n), rng.normal(size=n)
+    g0 = np.array(dynamics.DEFAULT_GRAVITY)
+    built = build_model(robot)
+    model, data = built.model, built.data
+    engine = dynamics.dynamic_engine(robot)
+    assert np.allclose(engine.inverse(q, qd, qdd, g0), pin.rnea(model, data, q, qd, qdd), atol=1e-10)
+    assert np.allclose(engine.inertia(q), pin.crba(model, data, q), atol=1e-12)
+
+    rows = []
+    rnea = per_call(lambda: pin.rnea(model, data, q, qd, qdd))
+    crba = per_call(lambda: pin.crba(model, data, q))
+    for name, fn, base, base_name in [
+        ("τ: `DynamicEngine.inverse` (RNEA + friction)", lambda: engine.inverse(q, qd, qdd, g0), rnea, "rnea"),
+        ("τ: `inverse_dynamics` (validated)", lambda: dynamics.inverse_dynamics(robot, q, qd, qdd), rnea, "rnea"),
+        ("A(q): `DynamicEngine.inertia` (CRBA)", lambda: engine.inertia(q), crba, "crba"),
+        ("A(q): `inertia_matrix` (validated)", lambda: dynamics.inertia_matrix(robot, q), crba, "crba"),
+    ]:
+        ours = per_call(fn)
+        ratio = ours / base
+        rows.append(f"| {name} | {ours:.2f} µs | pinocchio {base_name} {base:.2f} µs | ×{ratio:.2f} | within 3× | "
+                    f"{'met' if ratio <= 3 else 'missed'} |")
+    lesson = per_call(lambda: dynamics.inertia_matrix_lesson(robot, q), calls=2000)
+    rows.append(f"| A(q): `inertia_matrix_lesson` (the course's sum, for teaching) | {lesson:.1f} µs | "
+                f"pinocchio crba {crba:.2f} µs | ×{lesson / crba:.0f} | (none) | |")
+    christoffel = per_call(lambda: dynamics.christoffel(robot, q), calls=2000)
+    rows.append(f"| c_ijk: `christoffel` (n RNEA derivatives) | {christoffel:.1f} µs | | | (none) | |")
+
+    h = 1e-3
+
+    def bare_aba_loop() -> None:
+        tau = np.zeros(n)
+        for _ in range(4 * 5000):
+            pin.aba(model, data, q, qd, tau)
+
+    bare = per_run(bare_aba_loop)
+    rows.append(f"| baseline: 4 × 5000 `pinocchio.aba` calls, bare Python loop | {bare * 1e3:.1f} ms | | | | |")
+    for integrator in ("rk4", "semi_implicit"):
+        for kind in ("zero", "computed_torque"):
+            control = dynamics.Control(kind, q_ref=q if kind == "computed_torque" else None)
+            sim_q0 = robot.q_home()
+            wall = per_run(lambda: dynamics.simulate(robot, sim_q0, np.zeros(n), 5.0, h, control,
+                                                     integrator=integrator))
+            sim = dynamics.simulate(robot, sim_q0, np.zeros(n), 5.0, h, control, integrator=integrator)
+            extra = (f"energy drift {np.ptp(sim.energy):.1e} J" if kind == "zero" else
+                     f"max ‖q − q_r‖∞ {np.abs(sim.q - sim.q_ref).max():.1e} rad")
+            rows.append(f"| 5 s at 1 kHz ({len(sim.t)} samples), {integrator}, control {kind} ({extra}) | "
+                        f"{wall * 1e3:.1f} ms | bare aba loop {bare * 1e3:.1f} ms | ×{wall / bare:.2f} | ≤ 200 ms | "
+                        f"{'met' if wall <= 0.2 else 'missed'} |")
+
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    section = "\n".join([
+        START,
+        "## Dynamic model (`bench/bench_dynamics.py`)",
+        "",
+        f"{robot.name} preset ({n} joints), random state (seed 0); medians of {REPEAT} × {CALLS} calls (simulations: "
+        f"{SIM_REPEAT} runs); Python {platform.python_version()}, pinocchio {pin.__version__}, 2 cores, load average "
+        f"{load:.1f} during the run (other jobs shared the machine: compare the ratios, not the absolute times).",
+        "",
+        "| measure | ours | baseline (same run) | ratio | target | verdict |",
+        "|---|---|---|---|---|---|",
+        *rows,
+        "",
+        END,
+    ])
+    print(section)
+    text = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n"
+    pattern = re.compile(re.escape(START) + ".*?" + re.escape(END), re.S)
+    text = pattern.sub(lambda _: section, text) if pattern.search(text) else text.rstrip("\n") + "\n\n" + section + "\n"
+    RESULTS.write_text(text)
+
+
+if __name__ == "__main__":
+    main()

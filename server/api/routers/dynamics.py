@@ -1,0 +1,152 @@
+"""Dynamic model (ch. 9): inverse and direct dynamics, Christoffel symbols, simulation."""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from fastapi import APIRouter
+from pydantic import BaseModel, ConfigDict, Field
+
+from server.api.deps import resolve_robot
+from server.api.responses import NumpyJSONResponse
+from server.api.schemas import FiniteFloat, RobotRef, Vec3
+from server.models import dynamics
+from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_JOINTS, MAX_SAMPLES
+
+router = APIRouter(prefix="/v1/dynamics", tags=["dynamics"])
+
+JointValues = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
+Wrench = Annotated[list[FiniteFloat], Field(min_length=6, max_length=6)]
+Gains = FiniteFloat | JointValues
+GRAVITY_FIELD = Field(default_factory=lambda: list(dynamics.DEFAULT_GRAVITY),
+                      description="gravity g₀ in world axes, m/s² (points down)")
+MATRICES_NOTE = "Robots without inertial parameters (mass, com, inertia on every link) get a 422 naming the links."
+
+
+class InverseRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    q: JointValues = Field(description="q, rad or m", examples=[[0.3, -0.5]])
+    qd: JointValues = Field(description="q̇, rad/s or m/s", examples=[[1.0, 0.5]])
+    qdd: JointValues = Field(description="q̈, rad/s² or m/s²", examples=[[0.0, 0.0]])
+    gravity: Vec3 = GRAVITY_FIELD
+    friction: bool = Field(True, description="add F_v q̇ + F_s sgn(q̇)")
+    wrench: Wrench | None = Field(None, description="F_e = [f; m] applied ON the tool by the environment "
+                                                    "(N, N·m, world axes, moment about O_{n+1})")
+
+
+class InverseResponse(BaseModel):
+    tau: list[float] = Field(description="τ = A q̈ + C q̇ + g + friction − Jᵀ F_e, N·m or N")
+    A: list[list[float]] = Field(description="inertia matrix A(q)")
+    C: list[list[float]] = Field(description="C(q, q̇), C_kj = Σ_i c_ijk q̇_i")
+    g: list[float] = Field(description="g(q) = ∂V/∂q")
+    friction: list[float] = Field(description="F_v q̇ + F_s sgn(q̇) (zeros when friction is false)")
+    inertial: list[float] = Field(description="A(q) q̈")
+    coriolis: list[float] = Field(description="C(q, q̇) q̇ (centrifugal and Coriolis)")
+    external: list[float] = Field(description="−Jᵀ F_e")
+
+
+class ForwardRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    q: JointValues = Field(description="q, rad or m", examples=[[0.3, -0.5]])
+    qd: JointValues = Field(description="q̇, rad/s or m/s", examples=[[0.0, 0.0]])
+    tau: JointValues = Field(description="τ, N·m or N", examples=[[0.0, 0.0]])
+    gravity: Vec3 = GRAVITY_FIELD
+    friction: bool = Field(True, description="subtract F_v q̇ + F_s sgn(q̇)")
+    wrench: Wrench | None = Field(None, description="F_e applied ON the tool (see /v1/dynamics/inverse)")
+
+
+class ForwardResponse(BaseModel):
+    qdd: list[float] = Field(description="q̈ = A⁻¹(τ − C q̇ − g − friction + Jᵀ F_e)")
+
+
+class ChristoffelRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    q: JointValues = Field(description="q, rad or m", examples=[[0.3, -0.5]])
+
+
+class ChristoffelResponse(BaseModel):
+    c: list[list[list[float]]] = Field(
+        description="c[i][j][k] = c_ijk = ½(∂a_kj/∂q_i + ∂a_ki/∂q_j − ∂a_ij/∂q_k)")
+
+
+class ControlIn(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    kind: Literal["zero", "constant", "gravity", "pd", "computed_torque"] = Field(
+        description="zero: τ = 0; constant: τ = tau; gravity: τ = g(q); pd: τ = K_p (q_ref − q) − K_d q̇ "
+                    "(+ g(q) with gravity_compensation); computed_torque: τ = A(q̈_r + K_d ė + K_p e) + C q̇ + g "
+                    "+ friction along the trajectory models' motion q0 → q_ref")
+    tau: JointValues | None = Field(None, description="constant: τ, N·m or N")
+    q_ref: JointValues | None = Field(None, description="pd: set point; computed_torque: goal of the reference")
+    kp: Gains | None = Field(None, description="pd: N·m/rad (default ω² a_ii(q0)); computed_torque: s⁻² "
+                                              "(default ω² = 100)")
+    kd: Gains | None = Field(None, description="pd: N·m·s/rad (default 2ω a_ii(q0)); computed_torque: s⁻¹ "
+                                              "(default 2ω = 20)")
+    profile: Literal["cubic", "quintic", "trapezoid"] = Field("quintic", description="computed_torque reference law")
+    gravity_compensation: bool = Field(False, description="pd: add g(q)")
+
+
+class SimulateRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    robot: RobotRef
+    q0: JointValues = Field(description="initial q", examples=[[0.5, 0.0]])
+    qd0: JointValues = Field(description="initial q̇", examples=[[0.0, 0.0]])
+    duration: FiniteFloat = Field(gt=0, le=3600, description="s", examples=[2.0])
+    dt: FiniteFloat = Field(gt=0, description=f"fixed step, s; duration/dt + 1 ≤ {MAX_SAMPLES} samples",
+                            examples=[0.001])
+    control: ControlIn = Field(default_factory=lambda: ControlIn(kind="zero"))
+    gravity: Vec3 = GRAVITY_FIELD
+    friction: bool = True
+    integrator: Literal["rk4", "semi_implicit"] = "rk4"
+
+
+class SimulateResponse(BaseModel):
+    t: list[float] = Field(description="s")
+    q: list[list[float]]
+    qd: list[list[float]]
+    tau: list[list[float]] = Field(description="the controller's efforts, held over each step")
+    energy: list[float] = Field(description="E = K + V, J")
+    kinetic: list[float] = Field(description="K = ½ q̇ᵀ A q̇, J (V = energy − kinetic)")
+    q_ref: list[list[float]] | None = Field(description="computed_torque: the reference q_r(t)")
+    diverged: bool = Field(description="the run stopped early (|q| or |q̇| over the divergence bound)")
+    reason: str
+
+
+@router.post("/inverse", response_model=InverseResponse, description=MATRICES_NOTE)
+def inverse(req: InverseRequest) -> NumpyJSONResponse:
+    """τ for (q, q̇, q̈), with A(q), C(q, q̇), g(q) and the friction efforts."""
+    robot = resolve_robot(req.robot)
+    tau = dynamics.inverse_dynamics(robot, req.q, req.qd, req.qdd, req.gravity, req.friction, req.wrench)
+    terms = dynamics.dynamic_terms(robot, req.q, req.qd, req.qdd, req.gravity, req.friction, req.wrench)
+    return NumpyJSONResponse({"tau": tau, "A": terms.A, "C": terms.C, "g": terms.g, "friction": terms.friction,
+                              "inertial": terms.inertial, "coriolis": terms.coriolis, "external": terms.external})
+
+
+@router.post("/forward", response_model=ForwardResponse, description=MATRICES_NOTE)
+def forward(req: ForwardRequest) -> NumpyJSONResponse:
+    """q̈ for (q, q̇, τ): the direct dynamic model."""
+    robot = resolve_robot(req.robot)
+    return NumpyJSONResponse({"qdd": dynamics.forward_dynamics(robot, req.q, req.qd, req.tau, req.gravity,
+                                                               req.friction, req.wrench)})
+
+
+@router.post("/christoffel", response_model=ChristoffelResponse,
+             description=f"At most {MAX_CHRISTOFFEL_JOINTS} joints. {MATRICES_NOTE}")
+def christoffel(req: ChristoffelRequest) -> NumpyJSONResponse:
+    """The Christoffel symbols c_ijk(q) of A(q)."""
+    robot = resolve_robot(req.robot)
+    return NumpyJSONResponse({"c": dynamics.christoffel(robot, req.q)})
+
+
+@router.post("/simulate", response_model=SimulateResponse, description=MATRICES_NOTE)
+def simulate(req: SimulateRequest) -> NumpyJSONResponse:
+    """Integrate the dynamic model from (q0, q̇0) under a controller, with a fixed step."""
+    robot = resolve_robot(req.robot)
+    c = req.control
+    control = dynamics.Control(c.kind, c.tau, c.q_ref, c.kp, c.kd, c.profile, c.gravity_compensation)
+    sim = dynamics.simulate(robot, req.q0, req.qd0, req.duration, req.dt, control, req.gravity, req.friction,
+                            req.integrator)
+    return NumpyJSONResponse({"t": sim.t, "q": sim.q, "qd": sim.qd, "tau": sim.tau, "energy": sim.energy,
+                              "kinetic": sim.kinetic, "q_ref": sim.q_ref, "diverged": sim.diverged,
+                              "reason": sim.reason})

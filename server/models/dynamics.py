@@ -1,0 +1,460 @@
+"""Dynamic model (chapter 9): τ = A(q)·q̈ + C(q, q̇)·q̇ + g(q) + F_v·q̇ + F_s·sgn(q̇) − Jᵀ(q)·F_e.
+
+Units: SI (rad or m for q, N·m or N for τ); "world" is R_0 placed by ``robot.base``; the gravity vector
+g₀ (m/s², world axes, default [0, 0, −9.81]) points down.
+
+Inertial parameters of body i (``Joint.mass`` m_i, ``Joint.com`` O_{G_i} in R_i, ``Joint.inertia`` I_i
+about G_i in R_i axes), friction of joint i (``Joint.fv`` F_v, ``Joint.fs`` F_s).
+
+Derivation (Euler–Lagrange, course §9.2; signs re-derived, see the notes below):
+    K = ½ Σ_i (m_i v_iᵀv_i + ω_iᵀ I_i⁰ ω_i),  v_i = J_vi q̇ (velocity of G_i), ω_i = J_ωi q̇, world axes,
+        I_i⁰ = R_{0,i} I_i R_{0,i}ᵀ (inertia in world axes, so that it matches J_ωi) ⇒
+    A(q) = Σ_i m_i J_viᵀ J_vi + J_ωiᵀ I_i⁰ J_ωi                                       (symmetric, > 0)
+    V(q) = −Σ_i m_i g₀ᵀ O_{G_i}(q)  ⇒  g(q) = ∂V/∂q = −Σ_i m_i J_viᵀ g₀
+    d/dt ∂L/∂q̇_k − ∂L/∂q_k = Σ_j a_kj q̈_j + Σ_ij c_ijk q̇_i q̇_j + g_k, with the Christoffel symbols
+    c_ijk = ½ (∂a_kj/∂q_i + ∂a_ki/∂q_j − ∂a_ij/∂q_k)   (c_ijk = c_jik), and
+    C_kj = Σ_i c_ijk q̇_i, so that C(q, q̇)·q̇ = Σ_ij c_ijk q̇_i q̇_j and Ȧ − 2C is skew-symmetric.
+    Friction opposes the motion: the actuators supply + F_v q̇ + F_s sgn(q̇) (sgn(0) = 0: no stiction model).
+    F_e = [f; m] is the wrench the environment applies ON the tool (world axes, moment about O_{n+1});
+    its virtual work gives the joint efforts Jᵀ F_e (J the tool Jacobian), hence the − Jᵀ F_e term.
+
+Notes on the printed course: V = gᵀ Σ O_{G_i} m_i has the wrong sign for a g₀ that points down; the
+friction line's "− F_S sgn(q̇)" must be "+"; r_kj = Σ_i c_ijk q̇_i sums over i (not j).
+
+Two computations of A(q): :func:`inertia_matrix_lesson` writes the course's sum out (Jacobians of
+:func:`server.models.differential.point_jacobian`); :func:`inertia_matrix` is pinocchio's CRBA (the
+engine, :class:`DynamicEngine`, used everywhere else; pinocchio returns fresh arrays). ∂A/∂q is exact:
+column j of A is the RNEA at q̇ = 0, q̈ = e_j, g₀ = 0, and pinocchio differentiates the RNEA analytically.
+The module functions validate their input (ModelInputError naming the field) and call the engine.
+"""
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from server.models.differential import point_jacobian, statics
+from server.models.errors import ModelInputError
+from server.models.geometric import check_configuration, forward
+from server.models.limits import MAX_CHRISTOFFEL_JOINTS
+from server.models.pinocchio_model import build_model, engine
+from server.models.robot import Robot
+from server.models.trajectory_joint import joint_trajectory, sample_times
+
+#: Default gravity g₀ in the world frame, m/s².
+DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
+CONTROL_KINDS = ("zero", "constant", "gravity", "pd", "computed_torque")
+INTEGRATORS = ("rk4", "semi_implicit")
+#: Bandwidth ω (rad/s) of the default controller gains (critically damped: K_p = ω², K_d = 2ω).
+DEFAULT_BANDWIDTH = 10.0
+#: A simulation stops (``diverged``) once |q| or |q̇| exceeds this (rad, m, rad/s, m/s).
+DIVERGENCE_BOUND = 1e6
+#: ... checked every DIVERGENCE_CHECK steps during the run (and on every sample after it).
+DIVERGENCE_CHECK = 50
+
+
+# --- input checks --------------------------------------------------------------------------------
+
+def require_inertia(robot: Robot, field: str = "robot") -> None:
+    """Refuse a robot whose links lack inertial parameters, naming them."""
+    missing = robot.missing_inertia
+    if missing:
+        names = ", ".join(f"{robot.joints[i].name or f'q{i + 1}'} (joints[{i}])" for i in missing)
+        raise ModelInputError(field, f"links without inertial parameters (mass, com, inertia): {names}")
+
+
+_DEFAULT_G0 = np.array(DEFAULT_GRAVITY)
+_DEFAULT_G0.flags.writeable = False
+
+
+def gravity_vector3(gravity, field: str = "gravity") -> np.ndarray:
+    """g₀ (3,), m/s², world axes (the default [0, 0, −9.81] when None)."""
+    if gravity is None:
+        return _DEFAULT_G0
+    g0 = np.asarray(gravity, dtype=float).reshape(-1)
+    if g0.shape != (3,) or not np.all(np.isfinite(g0)):
+        raise ModelInputError(field, "gravity is 3 finite numbers [g_x, g_y, g_z] in m/s², world axes")
+    return g0
+
+
+# --- the lesson: the course's sums written out ------------------------------------------------------
+
+def inertia_matrix_lesson(robot: Robot, q) -> np.ndarray:
+    """A(q) = Σ_i m_i J_viᵀ J_vi + J_ωiᵀ I_i⁰ J_ωi (n, n); J_vi of G_i, I_i⁰ = R_{0,i} I_i R_{0,i}ᵀ."""
+    require_inertia(robot)
+    q = check_configuration(robot, q, "q")
+    frames = forward(robot, q).frames
+    A = np.zeros((robot.dof, robot.dof))
+    for i, joint in enumerate(robot.joints):
+        J = point_jacobian(robot, q, i + 1, joint.com)
+        Jv, Jw = J[:3], J[3:]
+        R = frames[i][:3, :3]
+        A += joint.mass * Jv.T @ Jv + Jw.T @ (R @ joint.inertia @ R.T) @ Jw
+    return A
+
+
+def potential_energy_lesson(robot: Robot, q, gravity=None) -> float:
+    """V(q) = −Σ_i m_i g₀ᵀ O_{G_i}(q), J (zero at the world origin)."""
+    require_inertia(robot)
+    q = check_configuration(robot, q, "q")
+    g0 = gravity_vector3(gravity)
+    frames = forward(robot, q).frames
+    return float(-sum(j.mass * g0 @ (F[:3, :3] @ j.com + F[:3, 3]) for j, F in zip(robot.joints, frames)))
+
+
+def gravity_torque_lesson(robot: Robot, q, gravity=None) -> np.ndarray:
+    """g(q) = ∂V/∂q = −Σ_i m_i J_viᵀ g₀ (n,), N·m or N."""
+    require_inertia(robot)
+    q = check_configuration(robot, q, "q")
+    g0 = gravity_vector3(gravity)
+    return -sum(j.mass * point_jacobian(robot, q, i + 1, j.com)[:3].T @ g0 for i, j in enumerate(robot.joints))
+
+
+# --- the engine: pinocchio -----------------------------------------------------------------------
+
+class DynamicEngine:
+    """pinocchio's algorithms on one robot, for repeated calls (simulation, control loops): inputs are
+    trusted float arrays (n,) and g₀ (3,) — the module functions validate, then call these methods.
+
+    By default the robot's shared model (``server.models.pinocchio_model.engine``, its ``lock`` held
+    around every use of ``data``); ``private=True`` builds an own model (a long simulation then holds
+    no shared lock). Each call sets the gravity g₀ it is given on the model, unless that very array was the
+    last one set (g₀ is not copied: do not modify it in place)."""
+
+    def __init__(self, robot: Robot, private: bool = False) -> None:
+        require_inertia(robot)
+        built = build_model(robot) if private else engine(robot)
+        self.model, self.data, self.lock = built.model, built.data, built.lock
+        self.fv = np.array([j.fv for j in robot.joints])
+        self.fs = np.array([j.fs for j in robot.joints])
+        self.has_friction = bool(np.any(self.fv) or np.any(self.fs))
+        self._g0: np.ndarray | None = None
+
+    def _gravity(self, g0: np.ndarray) -> None:
+        """Set g₀ on the model (call under ``lock``)."""
+        if g0 is not self._g0:
+            self.model.gravity.linear = g0
+            self._g0 = g0
+
+    def friction(self, qd: np.ndarray) -> np.ndarray:
+        """F_v q̇ + F_s sgn(q̇)."""
+        return self.fv * qd + self.fs * np.sign(qd)
+
+    def inverse(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, g0: np.ndarray,
+                friction: bool = True) -> np.ndarray:
+        """τ = A q̈ + C q̇ + g (RNEA) + friction."""
+        with self.lock:
+            self._gravity(g0)
+            tau = pin.rnea(self.model, self.data, q, qd, qdd)
+        return tau + self.friction(qd) if friction and self.has_friction else tau
+
+    def forward(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, g0: np.ndarray,
+                friction: bool = True) -> np.ndarray:
+        """q̈ = A⁻¹(τ − C q̇ − g − friction) (ABA)."""
+        effort = tau - self.friction(qd) if friction and self.has_friction else tau
+        with self.lock:
+            self._gravity(g0)
+            return pin.aba(self.model, self.data, q, qd, effort)
+
+    def inertia(self, q: np.ndarray) -> np.ndarray:
+        """A(q) (CRBA; pinocchio 4's binding returns the full symmetric matrix)."""
+        with self.lock:
+            return pin.crba(self.model, self.data, q)
+
+    def gravity(self, q: np.ndarray, g0: np.ndarray) -> np.ndarray:
+        """g(q)."""
+        with self.lock:
+            self._gravity(g0)
+            return pin.computeGeneralizedGravity(self.model, self.data, q)
+
+    def energy(self, q: np.ndarray, qd: np.ndarray, g0: np.ndarray) -> tuple[float, float]:
+        """(K, V) in J."""
+        with self.lock:
+            self._gravity(g0)
+            return (float(pin.computeKineticEnergy(self.model, self.data, q, qd)),
+                    float(pin.computePotentialEnergy(self.model, self.data, q)))
+
+    def inertia_derivatives(self, q: np.ndarray) -> np.ndarray:
+        """dA[i, j, k] = ∂a_ij/∂q_k: column j of A is the RNEA at q̇ = 0, q̈ = e_j, g₀ = 0."""
+        n = q.shape[0]
+        dA = np.empty((n, n, n))
+        zero, unit = np.zeros(n), np.zeros(n)
+        with self.lock:
+            self._gravity(_NO_GRAVITY)
+            for j in range(n):
+                unit[:] = 0.0
+                unit[j] = 1.0
+                pin.computeRNEADerivatives(self.model, self.data, q, zero, unit)
+                dA[:, j, :] = self.data.dtau_dq
+        return dA
+
+
+_NO_GRAVITY = np.zeros(3)
+_NO_GRAVITY.flags.writeable = False
+_ENGINES: "weakref.WeakKeyDictionary[Robot, DynamicEngine]" = weakref.WeakKeyDictionary()
+
+
+def dynamic_engine(robot: Robot) -> DynamicEngine:
+    """The robot's cached engine; refuses (ModelInputError) a robot whose links lack inertial parameters."""
+    found = _ENGINES.get(robot)
+    if found is None:
+        found = _ENGINES[robot] = DynamicEngine(robot)   # a race only builds the same wrapper twice
+    return found
+
+
+def inertia_matrix(robot: Robot, q) -> np.ndarray:
+    """A(q) (n, n), kg·m² / kg, by pinocchio's composite rigid body algorithm."""
+    return dynamic_engine(robot).inertia(check_configuration(robot, q, "q"))
+
+
+def inertia_derivatives(robot: Robot, q) -> np.ndarray:
+    """dA (n, n, n) with dA[i, j, k] = ∂a_ij/∂q_k, exact (analytic derivatives of the RNEA)."""
+    return dynamic_engine(robot).inertia_derivatives(check_configuration(robot, q, "q"))
+
+
+def christoffel_from_derivatives(dA: np.ndarray) -> np.ndarray:
+    """c (n, n, n), c[i, j, k] = c_ijk = ½ (∂a_kj/∂q_i + ∂a_ki/∂q_j − ∂a_ij/∂q_k),
+    from dA[i, j, k] = ∂a_ij/∂q_k."""
+    return 0.5 * (np.transpose(dA, (2, 1, 0)) + np.transpose(dA, (1, 2, 0)) - dA)
+
+
+def christoffel(robot: Robot, q) -> np.ndarray:
+    """The Christoffel symbols c_ijk(q) of A (n, n, n), at most MAX_CHRISTOFFEL_JOINTS joints."""
+    if robot.dof > MAX_CHRISTOFFEL_JOINTS:
+        raise ModelInputError("robot", f"the Christoffel symbols are served for at most {MAX_CHRISTOFFEL_JOINTS} "
+                                       f"joints (n³ values); this robot has {robot.dof}")
+    return christoffel_from_derivatives(inertia_derivatives(robot, q))
+
+
+def coriolis_from_christoffel(c: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """C (n, n) with C_kj = Σ_i c_ijk q̇_i."""
+    return np.einsum("ijk,i->kj", c, qd)
+
+
+def coriolis_matrix(robot: Robot, q, qd) -> np.ndarray:
+    """C(q, q̇) (n, n) from the Christoffel symbols: C(q, q̇)·q̇ gathers the centrifugal and Coriolis efforts."""
+    qd = check_configuration(robot, qd, "qd")
+    return coriolis_from_christoffel(christoffel(robot, q), qd)
+
+
+def gravity_torque(robot: Robot, q, gravity=None) -> np.ndarray:
+    """g(q) = ∂V/∂q (n,), N·m or N: the efforts that hold the robot still against gravity."""
+    return dynamic_engine(robot).gravity(check_configuration(robot, q, "q"), gravity_vector3(gravity))
+
+
+def friction_torque(robot: Robot, qd) -> np.ndarray:
+    """F_v q̇ + F_s sgn(q̇) (n,): the efforts the actuators spend against friction (sgn(0) = 0)."""
+    return dynamic_engine(robot).friction(check_configuration(robot, qd, "qd"))
+
+
+def external_torque(robot: Robot, q, wrench) -> np.ndarray:
+    """−Jᵀ F_e (n,): the joint efforts that balance the wrench F_e the environment applies on the tool."""
+    return -statics(robot, q, wrench)
+
+
+def energy(robot: Robot, q, qd, gravity=None) -> tuple[float, float]:
+    """(K, V) in J: K = ½ q̇ᵀ A q̇, V = −Σ m_i g₀ᵀ O_{G_i}."""
+    return dynamic_engine(robot).energy(check_configuration(robot, q, "q"), check_configuration(robot, qd, "qd"),
+                                        gravity_vector3(gravity))
+
+
+@dataclass(frozen=True)
+class DynamicTerms:
+    """The terms of τ at (q, q̇, q̈), each (n,) in N·m or N, and the matrices A (n, n), C (n, n), g (n,)."""
+
+    A: np.ndarray
+    C: np.ndarray
+    g: np.ndarray
+    inertial: np.ndarray    # A(q)·q̈
+    coriolis: np.ndarray    # C(q, q̇)·q̇
+    friction: np.ndarray    # F_v q̇ + F_s sgn(q̇)
+    external: np.ndarray    # −Jᵀ F_e
+
+    @property
+    def tau(self) -> np.ndarray:
+        return self.inertial + self.coriolis + self.g + self.friction + self.external
+
+
+def dynamic_terms(robot: Robot, q, qd, qdd, gravity=None, friction: bool = True, wrench=None) -> DynamicTerms:
+    """τ split into its inertial, centrifugal/Coriolis, gravity, friction and external-wrench parts."""
+    q = check_configuration(robot, q, "q")
+    qd = check_configuration(robot, qd, "qd")
+    qdd = check_configuration(robot, qdd, "qdd")
+    A = inertia_matrix(robot, q)
+    C = coriolis_matrix(robot, q, qd)
+    g = gravity_torque(robot, q, gravity)
+    fr = friction_torque(robot, qd) if friction else np.zeros(robot.dof)
+    ext = external_torque(robot, q, wrench) if wrench is not None else np.zeros(robot.dof)
+    terms = DynamicTerms(A, C, g, A @ qdd, C @ qd, fr, ext)
+    _check_finite(terms.tau.sum() + C.sum(), "τ")
+    return terms
+
+
+def _check_finite(total: float, what: str) -> None:
+    """Refuse inputs so large that ``what`` overflows (``total`` sums its values)."""
+    if not math.isfinite(total):
+        raise ModelInputError("", f"{what} overflows double precision: the joint values or rates are too large")
+
+
+def inverse_dynamics(robot: Robot, q, qd, qdd, gravity=None, friction: bool = True, wrench=None) -> np.ndarray:
+    """τ (n,) for the motion (q, q̇, q̈): pinocchio's RNEA, + friction, − Jᵀ F_e."""
+    engine_ = dynamic_engine(robot)
+    q = check_configuration(robot, q, "q")
+    tau = engine_.inverse(q, check_configuration(robot, qd, "qd"), check_configuration(robot, qdd, "qdd"),
+                          gravity_vector3(gravity), friction)
+    if wrench is not None:
+        tau = tau + external_torque(robot, q, wrench)
+    _check_finite(tau.sum(), "τ")
+    return tau
+
+
+def forward_dynamics(robot: Robot, q, qd, tau, gravity=None, friction: bool = True, wrench=None) -> np.ndarray:
+    """q̈ = A⁻¹(τ − C q̇ − g − friction + Jᵀ F_e) (n,), by pinocchio's articulated body algorithm."""
+    engine_ = dynamic_engine(robot)
+    q = check_configuration(robot, q, "q")
+    tau = check_configuration(robot, tau, "tau")
+    if wrench is not None:
+        tau = tau - external_torque(robot, q, wrench)
+    qdd = engine_.forward(q, check_configuration(robot, qd, "qd"), tau, gravity_vector3(gravity), friction)
+    _check_finite(qdd.sum(), "q̈")
+    return qdd
+
+
+# --- simulation ----------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Control:
+    """A joint controller for :func:`simulate` (efforts held constant over each step, as a sampled controller).
+
+    kind "zero": τ = 0 (the robot falls);  "constant": τ = ``tau``;  "gravity": τ = g(q);
+    "pd": τ = K_p (q_ref − q) − K_d q̇ (+ g(q) if ``gravity_compensation``), gains in N·m/rad, N·m·s/rad
+    (or N/m, N·s/m); by default K_p = ω² a_ii(q0), K_d = 2ω a_ii(q0) with ω = DEFAULT_BANDWIDTH;
+    "computed_torque": τ = A(q)(q̈_r + K_d (q̇_r − q̇) + K_p (q_r − q)) + C q̇ + g(q) + friction, with
+    (q_r, q̇_r, q̈_r) the minimum-time ``profile`` motion q0 → ``q_ref`` of the trajectory models under the
+    robot's K_v, K_a; gains in s⁻², s⁻¹, by default ω², 2ω (a critically damped error).
+    A gain is a scalar or one value per joint."""
+
+    kind: str = "zero"
+    tau: np.ndarray | None = None
+    q_ref: np.ndarray | None = None
+    kp: np.ndarray | float | None = None
+    kd: np.ndarray | float | None = None
+    profile: str = "quintic"
+    gravity_compensation: bool = False
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Samples t (m,) s; q, qd (m, n); tau (m, n) the controller's efforts; energy (m,) = K + V and
+    kinetic (m,) = K in J; q_ref (m, n) the reference of a computed-torque run (else None).
+    ``diverged`` says the run stopped early (|q| or |q̇| over DIVERGENCE_BOUND), ``reason`` why."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    energy: np.ndarray
+    kinetic: np.ndarray
+    q_ref: np.ndarray | None
+    diverged: bool
+    reason: str
+
+
+def _gains(robot: Robot, value, field: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.size == 1:
+        arr = np.full(robot.dof, float(arr[0]))
+    if arr.shape != (robot.dof,) or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ModelInputError(field, f"a gain is one number ≥ 0 or {robot.dof} of them")
+    return arr
+
+
+def _control_law(robot: Robot, engine_: DynamicEngine, control: Control, q0: np.ndarray, t: np.ndarray,
+                 g0: np.ndarray, friction: bool):
+    """(law(k, q, q̇) → τ at sample k, the reference q_r at the samples t or None)."""
+    n, kind = robot.dof, control.kind
+    if kind == "zero":
+        zero = np.zeros(n)
+        return (lambda k, q, v: zero), None
+    if kind == "constant":
+        tau = check_configuration(robot, control.tau if control.tau is not None else np.zeros(n), "control.tau")
+        return (lambda k, q, v: tau), None
+    if kind == "gravity":
+        return (lambda k, q, v: engine_.gravity(q, g0)), None
+    if kind not in CONTROL_KINDS:
+        raise ModelInputError("control.kind", f"unknown controller {kind!r}; choose one of {', '.join(CONTROL_KINDS)}")
+    w = DEFAULT_BANDWIDTH
+    scale = np.diag(engine_.inertia(q0)) if kind == "pd" else np.ones(n)
+    kp = _gains(robot, w * w * scale if control.kp is None else control.kp, "control.kp")
+    kd = _gains(robot, 2.0 * w * scale if control.kd is None else control.kd, "control.kd")
+    if control.q_ref is None:
+        raise ModelInputError("control.q_ref", f"the {kind} controller needs a reference configuration q_ref")
+    q_ref = check_configuration(robot, control.q_ref, "control.q_ref")
+    if kind == "pd":
+        if control.gravity_compensation:
+            return (lambda k, q, v: kp * (q_ref - q) - kd * v + engine_.gravity(q, g0)), None
+        return (lambda k, q, v: kp * (q_ref - q) - kd * v), None
+    reference = joint_trajectory(q0, q_ref, robot.qd_max, robot.qdd_max, control.profile)
+    qr, qdr, qddr = reference.evaluate(t)
+    return (lambda k, q, v: engine_.inverse(q, v, qddr[k] + kd * (qdr[k] - v) + kp * (qr[k] - q), g0, friction)), qr
+
+
+def simulate(robot: Robot, q0, qd0, duration: float, dt: float, control: Control | None = None, gravity=None,
+             friction: bool = True, integrator: str = "rk4") -> Simulation:
+    """Integrate A q̈ + C q̇ + g + friction = τ from (q0, q̇0) over [0, duration] s with a fixed step dt
+    ("rk4": classic Runge–Kutta, 4th order; "semi_implicit": Euler, q̇ then q, 1st order and 4× cheaper — not
+    symplectic in (q, q̇) since A depends on q), at most MAX_SAMPLES samples. The controller's τ is held over
+    each step. Without torque and friction E = K + V is constant: RK4 drifts as O(dt⁴), semi-implicit as O(dt).
+    The run uses its own pinocchio model, so it holds no lock shared with other requests."""
+    require_inertia(robot)
+    control = control or Control()
+    q = check_configuration(robot, q0, "q0").copy()
+    v = check_configuration(robot, qd0, "qd0").copy()
+    g0 = gravity_vector3(gravity)
+    if not (math.isfinite(duration) and duration > 0):
+        raise ModelInputError("duration", "the duration must be a finite number > 0 s")
+    if integrator not in INTEGRATORS:
+        raise ModelInputError("integrator",
+                              f"unknown integrator {integrator!r}; choose one of {', '.join(INTEGRATORS)}")
+    t = sample_times(duration, dt, "dt")  # at most MAX_SAMPLES samples
+    m, n = t.shape[0], robot.dof
+    engine_ = DynamicEngine(robot, private=True)
+    law, q_ref = _control_law(robot, engine_, control, q, t, g0, friction)
+    forward = engine_.forward
+    Q, V, TAU, E, K = np.empty((m, n)), np.empty((m, n)), np.empty((m, n)), np.empty(m), np.empty(m)
+    rk4 = integrator == "rk4"
+    with np.errstate(all="ignore"):
+        for k in range(m):
+            tau = law(k, q, v)
+            Q[k], V[k], TAU[k] = q, v, tau
+            K[k], E[k] = engine_.energy(q, v, g0)
+            E[k] += K[k]
+            if k == m - 1 or (k % DIVERGENCE_CHECK == 0 and not np.abs(V[k]).max() < DIVERGENCE_BOUND):
+                break
+            h = t[k + 1] - t[k]
+            if rk4:
+                hh = 0.5 * h
+                a1 = forward(q, v, tau, g0, friction)
+                v2 = v + hh * a1
+                a2 = forward(q + hh * v, v2, tau, g0, friction)
+                v3 = v + hh * a2
+                a3 = forward(q + hh * v2, v3, tau, g0, friction)
+                v4 = v + h * a3
+                a4 = forward(q + h * v3, v4, tau, g0, friction)
+                q = q + h * v + (h * h / 6.0) * (a1 + a2 + a3)      # = q + h/6 (v + 2 v2 + 2 v3 + v4)
+                v = v + (h / 6.0) * (a1 + a4 + 2.0 * (a2 + a3))
+            else:
+                v = v + h * forward(q, v, tau, g0, friction)
+                q = q + h * v
+    recorded = k + 1
+    bounded = (np.abs(Q[:recorded]) < DIVERGENCE_BOUND).all(axis=1) & (np.abs(V[:recorded]) < DIVERGENCE_BOUND).all(axis=1)
+    bad = ~(bounded & np.isfinite(TAU[:recorded]).all(axis=1) & np.isfinite(E[:recorded]))
+    last = int(np.argmax(bad)) if bad.any() else recorded
+    diverged = last < m
+    reason = (f"the motion diverged (|q| or |q̇| over {DIVERGENCE_BOUND:g}) after t = {t[max(last - 1, 0)]:.4g} s; "
+              "the samples stop there" if diverged else "")
+    return Simulation(t[:last], Q[:last], V[:last], TAU[:last], E[:last], K[:last],
+                      None if q_ref is None else q_ref[:last], diverged, reason)
