@@ -39,7 +39,7 @@ import pinocchio as pin
 from server.models.differential import point_jacobian, statics
 from server.models.errors import ModelInputError
 from server.models.geometric import check_configuration, forward
-from server.models.limits import MAX_CHRISTOFFEL_JOINTS
+from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
 from server.models.pinocchio_model import build_model, engine
 from server.models.robot import Robot
 from server.models.trajectory_joint import joint_trajectory, sample_times
@@ -406,7 +406,7 @@ def simulate(robot: Robot, q0, qd0, duration: float, dt: float, control: Control
              friction: bool = True, integrator: str = "rk4") -> Simulation:
     """Integrate A q̈ + C q̇ + g + friction = τ from (q0, q̇0) over [0, duration] s with a fixed step dt
     ("rk4": classic Runge–Kutta, 4th order; "semi_implicit": Euler, q̇ then q, 1st order and 4× cheaper — not
-    symplectic in (q, q̇) since A depends on q), at most MAX_SAMPLES samples. The controller's τ is held over
+    symplectic in (q, q̇) since A depends on q), at most MAX_SIMULATION_STEPS steps. The controller's τ is held over
     each step. Without torque and friction E = K + V is constant: RK4 drifts as O(dt⁴), semi-implicit as O(dt).
     The run uses its own pinocchio model, so it holds no lock shared with other requests."""
     require_inertia(robot)
@@ -419,7 +419,7 @@ def simulate(robot: Robot, q0, qd0, duration: float, dt: float, control: Control
     if integrator not in INTEGRATORS:
         raise ModelInputError("integrator",
                               f"unknown integrator {integrator!r}; choose one of {', '.join(INTEGRATORS)}")
-    t = sample_times(duration, dt, "dt")  # at most MAX_SAMPLES samples
+    t = sample_times(duration, dt, "dt", MAX_SIMULATION_STEPS + 1)
     m, n = t.shape[0], robot.dof
     engine_ = DynamicEngine(robot, private=True)
     law, q_ref = _control_law(robot, engine_, control, q, t, g0, friction)

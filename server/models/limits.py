@@ -3,7 +3,8 @@ a request over a bound before any work starts; the models enforce them too."""
 
 MAX_JOINTS = 32             # joints in one serial chain
 MAX_BATCH = 100_000         # configurations in one batched forward model
-MAX_SAMPLES = 200_000       # samples in one trajectory or simulation
+MAX_SAMPLES = 200_000       # samples in one trajectory
+MAX_SIMULATION_STEPS = 20_000  # steps of one simulation (each step integrates the model; the answer holds every step)
 MAX_ITERATIONS = 10_000     # iterations of one numeric solve
 MAX_RESTARTS = 50           # random restarts of one numeric IK
 MAX_URDF_BYTES = 2_000_000  # size of an uploaded URDF document

@@ -161,23 +161,23 @@ def _quintic_law(t, tf, *_):
 _polynomial_law = {"cubic": _cubic_law, "quintic": _quintic_law}
 
 
-def sample_count(tf: float, dt: float, field_name: str = "dt") -> int:
+def sample_count(tf: float, dt: float, field_name: str = "dt", limit: int = MAX_SAMPLES) -> int:
     """Number of samples of [0, t_f] at step dt (the end point t_f always included); refuses dt ≤ 0 and a
-    count over MAX_SAMPLES with ModelInputError(field_name, ...)."""
+    count over ``limit`` with ModelInputError(field_name, ...)."""
     if not (math.isfinite(dt) and dt > 0):
         raise ModelInputError(field_name, "the time step must be a finite number > 0 s")
     steps = tf / dt
-    if not math.isfinite(steps) or steps + 2 > MAX_SAMPLES:
+    if not math.isfinite(steps) or steps + 2 > limit:
         raise ModelInputError(
-            field_name, f"a step of {dt:g} s over t_f = {tf:g} s gives more than {MAX_SAMPLES} samples; use dt ≥ "
-            f"{tf / (MAX_SAMPLES - 2):.3g} s")
+            field_name, f"a step of {dt:g} s over t_f = {tf:g} s gives more than {limit} samples; use dt ≥ "
+            f"{tf / (limit - 2):.3g} s")
     m = int(math.floor(steps + 1e-9)) + 1
     return m if abs((m - 1) * dt - tf) <= 1e-9 * max(1.0, tf) else m + 1
 
 
-def sample_times(tf: float, dt: float, field_name: str = "dt") -> np.ndarray:
+def sample_times(tf: float, dt: float, field_name: str = "dt", limit: int = MAX_SAMPLES) -> np.ndarray:
     """0, dt, 2dt, ... and t_f itself (s); bounded as :func:`sample_count`."""
-    m = sample_count(tf, dt, field_name)
+    m = sample_count(tf, dt, field_name, limit)
     t = np.arange(m, dtype=float) * dt
     t[-1] = tf
     return t

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from server.models.limits import MAX_SAMPLES
+from server.models.limits import MAX_SIMULATION_STEPS
 from server.models.robot import load_robot
 
 IN_PLANE = [0.0, -9.81, 0.0]
@@ -164,7 +164,7 @@ def test_simulate_divergence_is_200_with_reason(client):
 
 
 @pytest.mark.parametrize("body, loc", [
-    ({"duration": 100.0, "dt": 100.0 / MAX_SAMPLES / 2}, ["body", "dt"]),
+    ({"duration": 100.0, "dt": 100.0 / MAX_SIMULATION_STEPS / 2}, ["body", "dt"]),
     ({"duration": 0.0, "dt": 0.01}, ["body", "duration"]),
     ({"duration": 1.0, "dt": -0.01}, ["body", "dt"]),
     ({"duration": 1.0, "dt": 0.01, "control": {"kind": "pd"}}, ["body", "control", "q_ref"]),

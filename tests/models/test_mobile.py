@@ -11,7 +11,7 @@ import pytest
 import sympy as sp
 
 from server.models.errors import ModelInputError
-from server.models.limits import MAX_SAMPLES
+from server.models.limits import MAX_SIMULATION_STEPS
 from server.models.mobile import (Car, Unicycle, H_inverse, H_matrix, controllability, kinematics, make_controller,
                                   make_path, make_vehicle, point_position, simulate, simulate_spec,
                                   steerable_wheel_commands)
@@ -310,7 +310,7 @@ def test_posture_refused_for_the_car_and_tracking_on_the_axle():
 
 def test_simulation_bounds_and_shapes():
     with pytest.raises(ModelInputError) as e:
-        simulate(UNI, [0, 0, 0], 1e-3, MAX_SAMPLES * 1e-3, inputs=[[1, 0]])
+        simulate(UNI, [0, 0, 0], 1e-3, (MAX_SIMULATION_STEPS + 1) * 1e-3, inputs=[[1, 0]])
     assert e.value.field == "duration"
     with pytest.raises(ModelInputError) as e:
         simulate(UNI, [0, 0, 0], 0.1, 1.0, inputs=[[1, 0]] * 3)

@@ -70,7 +70,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         gravity = gui.add_dropdown(t(session, "dynamics.gravity"), tuple(GRAVITY_DIRECTIONS), initial_value="−z",
                                    order=_ORDER_OPTIONS)
         friction = gui.add_checkbox(t(session, "dynamics.friction"), True, order=_ORDER_OPTIONS)
-        show_3d = gui.add_checkbox(t(session, "dynamics.show"), True, order=_ORDER_OPTIONS)
+        show_3d = gui.add_checkbox(t(session, "dynamics.show"), False, order=_ORDER_OPTIONS)
         note = gui.add_html("", order=_ORDER_NOTE)
         terms_html = gui.add_html("", order=_ORDER_TERMS)
         sim_folder = gui.add_folder(t(session, "dynamics.simulation"), order=_ORDER_SIM)

@@ -57,7 +57,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         wxyz, position = pose(T)
         gizmo = state["gizmo"]
         if gizmo is None:
-            gizmo = scene.add_transform_controls(f"/{KEY}/target", scale=0.35 * characteristic_length(s.robot),
+            gizmo = scene.add_transform_controls(f"/{KEY}/target", scale=0.25 * characteristic_length(s.robot),
                                                  wxyz=wxyz, position=position)
             gizmo.on_update(lambda _: on_drag())
             state["gizmo"] = gizmo

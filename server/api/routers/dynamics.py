@@ -10,7 +10,7 @@ from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.schemas import FiniteFloat, RobotRef, Vec3
 from server.models import dynamics
-from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_JOINTS, MAX_SAMPLES
+from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_JOINTS, MAX_SIMULATION_STEPS
 
 router = APIRouter(prefix="/v1/dynamics", tags=["dynamics"])
 
@@ -93,7 +93,7 @@ class SimulateRequest(BaseModel):
     q0: JointValues = Field(description="initial q", examples=[[0.5, 0.0]])
     qd0: JointValues = Field(description="initial q̇", examples=[[0.0, 0.0]])
     duration: FiniteFloat = Field(gt=0, le=3600, description="s", examples=[2.0])
-    dt: FiniteFloat = Field(gt=0, description=f"fixed step, s; duration/dt + 1 ≤ {MAX_SAMPLES} samples",
+    dt: FiniteFloat = Field(gt=0, description=f"fixed step, s; duration/dt ≤ {MAX_SIMULATION_STEPS} steps",
                             examples=[0.001])
     control: ControlIn = Field(default_factory=lambda: ControlIn(kind="zero"))
     gravity: Vec3 = GRAVITY_FIELD

@@ -10,7 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.responses import NumpyJSONResponse
 from server.api.schemas import FiniteFloat
-from server.models.limits import MAX_SAMPLES, MAX_WAYPOINTS, MAX_WHEELS
+from server.models.limits import MAX_SIMULATION_STEPS, MAX_WAYPOINTS, MAX_WHEELS
 from server.models.mobile import (BROCKETT, controllability, kinematics, make_vehicle, simulate_spec,
                                   steerable_wheel_commands)
 
@@ -117,8 +117,8 @@ class SimulateIn(BaseModel):
     params: Params
     x0: State
     dt: FiniteFloat = Field(0.01, gt=0, description="step, s")
-    duration: FiniteFloat = Field(gt=0, description=f"s; duration / dt ≤ {MAX_SAMPLES - 1} steps")
-    inputs: Annotated[list[Vec2], Field(min_length=1, max_length=MAX_SAMPLES)] | None = Field(
+    duration: FiniteFloat = Field(gt=0, description=f"s; duration / dt ≤ {MAX_SIMULATION_STEPS} steps")
+    inputs: Annotated[list[Vec2], Field(min_length=1, max_length=MAX_SIMULATION_STEPS)] | None = Field(
         None, description="one row U = [u_1, u_2] per step, or a single row held for the whole duration")
     inputs_as: Literal["U", "wheel_speeds"] = Field(
         "U", description="rows are U = (v, ω) / (v, φ̇), or unicycle wheel speeds [ω_right, ω_left] (rad/s)")

@@ -2,7 +2,7 @@
 
 Each step holds the input U_k on [t_k, t_k + dt) and integrates Ẋ = B(X)·U with one Runge-Kutta 4 step; the car's
 steering is kept in [−φ_max, φ_max] (and |φ̇| ≤ φ̇_max when given). The number of samples is bounded by
-``limits.MAX_SAMPLES`` and checked before any work. All arrays have one row per time t_k = k·dt, k = 0…n; the
+``limits.MAX_SIMULATION_STEPS`` and checked before any work. All arrays have one row per time t_k = k·dt, k = 0…n; the
 last input row is the command at the final state (not applied).
 """
 from __future__ import annotations
@@ -14,7 +14,7 @@ from typing import Sequence
 import numpy as np
 
 from server.models.errors import ModelInputError
-from server.models.limits import MAX_SAMPLES
+from server.models.limits import MAX_SIMULATION_STEPS
 from server.models.mobile.control import Controller, car_input, make_controller, reference_drawing
 from server.models.mobile.kinematics import Car, Unicycle, Vehicle, car_fields, check_state, unicycle_fields
 from server.models.mobile.paths import make_path
@@ -42,14 +42,14 @@ class Simulation:
 
 
 def step_count(dt: float, duration: float) -> int:
-    """n = ⌈duration / dt⌉ steps (ModelInputError if not finite, not positive, or over MAX_SAMPLES − 1)."""
+    """n = ⌈duration / dt⌉ steps (ModelInputError if not finite, not positive, or over MAX_SIMULATION_STEPS)."""
     if not (math.isfinite(dt) and dt > 0.0):
         raise ModelInputError("dt", f"dt must be a finite number > 0 (s), got {dt}")
     if not (math.isfinite(duration) and duration > 0.0):
         raise ModelInputError("duration", f"duration must be a finite number > 0 (s), got {duration}")
     ratio = duration / dt
-    if ratio > MAX_SAMPLES - 1:
-        raise ModelInputError("duration", f"duration / dt = {ratio:.0f} steps exceeds {MAX_SAMPLES - 1}")
+    if ratio > MAX_SIMULATION_STEPS:
+        raise ModelInputError("duration", f"duration / dt = {ratio:.0f} steps exceeds {MAX_SIMULATION_STEPS}")
     return max(1, math.ceil(ratio - 1e-9))
 
 
