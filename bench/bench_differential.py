@@ -1,4 +1,5 @@
-"""Benchmarks of the differential and inverse models (run by hand: ``.venv/bin/python bench/bench_differential.py``).
+"""Benchmarks of the differential and inverse models (run by hand: ``.venv/bin/python bench/bench_differential.py``); they replace
+the "differential" section of bench/RESULTS.md (``common.write_section``).
 
 Measured in one run, on the Puma 560 preset, with baselines timed in the same process:
 - Jacobian per call: ``differential.geometric_jacobian`` beside pinocchio's ``computeFrameJacobian``
@@ -9,15 +10,13 @@ Measured in one run, on the Puma 560 preset, with baselines timed in the same pr
 - Analytic IK (all solutions, each checked by the forward model) — target ≤ 50 µs.
 - One drag step: the target moved 5 mm and 0.5° from a solved pose, warm-started DLS without restarts —
   target ≤ 1 ms.
-Writes its section of bench/RESULTS.md (between ``<!-- differential:start -->`` and ``<!-- differential:end -->``).
 """
 from __future__ import annotations
 
 import math
 import os
 import platform
-import re
-import time
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -30,25 +29,13 @@ from server.models.pinocchio_model import build_model
 from server.models.robot import load_robot
 from server.models.spatial import rot_z
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import call_seconds, load_average, write_section  # noqa: E402
+
 ROBOT_ID = "puma560"
 TARGETS = 200
 SEED = 0
 REPEAT = 5
-RESULTS = Path(__file__).with_name("RESULTS.md")
-START, END = "<!-- differential:start -->", "<!-- differential:end -->"
-
-
-def per_call(fn, args_list, repeat: int = 1) -> np.ndarray:
-    """Seconds per call of fn(*args) for each args of args_list (best of ``repeat``)."""
-    out = []
-    for args in args_list:
-        best = math.inf
-        for _ in range(repeat):
-            t0 = time.perf_counter()
-            fn(*args)
-            best = min(best, time.perf_counter() - t0)
-        out.append(best)
-    return np.array(out)
 
 
 def us(x: float) -> str:
@@ -79,8 +66,8 @@ def main() -> None:
     frame, lwa = pr.tool_frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     ours, theirs = [], []
     for q in qs:                     # interleaved, so that the machine's load weighs on both alike
-        ours.append(per_call(lambda q: differential.geometric_jacobian(robot, q), [(q,)], 20)[0])
-        theirs.append(per_call(lambda q: pin.computeFrameJacobian(pr.model, pr.data, q, frame, lwa), [(q,)], 20)[0])
+        ours.append(call_seconds(lambda q: differential.geometric_jacobian(robot, q), [(q,)], 20)[0])
+        theirs.append(call_seconds(lambda q: pin.computeFrameJacobian(pr.model, pr.data, q, frame, lwa), [(q,)], 20)[0])
     ratio = np.median(ours) / np.median(theirs)
     lines.append(f"| Jacobian per call | {us(np.median(ours))} | pinocchio computeFrameJacobian {us(np.median(theirs))} "
                  f"| ×{ratio:.1f} | within 3× | {'met' if ratio <= 3 else 'missed'} |")
@@ -89,14 +76,8 @@ def main() -> None:
     home = robot.q_home()
     medians: dict[str, float] = {}
     for method in ("dls", "newton"):
-        results = []
-        t = []
-        for T in targets:
-            t0 = time.perf_counter()
-            res = solve_ik(robot, T, method, q0=home)
-            t.append(time.perf_counter() - t0)
-            results.append(res)
-        t = np.array(t)
+        results = []                 # each solve timed once, its result kept
+        t = call_seconds(lambda T: results.append(solve_ik(robot, T, method, q0=home)), [(T,) for T in targets])
         ok = np.mean([r.converged and np.linalg.norm(pose_error(tool_transform(robot, r.q), T)) < 1e-8
                       for r, T in zip(results, targets)])
         iters = np.median([r.iterations for r in results])
@@ -115,13 +96,10 @@ def main() -> None:
                                                         seed=SEED, tol=1e-18)),
             ("ETS.ik_LM (C++)", lambda T: ets.ik_LM(T @ tool_inv, q0=home, joint_limits=True, tol=1e-18)),
         ):
-            t, ok = [], []
-            for T in targets:
-                t0 = time.perf_counter()
-                sol = solve(T)
-                t.append(time.perf_counter() - t0)
-                ok.append(bool(sol.success) and np.linalg.norm(pose_error(tool_transform(robot, sol.q), T)) < 1e-8)
-            t = np.array(t)
+            baseline = []            # each solve timed once, its result kept
+            t = call_seconds(lambda T: baseline.append(solve(T)), [(T,) for T in targets])
+            ok = [bool(sol.success) and np.linalg.norm(pose_error(tool_transform(robot, sol.q), T)) < 1e-8
+                  for sol, T in zip(baseline, targets)]
             lines.append(f"| baseline: Robotics Toolbox {roboticstoolbox.__version__} {name}, same table and targets, "
                          f"from q_home, tol E = ½‖e‖² ≤ 1e-18 | median {us(np.median(t))}, p90 {us(np.percentile(t, 90))}, "
                          f"success {np.mean(ok):.0%} | | ours (dls) / this: ×{medians['dls'] / np.median(t):.2f} | | |")
@@ -129,7 +107,7 @@ def main() -> None:
         lines.append("| baseline: Robotics Toolbox ikine_LM | not installed (`pip install roboticstoolbox-python` failed) | | | | |")
 
     # Analytic IK
-    t = per_call(lambda T: solve_ik(robot, T, "analytic", q0=home), [(T,) for T in targets], REPEAT)
+    t = call_seconds(lambda T: solve_ik(robot, T, "analytic", q0=home), [(T,) for T in targets], REPEAT)
     sols = [solve_ik(robot, T, "analytic", q0=home) for T in targets]
     ok = np.mean([s.converged for s in sols])
     count = np.mean([len(s.solutions) for s in sols])
@@ -144,13 +122,12 @@ def main() -> None:
         moved[:3, :3] = rot_z(math.radians(0.5)) @ T[:3, :3]
         moved[:3, 3] += [0.005, 0.0, 0.0]
         steps.append((moved, q))
-    t = per_call(lambda T, q: solve_ik(robot, T, "dls", q0=q, restarts=0), steps, REPEAT)
+    t = call_seconds(lambda T, q: solve_ik(robot, T, "dls", q0=q, restarts=0), steps, REPEAT)
     lines.append(f"| drag step (warm-started DLS, no restart) | median {us(np.median(t))}, p90 {us(np.percentile(t, 90))} "
                  f"| | | ≤ 1 ms | {'met' if np.median(t) <= 1e-3 else 'missed'} |")
 
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    load = load_average()
     section = "\n".join([
-        START,
         "## Differential and inverse models (`bench/bench_differential.py`)",
         "",
         f"Puma 560 preset, {TARGETS} reachable random targets (seed {SEED}), q0 = q_home; Python "
@@ -168,14 +145,8 @@ def main() -> None:
         "up to 8 candidates with the equation types (scalar Python) and checks each with the forward model; its cost",
         "is the per-candidate numpy overhead, not the algebra. Drag steps converge in 2–3 iterations.",
         "",
-        END,
     ])
-    text = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n"
-    if START in text and END in text:
-        text = re.sub(re.escape(START) + ".*?" + re.escape(END), lambda _: section, text, flags=re.S)
-    else:
-        text = text.rstrip() + "\n\n" + section + "\n"
-    RESULTS.write_text(text)
+    write_section("differential", section)
     print(section)
 
 

@@ -1,4 +1,5 @@
-"""Benchmarks of the dynamic model (run by hand: ``.venv/bin/python bench/bench_dynamics.py``).
+"""Benchmarks of the dynamic model (run by hand: ``.venv/bin/python bench/bench_dynamics.py``); they replace
+the "dynamics" section of bench/RESULTS.md (``common.write_section``).
 
 Measured in one run, on the PUMA 560 preset (6 joints), with pinocchio's own calls timed in the same process
 on the same model:
@@ -7,15 +8,11 @@ on the same model:
   (each twice: the engine ``DynamicEngine`` used by loops, trusted arrays; and the validated module function);
 - a 5 s simulation at 1 kHz (5001 samples, RK4 and semi-implicit, energy recorded at every sample) —
   target ≤ 0.2 s; beside the bare cost of its 4 × 5000 ``pinocchio.aba`` calls in a Python loop.
-Writes its section of bench/RESULTS.md (between ``<!-- dynamics:start -->`` and ``<!-- dynamics:end -->``).
 """
 from __future__ import annotations
 
-import os
 import platform
-import re
-import statistics
-import time
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -25,33 +22,18 @@ from server.models import dynamics
 from server.models.pinocchio_model import build_model
 from server.models.robot import load_robot
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import load_average, median_seconds, write_section  # noqa: E402
+
 ROBOT_ID = "puma560"
 CALLS = 20_000
 REPEAT = 7
 SIM_REPEAT = 5
-RESULTS = Path(__file__).with_name("RESULTS.md")
-START, END = "<!-- dynamics:start -->", "<!-- dynamics:end -->"
 
 
-def per_call(fn, calls: int = CALLS, repeat: int = REPEAT) -> float:
-    """Median over ``repeat`` runs of the time per call, µs."""
-    runs = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        runs.append((time.perf_counter() - t0) / calls * 1e6)
-    return statistics.median(runs)
-
-
-def per_run(fn, repeat: int = SIM_REPEAT) -> float:
-    """Median wall time of ``fn()``, s."""
-    runs = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        runs.append(time.perf_counter() - t0)
-    return statistics.median(runs)
+def per_call(fn, calls: int = CALLS) -> float:
+    """Median over ``REPEAT`` runs of the time per call, µs."""
+    return 1e6 * median_seconds(fn, calls, REPEAT)
 
 
 def main() -> None:
@@ -93,14 +75,14 @@ def main() -> None:
         for _ in range(4 * 5000):
             pin.aba(model, data, q, qd, tau)
 
-    bare = per_run(bare_aba_loop)
+    bare = median_seconds(bare_aba_loop, repeat=SIM_REPEAT)
     rows.append(f"| baseline: 4 × 5000 `pinocchio.aba` calls, bare Python loop | {bare * 1e3:.1f} ms | | | | |")
     for integrator in ("rk4", "semi_implicit"):
         for kind in ("zero", "computed_torque"):
             control = dynamics.Control(kind, q_ref=q if kind == "computed_torque" else None)
             sim_q0 = robot.q_home()
-            wall = per_run(lambda: dynamics.simulate(robot, sim_q0, np.zeros(n), 5.0, h, control,
-                                                     integrator=integrator))
+            wall = median_seconds(lambda: dynamics.simulate(robot, sim_q0, np.zeros(n), 5.0, h, control,
+                                                            integrator=integrator), repeat=SIM_REPEAT)
             sim = dynamics.simulate(robot, sim_q0, np.zeros(n), 5.0, h, control, integrator=integrator)
             extra = (f"energy drift {np.ptp(sim.energy):.1e} J" if kind == "zero" else
                      f"max ‖q − q_r‖∞ {np.abs(sim.q - sim.q_ref).max():.1e} rad")
@@ -108,9 +90,8 @@ def main() -> None:
                         f"{wall * 1e3:.1f} ms | bare aba loop {bare * 1e3:.1f} ms | ×{wall / bare:.2f} | ≤ 200 ms | "
                         f"{'met' if wall <= 0.2 else 'missed'} |")
 
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    load = load_average()
     section = "\n".join([
-        START,
         "## Dynamic model (`bench/bench_dynamics.py`)",
         "",
         f"{robot.name} preset ({n} joints), random state (seed 0); medians of {REPEAT} × {CALLS} calls (simulations: "
@@ -121,13 +102,9 @@ def main() -> None:
         "|---|---|---|---|---|---|",
         *rows,
         "",
-        END,
     ])
     print(section)
-    text = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n"
-    pattern = re.compile(re.escape(START) + ".*?" + re.escape(END), re.S)
-    text = pattern.sub(lambda _: section, text) if pattern.search(text) else text.rstrip("\n") + "\n\n" + section + "\n"
-    RESULTS.write_text(text)
+    write_section("dynamics", section)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ repeated runs; the results replace the "geometric" section of bench/RESULTS.md.
 from __future__ import annotations
 
 import socket
-import statistics
+import sys
 import threading
 import time
 from pathlib import Path
@@ -25,17 +25,10 @@ from server.models.geometric import forward, forward_batch, tool_transform
 from server.models.pinocchio_model import engine
 from server.models.robot import load_robot
 
-RESULTS = Path(__file__).with_name("RESULTS.md")
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import call_seconds, median_seconds, write_section  # noqa: E402
 
-
-def median_seconds(fn, number: int, repeat: int = 15) -> float:
-    samples = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        for _ in range(number):
-            fn()
-        samples.append((time.perf_counter() - start) / number)
-    return statistics.median(samples)
+REPEAT = 15
 
 
 def free_port() -> int:
@@ -62,12 +55,8 @@ def http_medians(requests: dict[str, tuple[str, bytes]], count: int = 400) -> di
         for name, (path, body) in requests.items():
             for _ in range(20):
                 client.post(path, content=body).raise_for_status()
-            samples = []
-            for _ in range(count):
-                start = time.perf_counter()
-                client.post(path, content=body).raise_for_status()
-                samples.append(time.perf_counter() - start)
-            out[name] = statistics.median(samples)
+            samples = call_seconds(lambda: client.post(path, content=body).raise_for_status(), [()] * count)
+            out[name] = float(np.median(samples))
     server.should_exit = True
     thread.join(timeout=5)
     return out
@@ -83,9 +72,9 @@ def main() -> None:
         pin.forwardKinematics(pr.model, pr.data, q)
         return pin.updateFramePlacement(pr.model, pr.data, pr.tool_frame_id).homogeneous
 
-    single = median_seconds(lambda: tool_transform(robot, q), 2000)
-    single_pin = median_seconds(pinocchio_fk, 2000)
-    full = median_seconds(lambda: forward(robot, q), 200)
+    single = median_seconds(lambda: tool_transform(robot, q), 2000, REPEAT)
+    single_pin = median_seconds(pinocchio_fk, 2000, REPEAT)
+    full = median_seconds(lambda: forward(robot, q), 200, REPEAT)
 
     Q = rng.uniform(robot.q_lower, robot.q_upper, size=(10_000, 6))
     batch = median_seconds(lambda: forward_batch(robot, Q), 5, repeat=9)
@@ -114,27 +103,14 @@ def main() -> None:
     table = ["| measure | this project | baseline (same run) | ratio | target |", "|---|---|---|---|---|"]
     table += [f"| {' | '.join(r)} |" for r in rows]
     section = "\n".join([
-        "<!-- geometric:start -->",
         "## Forward geometric model (issue 2)",
         f"Run: `.venv/bin/python bench/bench_geometric.py`, {time.strftime('%Y-%m-%d %H:%M')}, "
         "2-core machine, medians. HTTP over loopback with a keep-alive httpx client.",
         "",
         *table,
-        "<!-- geometric:end -->",
     ])
     write_section("geometric", section)
     print(section)
-
-
-def write_section(name: str, section: str) -> None:
-    text = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n\nFigures written by the scripts of bench/.\n"
-    start, end = f"<!-- {name}:start -->", f"<!-- {name}:end -->"
-    if start in text and end in text:
-        text = text[: text.index(start)] + section + text[text.index(end) + len(end):]
-    else:
-        text = text.rstrip() + "\n\n" + section + "\n"
-    RESULTS.write_text(text)
-
 
 if __name__ == "__main__":
     main()

@@ -9,9 +9,7 @@ the reference, RK4). Prints medians and writes them into this family's section o
 """
 from __future__ import annotations
 
-import os
-import re
-import statistics
+import sys
 import time
 from importlib.metadata import version
 from pathlib import Path
@@ -22,21 +20,13 @@ from scipy.integrate import solve_ivp
 from server.models.mobile import Car, Unicycle, controllability, simulate, simulate_spec
 from server.models.mobile.simulation import rk4_step
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import load_average, median_seconds, write_section  # noqa: E402
+
 DT, STEPS = 1e-3, 10_000
 REPEATS = 5
-RESULTS = Path(__file__).with_name("RESULTS.md")
 UNI, CAR = Unicycle(0.05, 0.2), Car(1.0, 0.5)
 V, W = 0.8, 0.4
-
-
-def median_ms(fn, repeats: int = REPEATS) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
 def circle_error(states: np.ndarray, t: np.ndarray) -> float:
@@ -78,22 +68,15 @@ CONTROLLERS = {
 }
 
 
-def write_section(text: str) -> None:
-    start, end = "<!-- mobile:start -->", "<!-- mobile:end -->"
-    old = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n"
-    block = f"{start}\n{text.rstrip()}\n{end}"
-    new = re.sub(re.escape(start) + r".*?" + re.escape(end), lambda _: block, old, flags=re.S) \
-        if start in old else old.rstrip() + "\n\n" + block + "\n"
-    RESULTS.write_text(new if new.endswith("\n") else new + "\n")
-
-
 def main() -> None:
     controllability.cache_clear()
     t0 = time.perf_counter()
     for model in ("unicycle", "car", "wheel"):
         controllability(model)
     lie_ms = 1e3 * (time.perf_counter() - t0)
-    ours_ms, loop_ms, scipy_ms = median_ms(ours), median_ms(scalar_loop), median_ms(scipy_rk45)
+    # milliseconds: medians of single runs, after one untimed warm-up run
+    ours_ms, loop_ms, scipy_ms = (1e3 * median_seconds(fn, repeat=REPEATS, warmup=1)
+                                  for fn in (ours, scalar_loop, scipy_rk45))
     sim, ref = ours(), scipy_rk45()
     err_ours, err_scipy = circle_error(sim.states, sim.t), circle_error(ref.y.T, ref.t)
     err_loop = circle_error(scalar_loop(), sim.t)
@@ -105,9 +88,10 @@ def main() -> None:
             f"{scipy_ms / ours_ms:.1f} | {err_scipy:.1e} m |"]
     for name, (vehicle, spec) in CONTROLLERS.items():
         x0 = [0, -1, 0.5] if isinstance(vehicle, Unicycle) else [0, -1, 0.5, 0]
-        ms = median_ms(lambda: simulate_spec(vehicle, x0, DT, STEPS * DT, controller=spec), 3)
+        ms = 1e3 * median_seconds(lambda: simulate_spec(vehicle, x0, DT, STEPS * DT, controller=spec),
+                                  repeat=3, warmup=1)
         rows.append(f"| closed loop: {name} | {ms:.0f} ms ({1e3 * ms / STEPS:.1f} µs/step) | {ms / ours_ms:.0f} | |")
-    load = os.getloadavg()[0]
+    load = load_average()
     text = "\n".join([
         "## Mobile robots (`bench/bench_mobile.py`)", "",
         f"Unicycle r = 0.05 m, l = 0.2 m; car L = 1 m, φ_max = 0.5 rad; {STEPS} steps of dt = {DT * 1e3:g} ms; "
@@ -120,7 +104,7 @@ def main() -> None:
         "(MAX_SAMPLES = 200 000 steps) costs ≈ 20× its 10 000-step figure.",
     ])
     print(text)
-    write_section(text)
+    write_section("mobile", text)
 
 
 if __name__ == "__main__":

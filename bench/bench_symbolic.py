@@ -5,17 +5,15 @@ Run by hand: ``.venv/bin/python bench/bench_symbolic.py``; writes its section of
 """
 from __future__ import annotations
 
-import os
-import re
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from common import load_average, median_seconds, write_section  # noqa: E402
 from server.models.geometric import tool_transform  # noqa: E402
 from server.models.robot import load_robot  # noqa: E402
 from server.models.symbolic import run_bounded  # noqa: E402
@@ -23,31 +21,20 @@ from server.models.symbolic.fk import forward_derivation  # noqa: E402
 from server.models.symbolic.jacobian import jacobian_derivation  # noqa: E402
 from server.models.symbolic.lagrange import dynamics_derivation  # noqa: E402
 
-RESULTS = Path(__file__).with_name("RESULTS.md")
-
-
-def median_time(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
 
 def main() -> None:
     rows = []
     for rid in ("planar_2r", "rrp", "prrrrp", "rrprrr", "puma560"):
         robot = load_robot(rid)
-        fk = median_time(lambda: forward_derivation(robot), 3)
-        jac = median_time(lambda: jacobian_derivation(robot, determinant=False), 3)
+        fk = median_seconds(lambda: forward_derivation(robot), repeat=3)
+        jac = median_seconds(lambda: jacobian_derivation(robot, determinant=False), repeat=3)
         rows.append((rid, fk, jac))
-    det_2r = median_time(lambda: jacobian_derivation(load_robot("planar_2r")), 3)
-    det_rrprrr = median_time(lambda: jacobian_derivation(load_robot("rrprrr")), 1)
-    dyn_2r = median_time(lambda: dynamics_derivation(load_robot("planar_2r")), 3)
-    dyn_rrp = median_time(lambda: dynamics_derivation(load_robot("rrp")), 3)
+    det_2r = median_seconds(lambda: jacobian_derivation(load_robot("planar_2r")), repeat=3)
+    det_rrprrr = median_seconds(lambda: jacobian_derivation(load_robot("rrprrr")), repeat=1)
+    dyn_2r = median_seconds(lambda: dynamics_derivation(load_robot("planar_2r")), repeat=3)
+    dyn_rrp = median_seconds(lambda: dynamics_derivation(load_robot("rrp")), repeat=3)
     run_bounded("fk", load_robot("planar_2r"))                       # start the worker
-    bounded = median_time(lambda: run_bounded("fk", load_robot("prrrrp")), 5)
+    bounded = median_seconds(lambda: run_bounded("fk", load_robot("prrrrp")), repeat=5)
     puma_det = run_bounded("jacobian", load_robot("puma560"))
     gram = run_bounded("jacobian", load_robot("prrrrp"))
 
@@ -56,11 +43,11 @@ def main() -> None:
     exec(forward_derivation(robot).algorithm(), ns)
     qs = [np.random.default_rng(k).uniform(robot.q_lower, robot.q_upper) for k in range(2000)]
     qlists = [q.tolist() for q in qs]
-    algo = median_time(lambda: [ns["mgd"](q) for q in qlists], 5) / len(qs)
-    numeric = median_time(lambda: [tool_transform(robot, q) for q in qs], 5) / len(qs)
+    algo = median_seconds(lambda: [ns["mgd"](q) for q in qlists], repeat=5) / len(qs)
+    numeric = median_seconds(lambda: [tool_transform(robot, q) for q in qs], repeat=5) / len(qs)
 
-    load = os.getloadavg()[0]
-    lines = ["<!-- symbolic:start -->", "## Symbolic derivations (`bench/bench_symbolic.py`)", "",
+    load = load_average()
+    lines = ["## Symbolic derivations (`bench/bench_symbolic.py`)", "",
              f"sympy, Python {sys.version.split()[0]}, 2 shared cores, load average {load:.1f} (compare ratios).", "",
              "| robot | MGD with D_i (in-process) | J without det (in-process) |", "|---|---|---|"]
     lines += [f"| {rid} | {fk * 1e3:.0f} ms | {jac * 1e3:.0f} ms |" for rid, fk, jac in rows]
@@ -76,13 +63,9 @@ def main() -> None:
               f"timed_out={gram['timed_out']} after {gram['seconds']:.1f} s (J returned: {gram.get('J') is not None}) |",
               f"| generated PRRRRP MGD algorithm, per pose | {algo * 1e6:.1f} µs |",
               f"| baseline: numeric `geometric.tool_transform`, per pose (same run) | {numeric * 1e6:.1f} µs "
-              f"(algorithm ×{numeric / algo:.1f} faster) |",
-              "<!-- symbolic:end -->"]
+              f"(algorithm ×{numeric / algo:.1f} faster) |"]
     section = "\n".join(lines)
-    text = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n"
-    pattern = re.compile(r"<!-- symbolic:start -->.*?<!-- symbolic:end -->", re.S)
-    text = pattern.sub(section, text) if pattern.search(text) else text.rstrip("\n") + "\n\n" + section + "\n"
-    RESULTS.write_text(text)
+    write_section("symbolic", section)
     print(section)
 
 

@@ -10,9 +10,7 @@ Prints medians and writes them into this family's section of bench/RESULTS.md.
 from __future__ import annotations
 
 import math
-import re
-import statistics
-import time
+import sys
 from importlib.metadata import version
 from pathlib import Path
 
@@ -20,6 +18,9 @@ import numpy as np
 from ruckig import InputParameter, OutputParameter, Result, Ruckig, Trajectory
 
 from server.models.trajectory_joint import joint_trajectory
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import median_seconds, write_section  # noqa: E402
 
 DT = 1e-3
 N_AXES = 6
@@ -29,17 +30,6 @@ Q0 = np.zeros(N_AXES)
 # axis 1 is the slowest: t_f = K_v/K_a + D/K_v = 0.5 + 4.5 = 5 s; the others move less
 QF = np.array([4.5, -3.0, 2.0, 1.0, -0.5, 0.0])
 REPEATS = 30
-RESULTS = Path(__file__).with_name("RESULTS.md")
-
-
-def median_ms(fn, repeats: int = REPEATS) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times) * 1e3
 
 
 def ours():
@@ -99,15 +89,6 @@ def ruckig_online():
     return samples
 
 
-def write_section(text: str) -> None:
-    start, end = "<!-- trajectory:start -->", "<!-- trajectory:end -->"
-    old = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n"
-    block = f"{start}\n{text.rstrip()}\n{end}"
-    pattern = re.compile(re.escape(start) + ".*?" + re.escape(end), re.S)
-    new = pattern.sub(lambda _: block, old) if pattern.search(old) else old.rstrip() + "\n\n" + block + "\n"
-    RESULTS.write_text(new if new.endswith("\n") else new + "\n")
-
-
 def main() -> None:
     traj, s = ours()
     loop = python_loop(traj)
@@ -119,11 +100,12 @@ def main() -> None:
     k = min(len(rk_q), len(s.q))
     ruckig_gap = np.abs(rk_q[:k] - s.q[:k]).max()
 
-    t_ours = median_ms(ours)
-    t_eval = median_ms(lambda: traj.evaluate(s.t))
-    t_loop = median_ms(lambda: python_loop(traj), repeats=5)
-    t_rk = median_ms(ruckig_at_time, repeats=10)
-    t_rk_online = median_ms(ruckig_online, repeats=10)
+    # milliseconds per full sampling: medians of single calls, after one untimed warm-up call
+    t_ours = 1e3 * median_seconds(ours, repeat=REPEATS, warmup=1)
+    t_eval = 1e3 * median_seconds(lambda: traj.evaluate(s.t), repeat=REPEATS, warmup=1)
+    t_loop = 1e3 * median_seconds(lambda: python_loop(traj), repeat=5, warmup=1)
+    t_rk = 1e3 * median_seconds(ruckig_at_time, repeat=10, warmup=1)
+    t_rk_online = 1e3 * median_seconds(ruckig_online, repeat=10, warmup=1)
     lines = [
         "## Trajectory generation (`bench/bench_trajectory.py`)",
         "",
@@ -146,7 +128,7 @@ def main() -> None:
     ]
     text = "\n".join(lines)
     print(text)
-    write_section(text)
+    write_section("trajectory", text)
 
 
 if __name__ == "__main__":

@@ -14,9 +14,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import viser
-import viser.transforms as vtf
 
 from server.models import geometric
+from server.models.spatial import matrix_to_quaternion
 
 if TYPE_CHECKING:
     from server.models.robot import Robot
@@ -35,7 +35,7 @@ def frame_name(i: int) -> str:
 
 def pose(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """viser's (wxyz, position) of a homogeneous transform T (4,4)."""
-    return vtf.SO3.from_matrix(T[:3, :3]).wxyz, np.asarray(T[:3, 3], dtype=float)
+    return matrix_to_quaternion(T[:3, :3]).value, np.asarray(T[:3, 3], dtype=float)
 
 
 def characteristic_length(robot: Robot) -> float:

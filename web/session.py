@@ -63,7 +63,7 @@ class LabSession:
     def __init__(self, client: viser.ClientHandle, robot: Robot, language: Language = "en") -> None:
         self.client = client
         self.robot = robot
-        self.q = home_configuration(robot)
+        self.q = robot.q_home()
         self.language: Language = language
         self.presentation = False
         self.show_frames = True
@@ -78,7 +78,7 @@ class LabSession:
         """Replace the robot and set q (default: its home configuration); fire the robot callbacks."""
         with self.lock:
             self.robot = robot
-            home = home_configuration(robot)
+            home = robot.q_home()
             if q is not None and np.size(q) == robot.dof:
                 home = np.clip(np.asarray(q, dtype=float).reshape(-1), robot.q_lower, robot.q_upper)
             self.q = home
@@ -120,8 +120,3 @@ class LabSession:
             handle = self.client.scene.add_frame(f"/{key}", show_axes=False)
             self._layers[key] = handle
         return handle
-
-
-def home_configuration(robot: Robot) -> np.ndarray:
-    """The robot's home configuration (n,): 0 where the limits allow it (``Robot.q_home``)."""
-    return robot.q_home()

@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from server.models.errors import ModelInputError
-from server.models.limits import MAX_BATCH
+from server.models.limits import MAX_BATCH, MAX_MAGNITUDE
 from server.models.pinocchio_model import engine
 from server.models.robot import Robot
 from server.models.spatial import Orientation, matrix_to
@@ -41,20 +41,31 @@ def check_configuration(robot: Robot, q: Sequence[float], field: str = "q") -> n
     arr = q if type(q) is np.ndarray and q.dtype == np.float64 else np.asarray(q, dtype=float)
     if arr.shape != (robot.dof,):
         raise ModelInputError(field, f"{robot.name} has {robot.dof} joints, got {arr.size} joint values")
-    if not math.isfinite(arr.sum()) and not np.all(np.isfinite(arr)):  # the sum is NaN/inf if any q_i is
-        raise ModelInputError(field, "joint values must be finite numbers")
+    if not math.isfinite(arr.sum()) or np.abs(arr).max() > MAX_MAGNITUDE:
+        _refuse_values(arr, field)
     return arr
+
+
+def _refuse_values(arr: np.ndarray, field: str) -> None:
+    if not np.all(np.isfinite(arr)):
+        raise ModelInputError(field, "joint values must be finite numbers")
+    if np.abs(arr).max() > MAX_MAGNITUDE:
+        raise ModelInputError(field, f"joint values must be within ±{MAX_MAGNITUDE:g} (rad or m)")
 
 
 def check_configurations(robot: Robot, Q: Sequence[Sequence[float]], field: str = "q") -> np.ndarray:
     """A batch of configurations (m, n), 1 ≤ m ≤ MAX_BATCH, finite."""
+    if not isinstance(Q, np.ndarray):
+        for i, row in enumerate(Q):
+            if not isinstance(row, (list, tuple, np.ndarray)) or len(row) != robot.dof:
+                raise ModelInputError(f"{field}[{i}]", f"expected {robot.dof} joint values")
     arr = np.asarray(Q, dtype=float)
     if arr.ndim != 2 or arr.shape[1] != robot.dof:
         raise ModelInputError(field, f"expected one row of {robot.dof} joint values per configuration")
     if not 1 <= arr.shape[0] <= MAX_BATCH:
         raise ModelInputError(field, f"a batch holds 1 to {MAX_BATCH} configurations, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise ModelInputError(field, "joint values must be finite numbers")
+    if not math.isfinite(arr.sum()) or np.abs(arr).max() > MAX_MAGNITUDE:
+        _refuse_values(arr, field)
     return arr
 
 

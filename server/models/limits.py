@@ -2,8 +2,10 @@
 a request over a bound before any work starts; the models enforce them too."""
 
 MAX_JOINTS = 32             # joints in one serial chain
+MAX_MAGNITUDE = 1e6         # |value| of any length (m), angle (rad), joint value, mass or inertia in a robot or q
 MAX_BATCH = 100_000         # configurations in one batched forward model
 MAX_SAMPLES = 200_000       # samples in one trajectory
+MAX_TRAJECTORY_VALUES = 500_000  # values of one sampled trajectory array (samples × axes, for each of q, q̇, q̈, ...)
 MAX_SIMULATION_STEPS = 20_000  # steps of one simulation (each step integrates the model; the answer holds every step)
 MAX_ITERATIONS = 10_000     # iterations of one numeric solve
 MAX_RESTARTS = 50           # random restarts of one numeric IK
@@ -13,6 +15,7 @@ MAX_WAYPOINTS = 1_000       # waypoints of one mobile-robot reference path
 MAX_WHEELS = 32             # wheels of one steerable-wheel robot
 MAX_CHRISTOFFEL_JOINTS = 12 # joints of a robot whose Christoffel symbols (n³ values) are served
 MAX_IK_SAMPLES = 5_000      # inverse-model solves (samples) of one Cartesian trajectory
+MAX_SYMBOLIC_JOINTS = 8     # joints of a robot whose T_{0,n}, J or Paul equations are derived symbolically
 MAX_SYMBOLIC_DYNAMICS_JOINTS = 3  # joints of a robot whose dynamic model is derived symbolically (Lagrange)
 SYMBOLIC_TIMEOUT_S = 20.0   # wall-clock bound of one symbolic derivation (its worker is killed beyond)
 MAX_SYMBOLIC_WORKERS = 2    # symbolic derivations running at once (each in its own subprocess)

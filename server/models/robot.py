@@ -26,7 +26,7 @@ import numpy as np
 import yaml
 
 from server.models.errors import ModelInputError
-from server.models.limits import MAX_JOINTS
+from server.models.limits import MAX_JOINTS, MAX_MAGNITUDE
 from server.models.spatial import placement_to_transform, transform_to_placement
 
 #: Directory of the presets (data only).
@@ -187,6 +187,8 @@ def _finite(value: Any, field_name: str) -> float:
     value = float(value)
     if not math.isfinite(value):
         raise ModelInputError(field_name, "must be a finite number")
+    if abs(value) > MAX_MAGNITUDE:
+        raise ModelInputError(field_name, f"must be within ±{MAX_MAGNITUDE:g} (SI units)")
     return value
 
 

@@ -125,12 +125,13 @@ def rpy_to_matrix(angles: Sequence[float]) -> np.ndarray:
 def axis_angle_to_matrix(value: Sequence[float]) -> np.ndarray:
     """[r_x, r_y, r_z, θ] → R(θ, r) (Rodrigues); the axis is normalised, any axis goes with θ = 0."""
     axis, theta = np.asarray(value[:3], dtype=float), float(value[3])
-    norm = float(np.linalg.norm(axis))
-    if norm < SINGULAR_EPS:
+    scale = float(np.abs(axis).max())
+    if scale < SINGULAR_EPS:
         if abs(theta) < SINGULAR_EPS:
             return np.eye(3)
         raise ModelInputError("value", "the rotation axis must be a non-zero vector")
-    r = axis / norm
+    r = axis / scale  # scaled first, so that the norm of a huge axis does not overflow
+    r = r / np.linalg.norm(r)
     c, s = math.cos(theta), math.sin(theta)
     return c * np.eye(3) + (1.0 - c) * np.outer(r, r) + s * skew(r)
 
@@ -138,10 +139,11 @@ def axis_angle_to_matrix(value: Sequence[float]) -> np.ndarray:
 def quaternion_to_matrix(value: Sequence[float]) -> np.ndarray:
     """[η, ε_x, ε_y, ε_z] → R(η, ε); the quaternion is normalised first."""
     quat = np.asarray(value, dtype=float)
-    norm = float(np.linalg.norm(quat))
-    if norm < SINGULAR_EPS:
+    scale = float(np.abs(quat).max())
+    if scale < SINGULAR_EPS:
         raise ModelInputError("value", "a quaternion must have a non-zero norm")
-    eta, ex, ey, ez = quat / norm
+    quat = quat / scale  # scaled first, so that the norm of a huge quaternion does not overflow
+    eta, ex, ey, ez = quat / np.linalg.norm(quat)
     return np.array([
         [2 * (eta**2 + ex**2) - 1, 2 * (ex * ey - eta * ez), 2 * (ex * ez + eta * ey)],
         [2 * (ex * ey + eta * ez), 2 * (eta**2 + ey**2) - 1, 2 * (ey * ez - eta * ex)],

@@ -144,3 +144,27 @@ def test_uploaded_urdf_is_converted_and_saved(client):
     assert np.allclose(a, b)
     bad = client.post("/v1/robots/urdf", content="<robot", headers={"content-type": "application/xml"})
     assert bad.status_code == 422 and "XML" in bad.json()["detail"][0]["msg"]
+
+
+def test_representation_names_match_the_models():
+    from typing import get_args
+
+    from server.api.schemas import Representation
+    from server.models.spatial import REPRESENTATIONS
+    assert set(get_args(Representation)) == set(REPRESENTATIONS)
+
+
+@pytest.mark.parametrize("payload,loc", [
+    ({"robot": "planar_2r", "q": [[0, 0], [0]]}, ["body", "q", 1]),
+    ({"robot": "planar_2r", "q": [[0, 0], [1e300, 0]]}, ["body", "q"]),
+])
+def test_bad_batches(client, payload, loc):
+    response = client.post("/v1/fk/batch", json=payload)
+    assert response.status_code == 422
+    assert any(d["loc"][:len(loc)] == loc for d in response.json()["detail"]), response.json()
+
+
+def test_overflowing_robot_is_refused_not_answered_with_null(client):
+    robot = {"joints": [{"sigma": 1, "a": 1e308}], "tool": {"xyz": [1e308, 0, 0]}}
+    response = client.post("/v1/fk", json={"robot": robot, "q": [1e308]})
+    assert response.status_code == 422 and "null" not in response.text

@@ -98,7 +98,18 @@ def test_bad_configurations():
         geometric.forward(robot, [0.0])
     with pytest.raises(ModelInputError, match="finite"):
         geometric.tool_transform(robot, [0.0, math.inf])
-    with pytest.raises(ModelInputError, match="one row of 2"):
+    with pytest.raises(ModelInputError, match="expected 2 joint values"):
         geometric.forward_batch(robot, [[0.0, 0.0, 0.0]])
     with pytest.raises(ModelInputError, match="1 to"):
         geometric.forward_batch(robot, np.zeros((200_001, 2)))
+
+
+def test_ragged_and_huge_configurations_are_refused():
+    robot = load_robot("planar_2r")
+    with pytest.raises(ModelInputError) as err:
+        geometric.forward_batch(robot, [[0.0, 0.0], [0.0]])
+    assert err.value.field == "q[1]"
+    with pytest.raises(ModelInputError, match="within"):
+        geometric.forward(robot, [1e308, 0.0])
+    with pytest.raises(ModelInputError, match="within"):
+        geometric.forward_batch(robot, [[0.0, 0.0], [0.0, 1e300]])

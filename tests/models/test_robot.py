@@ -77,3 +77,9 @@ def test_defaults_and_home_inside_limits():
     assert np.allclose(robot.q_lower, [0.2, -math.pi]) and np.allclose(robot.q_upper, [0.5, math.pi])
     assert np.allclose(robot.q_home(), [0.35, 0.0])
     assert robot.missing_inertia == [0, 1]
+
+
+def test_lengths_beyond_the_magnitude_bound_are_refused():
+    with pytest.raises(ModelInputError) as err:
+        robot_from_dict({"joints": [{"sigma": 1, "a": 1e308}], "tool": {"xyz": [1e308, 0, 0]}})
+    assert err.value.field == "joints[0].a" and "within" in err.value.reason

@@ -135,3 +135,11 @@ def test_convert_goes_through_the_matrix():
 def test_bad_input_is_refused_with_a_reason(rep, value, reason):
     with pytest.raises(ModelInputError, match=reason):
         spatial.to_matrix(rep, value)
+
+
+def test_huge_quaternions_and_axes_do_not_overflow():
+    R = spatial.to_matrix("quaternion", [1e300, 1e300, 1e300, 1e300])
+    assert np.allclose(R, spatial.axis_angle_to_matrix([1, 1, 1, 2 * math.pi / 3]))
+    assert np.allclose(spatial.to_matrix("axis_angle", [1e300, 0, 0, 0.5]), spatial.rot_x(0.5))
+    out = spatial.convert("quaternion", [1e300, 1e300, 1e300, 1e300], "axis_angle")
+    assert np.all(np.isfinite(out.value)) and np.isclose(out.value[3], 2 * math.pi / 3)

@@ -1,20 +1,20 @@
 """Forward geometric model (MGD): one configuration with every frame, or a batch of tool poses."""
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated
 
 from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
-from server.api.schemas import FiniteFloat, RobotRef
+from server.api.routing import OrjsonRoute
+from server.api.schemas import FiniteFloat, Representation, RobotRef
 from server.models.geometric import forward, forward_batch, operational_coordinates
 from server.models.limits import MAX_BATCH, MAX_JOINTS
 
-router = APIRouter(prefix="/v1", tags=["geometric"])
+router = APIRouter(prefix="/v1", tags=["geometric"], route_class=OrjsonRoute)
 
-Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
 Configuration = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
 
 

@@ -1,18 +1,15 @@
 """Orientation representations (chapter 2): convert between any two."""
 from __future__ import annotations
 
-from typing import Literal
-
 from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.responses import NumpyJSONResponse
-from server.api.schemas import FiniteFloat
+from server.api.schemas import FiniteFloat, Representation
 from server.models.spatial import convert
 
 router = APIRouter(prefix="/v1/rotations", tags=["rotations"])
 
-Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
 
 
 class ConvertRequest(BaseModel):
