@@ -171,3 +171,72 @@ def test_numbers_out_of_range_are_422_never_500_or_nan(client, path, payload):
     r = client.post(path, json=payload)
     assert r.status_code == 422, r.text
     assert _msg(r)["msg"]
+
+
+# --- regressions of the code review ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("kind", ["path_following", "tracking", "pure_pursuit"])
+@pytest.mark.parametrize("vehicle,x0", [(UNI, [0, 0, 0]), (CAR, [0, 0, 0, 0])], ids=["unicycle", "car"])
+def test_degenerate_reference_is_422_naming_its_field(client, kind, vehicle, x0):
+    for reference, name in (({"kind": "figure_eight", "center": [0, 0], "size": 1e-300}, "size"),
+                            ({"kind": "circle", "center": [0, 0], "radius": 1e-300}, "radius"),
+                            ({"kind": "waypoints", "points": [[0, 0], [1e-300, 0]]}, "points")):
+        r = client.post("/v1/mobile/simulate", json={**vehicle, "x0": x0, "duration": 5, "dt": 0.01,
+                                                     "controller": {"kind": kind, "reference": reference, "speed": 1}})
+        assert r.status_code == 422, r.text
+        assert _msg(r)["loc"] == ["body", "controller", "reference", name]
+
+
+@pytest.mark.parametrize("patch,loc", [
+    ({}, ["body", "controller", "reference", "radius"]),                 # the review's request: radius first
+    ({"reference": {"kind": "circle", "radius": 1.0}, "speed": 1e6}, ["body", "controller", "speed"]),
+    ({"reference": {"kind": "circle", "radius": 1.0}, "speed": 1.0}, ["body", "controller", "point"]),
+    ({"reference": {"kind": "circle", "radius": 1.0}, "speed": 1.0, "point": [0.2, 0]}, ["body", "controller", "k"]),
+    ({"reference": {"kind": "circle", "radius": 1.0}, "speed": 1.0, "point": [0.2, 0], "k": 1.0},
+     ["body", "controller", "s0"]),
+])
+def test_tracking_out_of_range_parameters_are_422_naming_the_field(client, patch, loc):
+    controller = {"kind": "tracking", "reference": {"kind": "circle", "center": [0, 0], "radius": 1e-300},
+                  "speed": 1000, "k": 1e300, "point": [1e-300, 0], "s0": 1e300, **patch}
+    r = client.post("/v1/mobile/simulate", json={**UNI, "x0": [0, 0, 0], "duration": 5, "dt": 0.01,
+                                                 "controller": controller})
+    assert r.status_code == 422, r.text
+    assert _msg(r)["loc"] == loc
+
+
+def test_point_velocity_overflow_is_422_on_inputs(client):
+    r = client.post("/v1/mobile/kinematics", json={**UNI, "state": [0, 0, 0], "inputs": {"v": 1e300, "omega": 1e300},
+                                                   "point": [1e300, 1e300]})
+    assert r.status_code == 422, r.text
+    assert _msg(r)["loc"] == ["body", "inputs"]
+
+
+def test_vanishing_omega_is_a_translation_and_overflowing_spin_names_omega(client):
+    r = client.post("/v1/mobile/wheels", json={"wheels": [[1, 0], [0, 1]], "theta": 0.3, "v": 1, "omega": 1e-320})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["icr"] is None                              # the ICR is at infinity: every wheel moves at v along θ
+    for w in body["wheels"]:
+        assert w["speed"] == pytest.approx(1.0) and w["angle"] == pytest.approx(0.3)
+    r = client.post("/v1/mobile/wheels", json={"wheels": [[1e300, 0]], "theta": 0, "v": 1, "omega": 1e10})
+    assert r.status_code == 422
+    assert _msg(r)["loc"] == ["body", "omega"]
+
+
+def test_unknown_controllability_state_key_is_422(client):
+    r = client.post("/v1/mobile/controllability", json={"model": "car", "state": {"zzz": 1}})
+    assert r.status_code == 422
+    assert _msg(r)["loc"] == ["body", "state", "zzz"]
+    r = client.post("/v1/mobile/controllability", json={"model": "unicycle", "state": {"phi": 0.1}})
+    assert r.status_code == 422 and _msg(r)["loc"] == ["body", "state", "phi"]
+
+
+def test_controllability_constraints_and_brockett_text_come_from_the_model(client):
+    r = client.post("/v1/mobile/controllability", json={"model": "unicycle"})
+    assert r.status_code == 200
+    body = r.json()
+    assert body["constraints"]["A"] == [["-sin(theta)"], ["cos(theta)"], ["0"]]
+    assert body["constraints"]["count"] == 1
+    assert body["brockett"]["consequence"].startswith("rank(g_1, …, g_m) = 2 < n = 3")
+    r = client.post("/v1/mobile/controllability", json={"model": "car", "state": {"L": -1.0}})
+    assert r.status_code == 422 and _msg(r)["loc"] == ["body", "state", "L"]

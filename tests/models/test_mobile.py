@@ -379,3 +379,78 @@ def test_vectorised_open_loop_equals_step_by_step_rk4(vehicle):
         X = rk4_step(vehicle, X, u, 0.01)
         states.append(X)
     np.testing.assert_allclose(sim.states, states, atol=1e-12)
+
+
+# --- regressions of the code review ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("spec,field", [
+    ({"kind": "figure_eight", "size": 1e-300}, "reference.size"),
+    ({"kind": "circle", "radius": 1e-300}, "reference.radius"),
+    ({"kind": "waypoints", "points": [[0, 0], [1e-9, 0]]}, "reference.points"),          # 1 nm long
+    ({"kind": "waypoints", "points": [[0, 0], [1e300, 0]]}, "reference.points"),
+])
+def test_degenerate_or_huge_paths_are_refused_naming_the_field(spec, field):
+    with pytest.raises(ModelInputError) as exc:
+        make_path(spec)
+    assert exc.value.field == field
+
+
+def test_closed_polyline_with_repeated_end_and_vertex_headings_is_consistent():
+    from server.models.mobile.paths import Polyline
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]], dtype=float)
+    headings = np.array([0, math.pi / 2, math.pi, -math.pi / 2, 0])
+    path = Polyline(square, closed=True, headings=headings, curvatures=np.zeros(5))
+    assert path.length == pytest.approx(4.0)
+    assert len(path.P) == 5 and np.allclose(path.P[-1], path.P[0])
+    mid = path.at(3.5)                                       # halfway down the last side, heading between −π/2 and 0
+    assert (mid.x, mid.y, mid.heading) == pytest.approx((0.0, 0.5, -math.pi / 4))
+
+
+def test_circle_at_keeps_its_precision_for_large_arc_lengths():
+    circle = make_path({"kind": "circle", "center": [1.0, 2.0], "radius": 0.5})
+    far = circle.at(0.3 + 10_000 * circle.length)
+    near = circle.at(0.3)
+    assert (far.x, far.y) == pytest.approx((near.x, near.y), abs=1e-9)
+    assert math.hypot(far.x - 1.0, far.y - 2.0) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("opts,field", [
+    ({"speed": 1e6}, "controller.speed"), ({"speed": 1.0, "k": 1e300}, "controller.k"),
+    ({"speed": 1.0, "s0": 1e300}, "controller.s0"), ({"speed": 1.0, "point": [1e-300, 0.0]}, "controller.point"),
+])
+def test_tracking_parameters_out_of_range_are_refused(opts, field):
+    with pytest.raises(ModelInputError) as exc:
+        make_controller(UNI, {"kind": "tracking", **opts}, make_path({"kind": "circle", "radius": 1.0}))
+    assert exc.value.field == field
+
+
+def test_point_velocity_overflow_is_refused_on_inputs():
+    with pytest.raises(ModelInputError) as exc:
+        kinematics(UNI, [0, 0, 0], {"v": 1e300, "omega": 1e300}, point=[1e300, 1e300])
+    assert exc.value.field == "inputs"
+
+
+def test_vanishing_omega_is_the_straight_line_limit():
+    cmd = steerable_wheel_commands([[1.0, 0.0], [0.0, -2.0]], 0.4, 2.0, 1e-320)
+    assert cmd.icr is None                                   # |v / ω| overflows: the ICR is at infinity
+    np.testing.assert_allclose(cmd.speeds, 2.0)
+    np.testing.assert_allclose(cmd.angles, 0.4)
+    with pytest.raises(ModelInputError) as exc:
+        steerable_wheel_commands([[1e300, 0.0]], 0.0, 1.0, 1e10)
+    assert exc.value.field == "omega"
+
+
+def test_rank_at_refuses_unknown_names_and_non_positive_lengths():
+    with pytest.raises(ModelInputError) as exc:
+        controllability("car").rank_at({"zzz": 1.0})
+    assert exc.value.field == "state.zzz"
+    with pytest.raises(ModelInputError) as exc:
+        controllability("wheel").rank_at({"r": 0.0})
+    assert exc.value.field == "state.r"
+    assert controllability("car").rank_at({"theta": 0.2, "L": 2.0}) == 4
+
+
+def test_brockett_consequence_and_constraints_text():
+    c = controllability("car")
+    assert c.constraints_text[2] == ["0", "L*cos(phi)"]
+    assert "rank(g_1, …, g_m) = 2 < n = 4" in c.brockett_consequence and not c.brockett_satisfied

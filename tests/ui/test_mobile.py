@@ -60,3 +60,14 @@ def test_car_path_following_respects_phi_max(lab_page, ui):
     assert np.abs(view.sim.states[:, 3]).max() <= view.vehicle.phi_max + 1e-15
     assert view.sim.converged
     assert "r_min" in page.get_by_text("r_min").first.inner_text()
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.7, -2.5, 3.5])
+def test_yaw_pose_is_the_spatial_quaternion_of_rot_z(theta):
+    from server.models.spatial import rot_z, to_matrix
+    from web.panels.mobile import _yaw
+    wxyz = _yaw(theta)
+    np.testing.assert_allclose(to_matrix("quaternion", wxyz), rot_z(theta), atol=1e-15)
+    # the rotation of x by the unit quaternion (η, ε) about z: (cos θ, sin θ) with cos θ = η² − ε_z², sin θ = 2ηε_z
+    eta, ez = wxyz[0], wxyz[3]
+    assert (eta ** 2 - ez ** 2, 2 * eta * ez) == pytest.approx((np.cos(theta), np.sin(theta)))

@@ -20,8 +20,9 @@ import numpy as np
 import viser
 
 from server.models.errors import ModelInputError
-from server.models.mobile import (Car, Unicycle, Vehicle, controllability, make_vehicle, simulate, simulate_spec,
-                                  steerable_wheel_commands)
+from server.models.mobile import (Car, Circle, Unicycle, Vehicle, controllability, make_vehicle, simulate,
+                                  simulate_spec, steerable_wheel_commands)
+from server.models.spatial import matrix_to, rot_z
 from web.display import matrix_html, note_html
 from web.i18n import t
 
@@ -81,7 +82,8 @@ def _points(text: str) -> list[list[float]]:
 
 
 def _yaw(theta: float) -> tuple[float, float, float, float]:
-    return (math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2))
+    """viser's wxyz of the rotation by θ (rad) about z: the quaternion [η, ε_x, ε_y, ε_z] of rot_z(θ)."""
+    return tuple(float(c) for c in matrix_to("quaternion", rot_z(theta)).value)
 
 
 def _segments(points: np.ndarray) -> np.ndarray:
@@ -92,11 +94,6 @@ def _segments(points: np.ndarray) -> np.ndarray:
 
 def _decimate(n: int, limit: int) -> np.ndarray:
     return np.unique(np.linspace(0, n - 1, min(n, limit)).round().astype(int))
-
-
-def _circle(center: tuple[float, float], radius: float, n: int = 96) -> np.ndarray:
-    a = np.linspace(0, 2 * math.pi, n + 1)
-    return np.column_stack([center[0] + radius * np.cos(a), center[1] + radius * np.sin(a)])
 
 
 class VehicleDrawing:
@@ -132,7 +129,7 @@ class VehicleDrawing:
                                    color=WHEEL_COLOR, wxyz=axle, position=(0.0, 0.0, r))
             R = vehicle.r_min           # the two tightest circles of the rear-axle midpoint, tangent at C
             for s, y in (("right", -R), ("left", R)):
-                scene.add_line_segments(f"/mobile/robot/rmin_{s}", _segments(_circle((0.0, y), R))[::2],
+                scene.add_line_segments(f"/mobile/robot/rmin_{s}", _segments(Circle((0.0, y), R).sample(96))[::2],
                                         RMIN_COLOR, thickness=0.01 * L)
             length = 1.3 * L
         arrow = np.array([[[0.0, 0.0, Z * 2], [length, 0.0, Z * 2]]], dtype=np.float32)
@@ -300,8 +297,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
                   for b in c.brackets]
         lines.append(f"dim Lie = {c.rank} = n = {c.dimension}: " + ("controllable" if c.controllable else
                                                                      "not controllable"))
-        lines.append(f"rank(g_1 … g_m) = {c.inputs_rank}, n = {c.dimension}: Brockett's condition "
-                     + ("holds" if c.brockett_satisfied else "fails (no continuous static feedback stabilises a posture)"))
+        lines.append(f"Brockett's condition {'holds' if c.brockett_satisfied else 'fails'}: {c.brockett_consequence}")
         lie.content = "".join(note_html(line, testid="mobile-lie" if k == 0 else None)
                               for k, line in enumerate(lines))
 
@@ -572,7 +568,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
                                           headers=["a_i (m)", "b_i (m)", "v_i (m/s)", "θ_i (deg)", "slip"],
                                           testid="mobile-steerable") + (
             note_html("ICR: " + ", ".join(f"{c:.3g}" for c in cmd.icr) + " m" if cmd.icr is not None
-                      else "ICR at infinity (ω = 0)"))
+                      else "ICR at infinity (a translation)"))
         root.visible = True
 
     for widget in (steer_wheels, steer_theta, steer_v, steer_w):

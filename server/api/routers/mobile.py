@@ -203,21 +203,16 @@ def _field_out(f) -> dict:
 def post_controllability(req: ControllabilityIn) -> NumpyJSONResponse:
     """Input vector fields, their Lie brackets, the rank test dim Lie(g_i) = n, and Brockett's condition."""
     c = controllability(req.model)
-    A = c.constraints
     return NumpyJSONResponse({
         "model": c.model, "state_names": list(c.state), "input_names": list(c.inputs),
         "vector_fields": [_field_out(f) for f in c.fields], "brackets": [_field_out(f) for f in c.brackets],
         "rank": c.rank, "dimension": c.dimension, "controllable": c.controllable,
         "rank_at_state": None if req.state is None else c.rank_at(req.state),
-        "constraints": {"A": [[str(A[i, j]) for j in range(A.shape[1])] for i in range(A.shape[0])],
-                        "count": A.shape[1], "annihilates_fields": c.constraints_annihilate_fields()},
+        "constraints": {"A": c.constraints_text, "count": c.constraints.shape[1],
+                        "annihilates_fields": c.constraints_annihilate_fields()},
         "integrable_constraints": c.integrable_constraints,
         "brockett": {"statement": BROCKETT, "inputs_rank": c.inputs_rank, "satisfied": c.brockett_satisfied,
-                     "consequence": ("a continuous static state feedback can stabilise a posture"
-                                     if c.brockett_satisfied else
-                                     f"rank(g_1, …, g_m) = {c.inputs_rank} < n = {c.dimension}: no continuous "
-                                     "static state feedback U = K(X) stabilises a fixed posture; use a "
-                                     "discontinuous or time-varying law")},
+                     "consequence": c.brockett_consequence},
         "tangent_linearization_controllable": c.tangent_linearization_controllable(),
     })
 
@@ -245,7 +240,8 @@ class WheelOut(BaseModel):
 
 class WheelsOut(BaseModel):
     wheels: list[WheelOut]
-    icr: list[float] | None = Field(description="instantaneous centre of rotation in the robot frame (null if ω = 0)")
+    icr: list[float] | None = Field(description="instantaneous centre of rotation in the robot frame, m (null for a "
+                                                "translation: ω = 0, or |v / ω| beyond the finite numbers)")
 
 
 @router.post("/wheels", response_model=WheelsOut)

@@ -30,7 +30,8 @@ from typing import Sequence
 import numpy as np
 
 from server.models.errors import ModelInputError
-from server.models.mobile.kinematics import Car, H_inverse, Vehicle, check_positive, point_position, wrap_angle
+from server.models.mobile.kinematics import (MAX_GAIN, MAX_LENGTH, MAX_SPEED, MIN_LENGTH, Car, H_inverse, Vehicle,
+                                             check_magnitude, check_positive, point_position, wrap_angle)
 from server.models.mobile.paths import Line, Path, sample_path
 
 #: Speed (m/s) under which the car keeps its steering angle (φ = atan(L ω / v) is undefined at v = 0).
@@ -55,6 +56,16 @@ def car_input(car: Car, X: Sequence[float], v: float, omega: float, steering_gai
 Command = tuple[float, float]
 
 
+def check_gain(value: float, name: str) -> None:
+    """ModelInputError(controller.<name>) unless the gain is finite, > 0 and ≤ MAX_GAIN."""
+    check_positive(value, f"controller.{name}", f"the gain {name}", high=MAX_GAIN)
+
+
+def check_speed(value: float, name: str = "speed") -> None:
+    """ModelInputError(controller.<name>) unless the speed (m/s, signed) is finite with |v| ≤ MAX_SPEED."""
+    check_magnitude(value, f"controller.{name}", f"the {name} (m/s)", MAX_SPEED)
+
+
 @dataclass
 class PathFollowing:
     """Follow ``path`` with the axle midpoint at speed v (m/s); errors (d [m], θ_e [rad])."""
@@ -69,8 +80,9 @@ class PathFollowing:
     _s: float | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
-        check_positive(self.k_d, "controller.k_d")
-        check_positive(self.k_theta, "controller.k_theta")
+        check_speed(self.speed)
+        check_gain(self.k_d, "k_d")
+        check_gain(self.k_theta, "k_theta")
 
     def evaluate(self, t: float, X: Sequence[float]) -> tuple[Command, tuple[float, ...]]:
         """The command (v, ω) at time t (s) and state X, and the errors (d, θ_e)."""
@@ -100,9 +112,15 @@ class Tracking:
     tolerance = {"distance": 0.01}
 
     def __post_init__(self) -> None:
+        check_speed(self.speed)
+        check_magnitude(self.point, "controller.point", "the point P = (p, q) (m)", MAX_LENGTH)
         if self.point[0] == 0.0:
             raise ModelInputError("controller.point", "p = 0: H(X) is singular (det H = p); take p ≠ 0")
-        check_positive(self.k, "controller.k")
+        if abs(self.point[0]) < MIN_LENGTH:
+            raise ModelInputError("controller.point", f"|p| = {abs(self.point[0]):g} m < {MIN_LENGTH:g} m: H(X) is "
+                                                      "nearly singular (det H = p)")
+        check_gain(self.k, "k")
+        check_magnitude(self.s0, "controller.s0", "the start arc length s0 (m)", MAX_LENGTH)
 
     def reference_point(self, t: float) -> tuple[float, float]:
         """Position (m) of the reference vehicle's point P_r at time t (s)."""
@@ -133,10 +151,12 @@ class Posture:
     tolerance = {"distance": 0.01, "heading": 0.02}
 
     def __post_init__(self) -> None:
+        check_magnitude(self.goal[:2], "controller.goal", "the goal's position (m)", MAX_LENGTH)
+        check_magnitude(self.goal[2], "controller.goal", "the goal's heading (rad)", math.inf)
         for name in ("gamma", "k", "h"):
-            check_positive(getattr(self, name), f"controller.{name}")
+            check_gain(getattr(self, name), name)
         if self.v_max is not None:
-            check_positive(self.v_max, "controller.v_max")
+            check_positive(self.v_max, "controller.v_max", "the speed bound v_max (m/s)", high=MAX_SPEED)
 
     def evaluate(self, t: float, X: Sequence[float]) -> tuple[Command, tuple[float, ...]]:
         """The polar-coordinate law in the goal frame, and the errors (ρ, θ − θ_g)."""
@@ -177,8 +197,9 @@ class PurePursuit:
     _end: object = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
-        check_positive(self.lookahead, "controller.lookahead")
-        check_positive(self.goal_tolerance, "controller.goal_tolerance")
+        check_speed(self.speed)
+        check_positive(self.lookahead, "controller.lookahead", "the look-ahead L_d (m)", MIN_LENGTH, MAX_LENGTH)
+        check_positive(self.goal_tolerance, "controller.goal_tolerance", "the goal tolerance (m)", high=MAX_LENGTH)
         if isinstance(self.path, Line):
             raise ModelInputError("controller.reference", "pure pursuit follows waypoints, a circle or a figure-eight")
 

@@ -69,6 +69,7 @@ class Controllability:
     rank: int                         # dim Lie(g_i) at a generic point
     dimension: int                    # n
     inputs_rank: int                  # rank(g_1, …, g_m) (= m here)
+    lengths: tuple[str, ...] = ()     # length symbols of the fields (L, r), > 0
 
     @property
     def controllable(self) -> bool:
@@ -83,13 +84,34 @@ class Controllability:
     def brockett_satisfied(self) -> bool:
         return self.inputs_rank == self.dimension
 
+    @property
+    def brockett_consequence(self) -> str:
+        """What Brockett's condition implies for posture stabilisation of this model."""
+        if self.brockett_satisfied:
+            return "a continuous static state feedback can stabilise a posture"
+        return (f"rank(g_1, …, g_m) = {self.inputs_rank} < n = {self.dimension}: no continuous static state "
+                "feedback U = K(X) stabilises a fixed posture; use a discontinuous or time-varying law")
+
+    @property
+    def constraints_text(self) -> list[list[str]]:
+        """A(X) as rows of expressions (columns: the constraints A(X)ᵀ·Ẋ = 0)."""
+        A = self.constraints
+        return [[sp.sstr(A[i, j]) for j in range(A.shape[1])] for i in range(A.shape[0])]
+
     def constraints_annihilate_fields(self) -> bool:
         """A(X)ᵀ·B(X) = 0 identically."""
         B = sp.Matrix.hstack(*(f.expr for f in self.fields))
         return sp.simplify(self.constraints.T * B) == sp.zeros(self.constraints.shape[1], B.shape[1])
 
-    def rank_at(self, values: dict[str, float]) -> int:
-        """Rank of the kept fields and brackets at a point (state names and lengths → values)."""
+    def rank_at(self, values: dict[str, float], field: str = "state") -> int:
+        """Rank of the kept fields and brackets at a point (state names and lengths → values; other values take
+        the generic point). ModelInputError(field.<name>) for a name that is not the model's, or a length ≤ 0."""
+        for name, value in values.items():
+            if name not in self.state and name not in self.lengths:
+                raise ModelInputError(f"{field}.{name}", f"not a coordinate or length of the {self.model} "
+                                                         f"(use {list(self.state + self.lengths)})")
+            if name in self.lengths and not value > 0.0:
+                raise ModelInputError(f"{field}.{name}", f"the length {name} must be > 0 (m), got {value}")
         return _rank([f.expr for f in self.fields + self.brackets if f.adds_dimension], {**_GENERIC, **values})
 
     def tangent_linearization_controllable(self) -> bool:
@@ -121,7 +143,8 @@ def _symbols(names: tuple[str, ...]) -> sp.Matrix:
 
 
 def _model_fields(model: str):
-    """(state names, input names, input fields, A(X)) of a model, from the one definition in kinematics."""
+    """(state names, input names, input fields, A(X), length names) of a model, from the one definition in
+    kinematics."""
     theta, phi = sp.Symbol("theta", real=True), sp.Symbol("phi", real=True)
     L, r = sp.Symbol("L", positive=True), sp.Symbol("r", positive=True)
     if model == "unicycle":
@@ -143,13 +166,14 @@ def _model_fields(model: str):
     else:
         raise ModelInputError("model", f"unknown model {model!r}: use one of {list(MODELS)}")
     B = sp.Matrix(rows)
-    return state, inputs, [B[:, j] for j in range(B.shape[1])], A
+    lengths = tuple(sorted(str(s) for s in B.free_symbols if s.is_positive))
+    return state, inputs, [B[:, j] for j in range(B.shape[1])], A, lengths
 
 
 @lru_cache(maxsize=None)
 def controllability(model: str) -> Controllability:
     """Input fields, the brackets that grow the Lie algebra (breadth first, depth ≤ MAX_BRACKET_DEPTH), its rank."""
-    state, inputs, columns, A = _model_fields(model)
+    state, inputs, columns, A, lengths = _model_fields(model)
     X = _symbols(state)
     names = [f"g{i + 1}" for i in range(len(columns))] if model != "unicycle" else ["g", "h"]
     fields = tuple(Field(n, c) for n, c in zip(names, columns))
@@ -179,4 +203,5 @@ def controllability(model: str) -> Controllability:
                     new_layer.append(field)
         layer = new_layer
     return Controllability(model=model, state=state, inputs=inputs, fields=fields, brackets=tuple(brackets),
-                           constraints=A, rank=rank, dimension=len(state), inputs_rank=inputs_rank)
+                           constraints=A, rank=rank, dimension=len(state), inputs_rank=inputs_rank,
+                           lengths=lengths)

@@ -27,9 +27,19 @@ from typing import Callable, Sequence
 import numpy as np
 
 from server.models.errors import ModelInputError
+from server.models.limits import MAX_MAGNITUDE
 
 #: Below this speed (m/s) a wheel of the steerable robot is taken as standing at the instantaneous centre.
 STANDSTILL_SPEED = 1e-12
+#: Smallest length (m) of a reference path's size, radius, look-ahead or body-point offset: below it the path's
+#: samples (and H(X)⁻¹, det H = p) lose their meaning in floating point.
+MIN_LENGTH = 1e-6
+#: Largest length or coordinate (m) of a reference path, goal, arc length s0 or body point.
+MAX_LENGTH = MAX_MAGNITUDE
+#: Largest controller speed (m/s).
+MAX_SPEED = 1e3
+#: Largest controller gain (1/s, 1/m or 1/m², by gain).
+MAX_GAIN = 1e6
 
 
 def wrap_angle(angle: float) -> float:
@@ -37,12 +47,24 @@ def wrap_angle(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def check_positive(value: float, field: str, what: str = "the value") -> float:
-    """value as a float, or ModelInputError(field) unless finite and > 0."""
+def check_positive(value: float, field: str, what: str = "the value", low: float = 0.0,
+                   high: float = math.inf) -> float:
+    """value as a float, or ModelInputError(field) unless finite, > 0 and within [low, high]."""
     value = float(value)
     if not math.isfinite(value) or value <= 0.0:
         raise ModelInputError(field, f"{what} must be a finite number > 0, got {value}")
+    if value < low:
+        raise ModelInputError(field, f"{what} must be at least {low:g}, got {value:g} (degenerate)")
+    if value > high:
+        raise ModelInputError(field, f"{what} must be at most {high:g}, got {value:g}")
     return value
+
+
+def check_magnitude(values, field: str, what: str, high: float) -> None:
+    """ModelInputError(field) unless every value (a number or a sequence) is finite with |value| ≤ high."""
+    array = np.atleast_1d(np.asarray(values, dtype=float))
+    if not np.isfinite(array).all() or (np.abs(array) > high).any():
+        raise ModelInputError(field, f"{what} must be finite with magnitude at most {high:g}")
 
 
 # --- input vector fields, written once for numbers (math) and symbols (sympy) ------------------------------
@@ -239,7 +261,8 @@ def H_inverse(theta: float, p: float, q: float) -> np.ndarray:
 class WheelCommands:
     """Per wheel (robot frame): speed v_i ≥ 0 (m/s), steering angle θ_i ∈ [0, 2π[ (rad), the wheel velocity
     V_i (m/s), the spin rate v_i / radius (rad/s) when a radius is given, the lateral (slip) velocity of the
-    command (m/s, zero when rolling without slipping); the instantaneous centre of rotation (None if ω = 0)."""
+    command (m/s, zero when rolling without slipping); the instantaneous centre of rotation (None for a
+    translation: ω = 0, or |v / ω| beyond the finite numbers)."""
 
     speeds: np.ndarray
     angles: np.ndarray
@@ -264,14 +287,20 @@ def steerable_wheel_commands(wheels: Sequence[Sequence[float]], theta: float, v:
         check_positive(radius, "wheel_radius", "the wheel radius")
     with np.errstate(over="ignore", invalid="ignore"):
         vc = v * np.array([math.cos(theta), math.sin(theta)])
-        V = vc + omega * np.column_stack([-rho[:, 1], rho[:, 0]])
+        spin = omega * np.column_stack([-rho[:, 1], rho[:, 0]])
+        V = vc + spin
         speeds = np.hypot(V[:, 0], V[:, 1])
         at_icr = speeds <= STANDSTILL_SPEED
         angles = np.where(at_icr, theta, np.arctan2(V[:, 1], V[:, 0])) % (2.0 * math.pi)
         slip = -V[:, 0] * np.sin(angles) + V[:, 1] * np.cos(angles)
+        # the centre is at distance |v / ω|; when that overflows (ω → 0) it is at infinity: a translation
         icr = None if omega == 0.0 else np.array([-vc[1] / omega, vc[0] / omega])
-    if not (np.isfinite(speeds).all() and np.isfinite(slip).all() and (icr is None or np.isfinite(icr).all())):
-        raise ModelInputError("v", "the command is too large for finite wheel speeds")
+    if icr is not None and not np.isfinite(icr).all():
+        icr = None
+    if not np.isfinite(spin).all():
+        raise ModelInputError("omega", "ω·ρ_i is too large for finite wheel speeds")
+    if not (np.isfinite(speeds).all() and np.isfinite(slip).all()):
+        raise ModelInputError("v", "v and ω·ρ_i together are too large for finite wheel speeds")
     return WheelCommands(speeds=speeds, angles=angles, velocities=V,
                          spin_rates=None if radius is None else speeds / radius,
                          slip=slip, at_icr=at_icr, icr=icr)
@@ -333,8 +362,14 @@ def kinematics(vehicle: Vehicle, X: Sequence[float], inputs: dict,
     if point is not None:
         if len(point) != 2:
             raise ModelInputError("point", "the point P is [p, q] in the robot frame (m)")
-        H = H_matrix(X[2], point[0], point[1])
-        extra = {"point_position": point_position(X, point[0], point[1]), "H": H, "det_H": float(point[0]),
-                 "point_velocity": H @ np.array([v, omega])}
+        with np.errstate(over="ignore", invalid="ignore"):
+            H = H_matrix(X[2], point[0], point[1])
+            position = point_position(X, point[0], point[1])
+            velocity = H @ np.array([v, omega])
+        if not (np.isfinite(H).all() and np.isfinite(position).all()):
+            raise ModelInputError("point", "the point P is too far from the robot for finite numbers")
+        if not np.isfinite(velocity).all():
+            raise ModelInputError("inputs", "the inputs are too large for a finite velocity of the point P")
+        extra = {"point_position": position, "H": H, "det_H": float(point[0]), "point_velocity": velocity}
     return Kinematics(state_dot=np.array(vehicle.state_dot(X, U)), U=U, v=v, omega=omega,
                       wheel_speeds=wheel_speeds, B=vehicle.B(X), **extra)

@@ -15,12 +15,14 @@ import numpy as np
 
 from server.models.errors import ModelInputError
 from server.models.limits import MAX_WAYPOINTS
-from server.models.mobile.kinematics import check_positive, wrap_angle
+from server.models.mobile.kinematics import MAX_LENGTH, MIN_LENGTH, check_magnitude, check_positive, wrap_angle
 
 #: Samples used to draw a path and to represent the figure-eight.
 DRAW_SAMPLES = 400
 #: Segments searched on each side of the previous projection before walking on (self-crossing paths).
 SEARCH_SEGMENTS = 6
+#: Consecutive points of a polyline closer than this (m) are merged.
+DUPLICATE_DISTANCE = 1e-12
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,8 @@ class Line:
     closed = False
 
     def __init__(self, point: Sequence[float], heading: float) -> None:
+        check_magnitude(point, "reference.point", "the line's point (m)", MAX_LENGTH)
+        check_magnitude(heading, "reference.heading", "the line's heading (rad)", math.inf)
         self.p0 = np.asarray(point, dtype=float)
         self.heading = float(heading)
         self.t = np.array([math.cos(self.heading), math.sin(self.heading)])
@@ -74,16 +78,18 @@ class Circle:
     closed = True
 
     def __init__(self, center: Sequence[float], radius: float, clockwise: bool = False) -> None:
-        check_positive(radius, "reference.radius", "the radius")
+        check_positive(radius, "reference.radius", "the radius (m)", MIN_LENGTH, MAX_LENGTH)
+        check_magnitude(center, "reference.center", "the centre (m)", MAX_LENGTH)
         self.c = np.asarray(center, dtype=float)
         self.R = float(radius)
         self.sign = -1.0 if clockwise else 1.0
         self.length = 2.0 * math.pi * self.R
 
     def at(self, s: float) -> PathPoint:
+        s = s % self.length                     # one turn: the angle keeps its precision for any s
         a = self.sign * s / self.R
         return PathPoint(self.c[0] + self.R * math.cos(a), self.c[1] + self.R * math.sin(a),
-                         a + self.sign * math.pi / 2, self.sign / self.R, s % self.length)
+                         a + self.sign * math.pi / 2, self.sign / self.R, s)
 
     def project(self, xy: Sequence[float], s_hint: float | None = None) -> Projection:
         d = np.asarray(xy, dtype=float) - self.c
@@ -98,31 +104,39 @@ class Circle:
 
 
 class Polyline:
-    """A path through points (m), optionally closed; heading and curvature per vertex (curvature from the
-    given values, or 0 for straight segments). Given s_hint, a projection walks from the previous one to the nearest
-    local minimum, so a self-crossing path (figure-eight) is followed branch by branch."""
+    """A path through points (m), optionally closed; heading and curvature per vertex (one value per given point,
+    or the segments' headings and 0 curvature). Consecutive points closer than DUPLICATE_DISTANCE are merged; a
+    closed path gets its first point appended (with its heading and curvature). Given s_hint, a projection walks
+    from the previous one to the nearest local minimum, so a self-crossing path (figure-eight) is followed branch
+    by branch. ``field`` names the input refused when fewer than two distinct points remain."""
 
     def __init__(self, points: np.ndarray, closed: bool = False,
-                 headings: np.ndarray | None = None, curvatures: np.ndarray | None = None) -> None:
+                 headings: np.ndarray | None = None, curvatures: np.ndarray | None = None,
+                 field: str = "reference.points") -> None:
         self.closed = closed
         P = np.asarray(points, dtype=float)
-        if closed and np.linalg.norm(P[0] - P[-1]) > 0.0:
-            P = np.vstack([P, P[:1]])
-        seg = np.diff(P, axis=0)
-        seg_len = np.hypot(seg[:, 0], seg[:, 1])
-        keep = np.concatenate([[True], seg_len > 1e-12])
+        check_magnitude(P, field, "the path's coordinates (m)", MAX_LENGTH)
+        per_vertex = [None if a is None else np.asarray(a, dtype=float) for a in (headings, curvatures)]
+        if any(a is not None and a.shape != (len(P),) for a in per_vertex):
+            raise ValueError("headings and curvatures need one value per point")
+        keep = np.concatenate([[True], np.hypot(*np.diff(P, axis=0).T) > DUPLICATE_DISTANCE])
+        if closed and len(P) > 1 and np.hypot(*(P[-1] - P[0])) <= DUPLICATE_DISTANCE:
+            keep[-1] = False                    # the last point repeats the first: closed again below
         P = P[keep]
-        if headings is not None:
-            headings = np.asarray(headings, dtype=float)[keep[: len(headings)]]
-        if curvatures is not None:
-            curvatures = np.asarray(curvatures, dtype=float)[keep[: len(curvatures)]]
+        per_vertex = [None if a is None else a[keep] for a in per_vertex]
         if len(P) < 2:
-            raise ModelInputError("reference.points", "a path needs at least two distinct points")
+            raise ModelInputError(field, "a path needs at least two distinct points")
+        if closed:
+            P = np.vstack([P, P[:1]])
+            per_vertex = [None if a is None else np.append(a, a[0]) for a in per_vertex]
+        headings, curvatures = per_vertex
         self.P = P
         self.seg = np.diff(P, axis=0)
         self.seg_len = np.hypot(self.seg[:, 0], self.seg[:, 1])
         self.s = np.concatenate([[0.0], np.cumsum(self.seg_len)])
         self.length = float(self.s[-1])
+        if self.length < MIN_LENGTH:
+            raise ModelInputError(field, f"the path is {self.length:g} m long, under {MIN_LENGTH:g} m (degenerate)")
         self.seg_heading = np.arctan2(self.seg[:, 1], self.seg[:, 0])
         self.headings = headings
         self.curvatures = curvatures
@@ -189,15 +203,19 @@ class Polyline:
 
 
 def figure_eight(center: Sequence[float], size: float, n: int = DRAW_SAMPLES) -> Polyline:
-    """Lemniscate of Gerono x = a sin t, y = (a/2) sin 2t (a = ``size``/2, m), run from the centre heading +x+y."""
-    check_positive(size, "reference.size", "the size")
+    """Lemniscate of Gerono x = a sin t, y = (a/2) sin 2t (a = ``size``/2, m), run from the centre heading +x+y.
+
+    n samples (the closing one is the first again); |(ẋ, ẏ)| ≥ a, so for size ≥ MIN_LENGTH the samples are far
+    more than DUPLICATE_DISTANCE apart."""
+    check_positive(size, "reference.size", "the size (m)", MIN_LENGTH, MAX_LENGTH)
+    check_magnitude(center, "reference.center", "the centre (m)", MAX_LENGTH)
     a = size / 2.0
-    t = np.linspace(0.0, 2.0 * math.pi, n + 1)
+    t = np.linspace(0.0, 2.0 * math.pi, n, endpoint=False)
     dx, dy = a * np.cos(t), a * np.cos(2 * t)
     ddx, ddy = -a * np.sin(t), -2 * a * np.sin(2 * t)
     P = np.column_stack([center[0] + a * np.sin(t), center[1] + a * np.sin(2 * t) / 2])
     kappa = (dx * ddy - dy * ddx) / np.hypot(dx, dy) ** 3
-    return Polyline(P[:-1], closed=True, headings=np.arctan2(dy, dx), curvatures=kappa)
+    return Polyline(P, closed=True, headings=np.arctan2(dy, dx), curvatures=kappa, field="reference.size")
 
 
 Path = Line | Circle | Polyline

@@ -16,7 +16,8 @@ import numpy as np
 from server.models.errors import ModelInputError
 from server.models.limits import MAX_SIMULATION_STEPS
 from server.models.mobile.control import Controller, car_input, make_controller, reference_drawing
-from server.models.mobile.kinematics import Car, Unicycle, Vehicle, car_fields, check_state, unicycle_fields
+from server.models.mobile.kinematics import (MAX_GAIN, Car, Unicycle, Vehicle, car_fields, check_positive, check_state,
+                                             unicycle_fields)
 from server.models.mobile.paths import make_path
 
 #: Default steering servo gain of the car under a controller, 1/s.
@@ -211,6 +212,5 @@ def simulate_spec(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: fl
             raise ModelInputError(f"controller.{exc.field}", exc.reason) from exc
         law = make_controller(vehicle, controller, path)
     gain = (controller or {}).get("steering_gain") or STEERING_GAIN
-    if not (math.isfinite(gain) and gain > 0):
-        raise ModelInputError("controller.steering_gain", f"must be > 0 (1/s), got {gain}")
+    check_positive(gain, "controller.steering_gain", "the steering gain k_s (1/s)", high=MAX_GAIN)
     return simulate(vehicle, x0, dt, duration, inputs=inputs, controller=law, inputs_as=inputs_as, steering_gain=gain)
