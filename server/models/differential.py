@@ -25,7 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from server.models.errors import ModelInputError
-from server.models.geometric import ForwardModel, forward
+from server.models.geometric import ForwardModel, check_configuration, forward
 from server.models.pinocchio_model import engine
 from server.models.robot import Robot
 from server.models.spatial import REPRESENTATIONS, Orientation, matrix_to, rot_x, rot_y, rot_z, skew
@@ -50,28 +50,14 @@ GRADIENT_STEP = 1e-6
 
 # --- geometric Jacobian ---------------------------------------------------------------------
 
-def _check_q(robot: Robot, q) -> np.ndarray:
-    if not (isinstance(q, np.ndarray) and q.dtype == np.float64 and q.ndim == 1):
-        q = np.asarray(q, dtype=float).reshape(-1)
-    if q.shape != (robot.dof,):
-        raise ModelInputError("q", f"the robot has {robot.dof} joints, q has {q.size} values")
-    if not math.isfinite(float(q @ q)):
-        raise ModelInputError("q", "joint values must be finite numbers")
-    return q
-
-
-def _sigma(robot: Robot) -> np.ndarray:
-    return np.array([j.sigma for j in robot.joints], dtype=bool)
-
-
 def jacobian_from_frames(sigma: np.ndarray, frames: np.ndarray, point: np.ndarray, body: int) -> np.ndarray:
     """[J_P; J_O] (6, n) of the world point ``point`` fixed to body ``body`` (1..n), from the frames
-    world→R_i of the forward model (``frames[i-1]`` is R_i) and σ (True for prismatic)."""
+    world→R_i of the forward model (``frames[i-1]`` is R_i) and σ (n,) (0 revolute, 1 prismatic)."""
     n = frames.shape[0]
     J = np.zeros((6, n))
     z = frames[:body, :3, 2]                    # (k, 3) axes z_j in the world frame
     d = point - frames[:body, :3, 3]            # (k, 3) O_j → P
-    rev = ~sigma[:body]
+    rev = sigma[:body] == 0
     cross = np.empty_like(z)
     cross[:, 0] = z[:, 1] * d[:, 2] - z[:, 2] * d[:, 1]
     cross[:, 1] = z[:, 2] * d[:, 0] - z[:, 0] * d[:, 2]
@@ -84,13 +70,13 @@ def jacobian_from_frames(sigma: np.ndarray, frames: np.ndarray, point: np.ndarra
 def point_jacobian(robot: Robot, q, body: int, point=(0.0, 0.0, 0.0)) -> np.ndarray:
     """Geometric Jacobian (6, n), world frame, of a point fixed to body ``body`` (1..n, the body carrying
     R_body), the point given in R_body coordinates (m). Columns j > body are zero."""
-    q = _check_q(robot, q)
+    q = check_configuration(robot, q)
     if not 1 <= int(body) <= robot.dof:
         raise ModelInputError("body", f"body must be in 1..{robot.dof}, got {body}")
     p = np.asarray(point, dtype=float).reshape(3)
     fm = forward(robot, q)
     frame = fm.frames[int(body) - 1]
-    return jacobian_from_frames(_sigma(robot), fm.frames, frame[:3, :3] @ p + frame[:3, 3], int(body))
+    return jacobian_from_frames(robot.sigma, fm.frames, frame[:3, :3] @ p + frame[:3, 3], int(body))
 
 
 def frame_rotation(robot: Robot, fm: ForwardModel, frame: int | str | None) -> np.ndarray | None:
@@ -116,7 +102,7 @@ def project(J: np.ndarray, R_wb: np.ndarray | None) -> np.ndarray:
 
 def tool_jacobian(robot: Robot, fm: ForwardModel) -> np.ndarray:
     """World-frame Jacobian (6, n) of the tool point O_{n+1} from an already computed forward model."""
-    return jacobian_from_frames(_sigma(robot), fm.frames, fm.T[:3, 3], robot.dof)
+    return jacobian_from_frames(robot.sigma, fm.frames, fm.T[:3, 3], robot.dof)
 
 
 def tool_pose_and_jacobian(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -135,7 +121,7 @@ def tool_pose_and_jacobian(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.
 def geometric_jacobian(robot: Robot, q, frame: int | str | None = None) -> np.ndarray:
     """Geometric Jacobian (6, n) of the tool point O_{n+1} and the tool body: world axes, or R_b's axes
     when ``frame`` names R_b (0..n, n+1/"tool"). Evaluated by pinocchio, see :func:`tool_pose_and_jacobian`."""
-    q = _check_q(robot, q)
+    q = check_configuration(robot, q)
     if frame is None or frame == "world":
         pr = engine(robot)
         with pr.lock:
@@ -206,10 +192,10 @@ def analytic_jacobian(robot: Robot, q, representation: str = "rpy") -> AnalyticJ
     if representation not in REPRESENTATIONS:
         raise ModelInputError("representation", f"unknown representation {representation!r}; known: "
                               + ", ".join(REPRESENTATIONS))
-    q = _check_q(robot, q)
+    q = check_configuration(robot, q)
     fm = forward(robot, q)
     frame_n = fm.frames[-1]
-    J_n = jacobian_from_frames(_sigma(robot), fm.frames, frame_n[:3, 3], robot.dof)
+    J_n = jacobian_from_frames(robot.sigma, fm.frames, frame_n[:3, 3], robot.dof)
     D = -skew(fm.T[:3, 3] - frame_n[:3, 3])
     C, orient, singular, note = orientation_rate_map(representation, fm.T[:3, :3])
     J_a = np.vstack([J_n[:3] + D @ J_n[3:], C @ J_n[3:]])
@@ -246,7 +232,7 @@ def default_task(robot: Robot) -> str:
 
 
 def _largest_task(robot: Robot) -> str:
-    q = np.clip(np.linspace(0.31, 0.83, robot.dof) * np.where(_sigma(robot), 0.2, 1.0),
+    q = np.clip(np.linspace(0.31, 0.83, robot.dof) * np.where(robot.sigma == 1, 0.2, 1.0),
                 robot.q_lower, robot.q_upper)
     J = tool_jacobian(robot, forward(robot, q))
     for name, rows in TASKS.items():
@@ -304,7 +290,7 @@ def analyze(J: np.ndarray) -> JacobianAnalysis:
 
 def manipulability(robot: Robot, q, task: str | None = None) -> float:
     """w(q) = √det(J·Jᵀ) of the tool Jacobian restricted to the task rows."""
-    J = tool_jacobian(robot, forward(robot, _check_q(robot, q)))
+    J = tool_jacobian(robot, forward(robot, check_configuration(robot, q)))
     return analyze(J[list(task_rows(task, robot))]).manipulability
 
 
@@ -341,6 +327,51 @@ def _ellipsoid(J: np.ndarray, center, rows: tuple[int, ...], force: bool) -> Ell
     for row, k in zip(range(len(lin), 3), missing):
         axes[row, k] = 1.0
     return Ellipsoid(np.asarray(center, dtype=float).copy(), axes, radii)
+
+
+JACOBIAN_KINDS = ("geometric", "analytic")
+
+
+@dataclass(frozen=True)
+class JacobianReport:
+    """Everything said about J at one q (the REST answer of /v1/jacobian and the lab's Differential panel).
+
+    ``J`` the reported matrix: the task rows of the geometric J (world axes, or R_b's axes) or the whole
+    J_a (3 + k rows); ``analysis`` its SVD figures; ``singular`` rank deficiency or a representation
+    singularity of J_a (``note`` says which); ``velocity`` / ``force`` the ellipsoids of the tool point
+    O_{n+1} from the world-frame linear task rows."""
+
+    J: np.ndarray
+    analysis: JacobianAnalysis
+    singular: bool
+    task: str
+    rows: tuple[int, ...]
+    velocity: Ellipsoid
+    force: Ellipsoid
+    note: str = ""
+
+
+def jacobian_report(robot: Robot, q, kind: str = "geometric", frame: int | str | None = None,
+                    representation: str = "rpy", task: str | None = None) -> JacobianReport:
+    """J(q) of ``kind`` ("geometric": projected in ``frame``, see :func:`frame_rotation`, task rows kept;
+    "analytic": J_a in ``representation``), its analysis and the ellipsoids at the tool point."""
+    if kind not in JACOBIAN_KINDS:
+        raise ModelInputError("kind", f"unknown kind {kind!r}; known: " + ", ".join(JACOBIAN_KINDS))
+    q = check_configuration(robot, q)
+    task = task or default_task(robot)
+    rows = task_rows(task)
+    fm = forward(robot, q)
+    J_world = tool_jacobian(robot, fm)
+    note, representation_singular = "", False
+    if kind == "analytic":
+        J_a = analytic_jacobian(robot, q, representation)
+        matrix, representation_singular, note = J_a.J, J_a.singular, J_a.note
+    else:
+        matrix = project(J_world, frame_rotation(robot, fm, frame))[list(rows)]
+    info = analyze(matrix)
+    centre = fm.T[:3, 3]
+    return JacobianReport(matrix, info, bool(info.singular or representation_singular), task, rows,
+                          velocity_ellipsoid(J_world, centre, rows), force_ellipsoid(J_world, centre, rows), note)
 
 
 # --- statics ------------------------------------------------------------------------------
@@ -385,11 +416,16 @@ def damped_inverse(J: np.ndarray, damping: float) -> np.ndarray:
 
 
 def _weights_matrix(weights, n: int) -> np.ndarray:
-    W = np.asarray(weights, dtype=float)
+    """W (n, n) from n positive weights or an n×n symmetric positive definite matrix."""
+    shape_reason = f"W is {n} positive weights or a symmetric positive definite {n}×{n} matrix of finite numbers"
+    try:
+        W = np.asarray(weights, dtype=float)
+    except (TypeError, ValueError):                     # ragged rows, non-numbers
+        raise ModelInputError("weights", shape_reason) from None
     if W.shape == (n,):
         W = np.diag(W)
     if W.shape != (n, n) or not np.all(np.isfinite(W)):
-        raise ModelInputError("weights", f"W is {n} positive weights or an {n}×{n} symmetric positive matrix")
+        raise ModelInputError("weights", shape_reason)
     if not np.allclose(W, W.T) or np.linalg.eigvalsh(W).min() <= 0:
         raise ModelInputError("weights", "W must be symmetric positive definite")
     return W
@@ -404,7 +440,7 @@ def weighted_pseudo_inverse(J: np.ndarray, W: np.ndarray) -> np.ndarray:
 
 def joint_limit_gradient(robot: Robot, q) -> np.ndarray:
     """q̇_0 = −∇H of H(q) = Σ ((q_i − q̄_i)/(q_max,i − q_min,i))²: pushes each joint to its mid-range q̄_i."""
-    q = _check_q(robot, q)
+    q = check_configuration(robot, q)
     lo, hi = robot.q_lower, robot.q_upper
     span = np.maximum(hi - lo, 1e-9)
     return -2.0 * (q - 0.5 * (lo + hi)) / span**2
@@ -412,7 +448,7 @@ def joint_limit_gradient(robot: Robot, q) -> np.ndarray:
 
 def manipulability_gradient(robot: Robot, q, task: str | None = None) -> np.ndarray:
     """∇w(q) by central differences of ``manipulability`` (step ``GRADIENT_STEP``)."""
-    q = _check_q(robot, q)
+    q = check_configuration(robot, q)
     grad = np.zeros(robot.dof)
     for i in range(robot.dof):
         dq = np.zeros(robot.dof)
@@ -431,13 +467,24 @@ def secondary_velocity(robot: Robot, q, objective: str, gain: float = 1.0, task:
                           + ", ".join(SECONDARY_OBJECTIVES))
 
 
-def solve_mdi(J: np.ndarray, xdot, method: str = "pinv", weights=None, damping: float = 0.05,
-              qdot0=None) -> MDIResult:
+#: Task chosen from the number of values of ẋ when none is named (``solve_mdi``).
+TASK_OF_SIZE = {6: "full", 4: "position_yaw", 3: "position", 2: "planar"}
+
+
+def _finite(values: np.ndarray, field: str, reason: str) -> np.ndarray:
+    if not np.all(np.isfinite(values)):
+        raise ModelInputError(field, reason)
+    return values
+
+
+def mdi_from_jacobian(J: np.ndarray, xdot, method: str = "pinv", weights=None, damping: float = 0.05,
+                      qdot0=None) -> MDIResult:
     """q̇ = K(q)·ẋ (+ (I − K·J)·q̇_0) for the task Jacobian J (m, n) and the task velocity ẋ (m,).
 
     K: "inverse" J⁻¹ (square J; at a singularity J⁺ is used and said), "pinv" J⁺, "weighted" J_W⁺ with
     ``weights`` W, "dls" J_DLS with damping μ. The null-space term (I − K·J)·q̇_0 (q̇_0 (n,)) leaves
     J·q̇ unchanged (it is exact for "inverse", "pinv" and "weighted"; with "dls" the projector of J⁺ is used).
+    An ẋ (or q̇_0) so large that q̇ or the residual overflows is refused, naming the field.
     """
     m, n = J.shape
     xdot = np.asarray(xdot, dtype=float).reshape(-1)
@@ -456,20 +503,41 @@ def solve_mdi(J: np.ndarray, xdot, method: str = "pinv", weights=None, damping: 
         K = pseudo_inverse(J)
     elif method == "weighted":
         K = weighted_pseudo_inverse(J, _weights_matrix(np.ones(n) if weights is None else weights, n))
+        _finite(K, "weights", "W is too ill-conditioned: J_W⁺ is not finite")
     elif method == "dls":
         if not (math.isfinite(damping) and damping > 0):
             raise ModelInputError("damping", "μ must be a positive number")
         K = damped_inverse(J, damping)
     else:
         raise ModelInputError("method", f"unknown method {method!r}; known: " + ", ".join(MDI_METHODS))
-    qdot = K @ xdot
-    if qdot0 is not None:
-        z = np.asarray(qdot0, dtype=float).reshape(-1)
-        if z.shape != (n,) or not np.all(np.isfinite(z)):
-            raise ModelInputError("qdot0", f"q̇_0 has {n} finite values")
-        P = K if method in ("inverse", "pinv", "weighted") else pseudo_inverse(J)
-        qdot = qdot + z - P @ (J @ z)
-    residual = xdot - J @ qdot
+    with np.errstate(over="ignore", invalid="ignore"):
+        qdot = _finite(K @ xdot, "xdot", "ẋ is too large: q̇ = K·ẋ is not a finite number")
+        if qdot0 is not None:
+            z = np.asarray(qdot0, dtype=float).reshape(-1)
+            if z.shape != (n,) or not np.all(np.isfinite(z)):
+                raise ModelInputError("qdot0", f"q̇_0 has {n} finite values")
+            P = K if method in ("inverse", "pinv", "weighted") else pseudo_inverse(J)
+            qdot = _finite(qdot + z - P @ (J @ z), "qdot0", "q̇_0 is too large: q̇ is not a finite number")
+        residual = _finite(xdot - J @ qdot, "xdot",
+                           "ẋ is too large: the residual ẋ − J·q̇ is not a finite number")
     rank_j = analyze(J).rank
     rank_aug = analyze(np.column_stack([J, xdot])).rank if np.any(xdot) else rank_j
     return MDIResult(qdot, residual, rank_aug == rank_j, note)
+
+
+def solve_mdi(robot: Robot, q, xdot, method: str = "pinv", weights=None, damping: float = 0.05,
+              qdot0=None, task: str | None = None) -> MDIResult:
+    """The MDI of ``robot`` at q for the task velocity ẋ (world axes): J the tool Jacobian's ``task`` rows
+    (default: from the size of ẋ, ``TASK_OF_SIZE``); ``qdot0`` a vector (n,) or the name of a secondary
+    objective (``SECONDARY_OBJECTIVES``, see :func:`secondary_velocity`). See :func:`mdi_from_jacobian`."""
+    q = check_configuration(robot, q)
+    if task is None:
+        size = int(np.size(xdot))
+        task = TASK_OF_SIZE.get(size)
+        if task is None:
+            raise ModelInputError("xdot", f"ẋ has {', '.join(map(str, sorted(TASK_OF_SIZE)))} values "
+                                  f"(or name the task), got {size}")
+    J = tool_jacobian(robot, forward(robot, q))[list(task_rows(task))]
+    if isinstance(qdot0, str):
+        qdot0 = secondary_velocity(robot, q, qdot0, task=task)
+    return mdi_from_jacobian(J, xdot, method, weights, damping, qdot0)

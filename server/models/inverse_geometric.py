@@ -1,11 +1,13 @@
 """Inverse geometric model (MGI, chapters 4 and 6 §4c): closed form (all solutions) and numeric.
 
-    solve_ik(robot, T_target, method=None, q0=None, tolerance=1e-9, max_iterations=None,
+    solve_ik(robot, target, method=None, q0=None, tolerance=1e-9, max_iterations=None,
              restarts=40, task=None, seed=0) -> IKResult
 
-``T_target`` (4, 4) is the wanted world → tool frame R_{n+1}. ``task`` (names of ``differential.TASKS``:
-"full", "position_yaw", "position", "planar_pose", "planar"; default: the robot's ``default_task``) says
-which coordinates must match. ``method``:
+``target`` is the wanted world → tool frame R_{n+1}: a 4×4 T, checked by ``target_from_matrix``, or an
+``IKTarget`` already checked by ``target_from_matrix`` / ``target_from_pose`` (position ‖p‖ ≤
+``MAX_TARGET_DISTANCE``, orientation in any representation of ``spatial.REPRESENTATIONS``).
+``task`` (names of ``differential.TASKS``: "full", "position_yaw", "position", "planar_pose", "planar";
+default: the robot's ``default_task``) says which coordinates must match. ``method``:
 
 * "analytic": closed form of ``inverse_closed_form`` (recognised from the DHM table) → every solution
   within the joint limits, each checked by the forward model; ``q`` is the one closest to ``q0``.
@@ -20,7 +22,8 @@ task rows; J the world Jacobian of the tool point, same rows. Every numeric iter
 joint limits (revolute joints with a 2π range wrap, others are clipped). A numeric solve runs at most
 ``max_iterations`` per attempt, then restarts from a random q within the limits (``restarts`` times,
 ``seed`` fixed: reproducible); the whole solve is bounded by ``limits.MAX_ITERATIONS`` iterations.
-Nothing raises for an unreachable target: ``converged`` is False and ``reason`` says why.
+Nothing raises for an unreachable target: ``converged`` is False and ``reason`` says why; every number
+of an answer is finite.
 """
 from __future__ import annotations
 
@@ -35,9 +38,9 @@ from server.models import inverse_closed_form as closed
 from server.models.differential import TASKS, default_task, pseudo_inverse, task_rows, tool_pose_and_jacobian
 from server.models.errors import ModelInputError
 from server.models.geometric import check_configuration, tool_transform
-from server.models.limits import MAX_ITERATIONS, MAX_RESTARTS
+from server.models.limits import MAX_ITERATIONS, MAX_MAGNITUDE, MAX_RESTARTS
 from server.models.robot import Robot
-from server.models.spatial import check_rotation
+from server.models.spatial import check_rotation, homogeneous, to_matrix
 
 METHODS = ("analytic", "newton", "gradient", "pinv", "dls")
 #: Default iterations per attempt of each numeric method.
@@ -50,6 +53,9 @@ LM_DAMPING = 1e-12
 MAX_STEP = 1.0
 #: Task error accepted for a closed-form solution checked by the forward model.
 ANALYTIC_CHECK_TOL = 1e-7
+#: Largest distance of a target position from the world origin (m): far beyond any manipulator's reach,
+#: and small enough that ‖e‖² and the closed-form products of coordinates stay finite.
+MAX_TARGET_DISTANCE = MAX_MAGNITUDE
 
 
 @dataclass
@@ -150,8 +156,9 @@ def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -
     errors: list[float] = []
     reaching = 0
     best, best_err = q0, math.inf
-    if raw:
-        Q = np.array(raw)
+    Q = np.array(raw).reshape(len(raw), robot.dof)
+    Q = Q[np.all(np.isfinite(Q), axis=1)]            # a degenerate equation may give no number
+    if len(Q):
         errs = _batch_task_errors(np.array([tool_transform(robot, q) for q in Q]), T_target, rows)
         Q_in, ok = within_limits(robot, Q, q0)
         for q, err, q_in, inside in zip(Q, errs, Q_in, ok):
@@ -229,6 +236,8 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
             if not full:
                 e, J = e[rows], J[rows]
             err = math.sqrt(float(e @ e))
+            if not math.isfinite(err):                 # a step left the numbers: give up this attempt
+                break
             if err < best_err:
                 best_q, best_err = q.copy(), err
             if err <= tolerance:
@@ -255,21 +264,72 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
 
 # --- entry point ----------------------------------------------------------------------------------
 
-def _check_target(T_target) -> np.ndarray:
-    T = np.asarray(T_target, dtype=float)
+@dataclass(frozen=True)
+class IKTarget:
+    """A checked world → tool frame T (4, 4) (rotation in SO(3), ‖p‖ ≤ ``MAX_TARGET_DISTANCE``); build it
+    with :func:`target_from_matrix` or :func:`target_from_pose`, so that :func:`solve_ik` need not check it."""
+
+    T: np.ndarray
+
+
+def _check_position(p: np.ndarray, field: str) -> np.ndarray:
+    distance = math.hypot(*p)                        # no overflow, unlike p·p
+    if distance > MAX_TARGET_DISTANCE:
+        raise ModelInputError(field, f"the target position is {distance:.3g} m from the world origin; "
+                              f"at most {MAX_TARGET_DISTANCE:.0e} m is accepted")
+    return p
+
+
+def target_from_matrix(T_target, field: str = "target.T") -> IKTarget:
+    """The target frame from a homogeneous matrix T (4, 4), checked; errors name ``field``."""
+    reason = "T is a 4×4 matrix of finite numbers"
+    try:
+        T = np.array(T_target, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelInputError(field, reason) from None
     if T.shape != (4, 4) or not np.all(np.isfinite(T)):
-        raise ModelInputError("target.T", "T is a 4×4 matrix of finite numbers")
+        raise ModelInputError(field, reason)
     if float(np.max(np.abs(T[3] - (0.0, 0.0, 0.0, 1.0)))) > 1e-9:
-        raise ModelInputError("target.T", "the last row of a homogeneous matrix is [0, 0, 0, 1]")
-    check_rotation(T[:3, :3], "target.T")
-    return T
+        raise ModelInputError(field, "the last row of a homogeneous matrix is [0, 0, 0, 1]")
+    check_rotation(T[:3, :3], field)
+    _check_position(T[:3, 3], field)
+    return IKTarget(T)
 
 
-def solve_ik(robot: Robot, T_target, method: str | None = None, q0=None, tolerance: float = 1e-9,
-             max_iterations: int | None = None, restarts: int = 40, task: str | None = None,
-             seed: int = 0) -> IKResult:
-    """The MGI of ``robot`` for the world → tool frame ``T_target``: see the module docstring."""
-    T = _check_target(T_target)
+def target_from_pose(position, representation: str | None = None, value=None, field: str = "target") -> IKTarget:
+    """The target frame from a tool position p (3,) (world, m) and an orientation given by its
+    ``representation`` and ``value`` (identity when ``representation`` is None), checked; errors name
+    ``field.position`` and ``field.orientation.representation`` / ``field.orientation.value``."""
+    try:
+        p = np.array(position, dtype=float)
+    except (TypeError, ValueError):
+        p = np.empty(0)
+    if p.shape != (3,) or not np.all(np.isfinite(p)):
+        raise ModelInputError(f"{field}.position", "a position is 3 finite numbers (m)")
+    _check_position(p, f"{field}.position")
+    if representation is None:
+        return IKTarget(homogeneous(np.eye(3), p))
+    try:
+        R = to_matrix(representation, value)        # checks the value: R is a rotation
+    except ModelInputError as exc:
+        raise ModelInputError(f"{field}.orientation.{exc.field}", exc.reason) from None
+    return IKTarget(homogeneous(R, p))
+
+
+def _finite_answer(result: IKResult) -> IKResult:
+    """``result`` when every number in it is finite (an answer never carries NaN or ±inf)."""
+    numbers = np.concatenate([[result.error], result.history, result.q, *result.solutions])
+    if not np.isfinite(numbers).all():
+        raise ModelInputError("target", "the task error of this target is not a finite number "
+                              "(the target or the robot's dimensions are too large)")
+    return result
+
+
+def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = None, q0=None,
+             tolerance: float = 1e-9, max_iterations: int | None = None, restarts: int = 40,
+             task: str | None = None, seed: int = 0) -> IKResult:
+    """The MGI of ``robot`` for the world → tool frame ``target``: see the module docstring."""
+    T = target.T if isinstance(target, IKTarget) else target_from_matrix(target).T
     task = task or default_task(robot)
     task_rows(task)
     q0 = robot.q_home() if q0 is None else check_configuration(robot, q0, "q0")
@@ -285,10 +345,10 @@ def solve_ik(robot: Robot, T_target, method: str | None = None, q0=None, toleran
         result = analytic_ik(robot, T, q0, task)
         if result is None:
             e = float(np.linalg.norm(task_error(tool_transform(robot, q0), T, TASKS[task])))
-            return IKResult(False, q0, [], 0, e, f"no closed-form MGI for {robot.structure} and task {task!r}: "
-                            "use a numeric method (newton, gradient, pinv, dls)", [], "analytic", task)
-        return result
+            result = IKResult(False, q0, [], 0, e, f"no closed-form MGI for {robot.structure} and task {task!r}: "
+                              "use a numeric method (newton, gradient, pinv, dls)", [], "analytic", task)
+        return _finite_answer(result)
     iterations = DEFAULT_ITERATIONS[method] if max_iterations is None else int(max_iterations)
     if not 1 <= iterations <= MAX_ITERATIONS:
         raise ModelInputError("max_iterations", f"max_iterations is in 1..{MAX_ITERATIONS}")
-    return numeric_ik(robot, T, method, q0, task, tolerance, iterations, restarts, seed)
+    return _finite_answer(numeric_ik(robot, T, method, q0, task, tolerance, iterations, restarts, seed))

@@ -104,3 +104,68 @@ def test_statics():
     np.testing.assert_allclose(body["tau"], [0.7, 0.3])
     r = client.post("/v1/statics", json={"robot": "planar_2r", "q": [0.0, 0.0], "wrench": [0, 1, 0]})
     assert r.status_code == 422
+
+
+# --- regressions of the code review ---------------------------------------------------------------
+
+def _loc(r):
+    return r.json()["detail"][0]["loc"]
+
+
+def test_ragged_weight_matrix_is_a_422_naming_weights():
+    r = client.post("/v1/mdi", json={"robot": "panda", "q": [0.1] * 7, "xdot": [1, 0, 0, 0, 0, 0],
+                                     "method": "weighted", "weights": [[1, 2], [3]]})
+    assert r.status_code == 422 and _loc(r) == ["body", "weights"]
+
+
+@pytest.mark.parametrize("method", ["analytic", "newton", "gradient", "pinv", "dls"])
+def test_absurd_ik_target_is_refused_and_a_far_one_answers_finite_numbers(method):
+    r = client.post("/v1/ik", json={"robot": "puma560", "target": {"position": [1e300, 0, 0]}, "method": method})
+    assert r.status_code == 422 and _loc(r) == ["body", "target", "position"]
+    r = client.post("/v1/ik", json={"robot": "planar_2r", "target": {"position": [1e300, 1e300, 0]}, "method": method})
+    assert r.status_code == 422 and _loc(r) == ["body", "target", "position"]
+    r = client.post("/v1/ik", json={"robot": "puma560", "target": {"position": [9e5, -9e4, 3e5]}, "method": method,
+                                    "max_iterations": 20, "restarts": 1})
+    body = r.json()
+    assert r.status_code == 200 and not body["converged"] and _finite(body) and body["error"] > 9e5
+
+
+def test_mdi_overflowing_velocity_is_a_422_naming_xdot():
+    r = client.post("/v1/mdi", json={"robot": "puma560", "q": [0.1] * 6, "xdot": [1e308] * 6})
+    assert r.status_code == 422 and _loc(r) == ["body", "xdot"]
+    r = client.post("/v1/mdi", json={"robot": "puma560", "q": [0.1] * 6, "xdot": [1e300] * 6})
+    assert r.status_code == 200 and _finite(r.json())
+
+
+def test_ik_errors_name_the_target_fields_the_client_sent():
+    T = [[1, 0, 0, 1e300], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    r = client.post("/v1/ik", json={"robot": "puma560", "target": {"T": T}})
+    assert r.status_code == 422 and _loc(r) == ["body", "target", "T"]
+    r = client.post("/v1/ik", json={"robot": "puma560", "target": {
+        "position": [0.3, 0.0, 0.2], "orientation": {"representation": "rpy", "value": [1.0, 2.0]}}})
+    assert r.status_code == 422 and _loc(r) == ["body", "target", "orientation", "value"]
+    r = client.post("/v1/ik", json={"robot": "puma560", "target": {
+        "position": [0.3, 0.0, 0.2], "orientation": {"representation": "quaternion", "value": [0, 0, 0, 0]}}})
+    assert r.status_code == 422 and _loc(r) == ["body", "target", "orientation", "value"]
+
+
+def test_a_wrong_q_is_refused_in_the_same_words_by_every_endpoint():
+    answers = [client.post(path, json={"robot": "puma560", "q": [0.1] * 5, **extra}) for path, extra in (
+        ("/v1/jacobian", {}), ("/v1/mdi", {"xdot": [0.1] * 6}), ("/v1/statics", {"wrench": [0.0] * 6}))]
+    assert all(r.status_code == 422 and _loc(r) == ["body", "q"] for r in answers)
+    assert len({r.json()["detail"][0]["msg"] for r in answers}) == 1
+
+
+def test_jacobian_and_mdi_answers_come_from_the_model_functions():
+    from server.models import differential as d
+    robot, q = load_robot("panda"), [0.1, -0.3, 0.2, -1.5, 0.1, 1.2, 0.4]
+    body = client.post("/v1/jacobian", json={"robot": "panda", "q": q, "frame": 3, "task": "position"}).json()
+    rep = d.jacobian_report(robot, q, "geometric", 3, "rpy", "position")
+    np.testing.assert_allclose(body["J"], rep.J, atol=1e-12)
+    np.testing.assert_allclose(body["ellipsoid"]["radii"], rep.velocity.radii, atol=1e-12)
+    body = client.post("/v1/mdi", json={"robot": "panda", "q": q, "xdot": [0.1, 0.0, -0.1, 0.2]}).json()
+    np.testing.assert_allclose(body["qdot"], d.solve_mdi(robot, q, [0.1, 0.0, -0.1, 0.2]).qdot, atol=1e-12)
+    r = client.post("/v1/mdi", json={"robot": "panda", "q": q, "xdot": [0.1] * 5})
+    assert r.status_code == 422 and _loc(r) == ["body", "xdot"]
+    r = client.post("/v1/jacobian", json={"robot": "panda", "q": q, "frame": 9})
+    assert r.status_code == 422 and _loc(r) == ["body", "frame"]

@@ -158,11 +158,11 @@ def test_mdi_methods_solve_compatible_velocities():
     J = d.geometric_jacobian(robot, q)
     xdot = np.array([0.1, -0.05, 0.02, 0.1, 0.0, -0.2])
     for method in ("inverse", "pinv", "weighted"):
-        res = d.solve_mdi(J, xdot, method, weights=np.arange(1.0, 7.0))
+        res = d.mdi_from_jacobian(J, xdot, method, weights=np.arange(1.0, 7.0))
         assert res.compatible
         np.testing.assert_allclose(J @ res.qdot, xdot, atol=1e-10)
         np.testing.assert_allclose(res.residual, 0, atol=1e-10)
-    np.testing.assert_allclose(d.solve_mdi(J, xdot, "inverse").qdot, np.linalg.solve(J, xdot))
+    np.testing.assert_allclose(d.mdi_from_jacobian(J, xdot, "inverse").qdot, np.linalg.solve(J, xdot))
 
 
 def test_weighted_pseudo_inverse_minimises_the_weighted_norm():
@@ -170,8 +170,8 @@ def test_weighted_pseudo_inverse_minimises_the_weighted_norm():
     J = d.geometric_jacobian(robot, [0.3, 0.5, 0.2])[[0, 1]]
     xdot = np.array([0.1, 0.05])
     W = np.diag([1.0, 10.0, 100.0])
-    qw = d.solve_mdi(J, xdot, "weighted", weights=W).qdot
-    qp = d.solve_mdi(J, xdot, "pinv").qdot
+    qw = d.mdi_from_jacobian(J, xdot, "weighted", weights=W).qdot
+    qp = d.mdi_from_jacobian(J, xdot, "pinv").qdot
     np.testing.assert_allclose(qw, np.linalg.inv(W) @ J.T @ np.linalg.solve(J @ np.linalg.inv(W) @ J.T, xdot))
     assert qw @ W @ qw < qp @ W @ qp
     assert np.linalg.norm(qp) < np.linalg.norm(qw)
@@ -182,10 +182,10 @@ def test_null_space_term_leaves_the_task_velocity_unchanged():
     q = _random_q(robot)
     J = d.geometric_jacobian(robot, q)
     xdot = np.array([0.1, 0.0, -0.1, 0.2, 0.1, 0.0])
-    base = d.solve_mdi(J, xdot, "pinv")
+    base = d.mdi_from_jacobian(J, xdot, "pinv")
     for qdot0 in (np.linspace(-1, 1, 7), d.secondary_velocity(robot, q, "joint_limits"),
                   d.secondary_velocity(robot, q, "manipulability")):
-        res = d.solve_mdi(J, xdot, "pinv", qdot0=qdot0)
+        res = d.mdi_from_jacobian(J, xdot, "pinv", qdot0=qdot0)
         assert not np.allclose(res.qdot, base.qdot)
         np.testing.assert_allclose(J @ res.qdot, J @ base.qdot, atol=1e-10)
 
@@ -207,13 +207,13 @@ def test_dls_stays_bounded_at_a_singularity_and_compatibility_is_tested():
     J = d.geometric_jacobian(robot, [0.0, 0.0])[[0, 1]]          # arm stretched along x
     radial, tangential = np.array([0.1, 0.0]), np.array([0.0, 0.1])
     mu = 0.05
-    res = d.solve_mdi(J, radial, "dls", damping=mu)
+    res = d.mdi_from_jacobian(J, radial, "dls", damping=mu)
     assert np.all(np.isfinite(res.qdot)) and np.linalg.norm(res.qdot) <= np.linalg.norm(radial) / (2 * mu) + 1e-12
     assert not res.compatible and np.linalg.norm(res.residual) == pytest.approx(0.1)
-    assert not d.solve_mdi(J, radial, "inverse").compatible
-    assert d.solve_mdi(J, tangential, "pinv").compatible
+    assert not d.mdi_from_jacobian(J, radial, "inverse").compatible
+    assert d.mdi_from_jacobian(J, tangential, "pinv").compatible
     near = d.geometric_jacobian(robot, [0.0, 1e-7])[[0, 1]]
-    assert np.linalg.norm(d.solve_mdi(near, radial, "dls", damping=mu).qdot) <= 0.1 / (2 * mu) + 1e-12
+    assert np.linalg.norm(d.mdi_from_jacobian(near, radial, "dls", damping=mu).qdot) <= 0.1 / (2 * mu) + 1e-12
 
 
 def test_bad_inputs_raise_model_input_errors():
@@ -222,9 +222,9 @@ def test_bad_inputs_raise_model_input_errors():
         d.geometric_jacobian(robot, [0.0])
     J = d.geometric_jacobian(robot, [0.1, 0.2])
     with pytest.raises(ModelInputError):
-        d.solve_mdi(J, np.zeros(6), "inverse")                    # 6×2 is not square
+        d.mdi_from_jacobian(J, np.zeros(6), "inverse")                    # 6×2 is not square
     with pytest.raises(ModelInputError):
-        d.solve_mdi(J[[0, 1]], [1.0, 0.0], "weighted", weights=[1.0, -1.0])
+        d.mdi_from_jacobian(J[[0, 1]], [1.0, 0.0], "weighted", weights=[1.0, -1.0])
     with pytest.raises(ModelInputError):
         d.task_rows("sideways")
 
@@ -236,3 +236,55 @@ def test_single_joint_robot_has_a_6_by_1_jacobian():
     assert J.shape == (6, 1)
     np.testing.assert_allclose(J[:, 0], [0, 0.5, 0, 0, 0, 1])
     assert d.tool_pose_and_jacobian(robot, np.array([0.0]))[1].shape == (6, 1)
+
+
+def test_ragged_or_overflowing_mdi_inputs_name_their_field():
+    robot = load_robot("panda")
+    q = _random_q(robot)
+    for weights in ([[1.0, 2.0], [3.0]], [[1.0] * 7] * 6, "heavy"):
+        with pytest.raises(ModelInputError) as err:
+            d.solve_mdi(robot, q, [1, 0, 0, 0, 0, 0], "weighted", weights=weights)
+        assert err.value.field == "weights"
+    with pytest.raises(ModelInputError) as err:
+        d.solve_mdi(load_robot("puma560"), [0.1] * 6, [1e308] * 6)
+    assert err.value.field == "xdot"
+    with pytest.raises(ModelInputError) as err:
+        d.solve_mdi(robot, q, [1e-3] * 6, qdot0=[1e308] * 7)
+    assert err.value.field == "qdot0"
+
+
+def test_solve_mdi_takes_the_task_from_the_size_of_xdot():
+    robot = load_robot("planar_3r")
+    q = np.array([0.3, 0.5, 0.2])
+    J = d.tool_jacobian(robot, forward(robot, q))
+    for xdot, rows in (([0.1, -0.2], [0, 1]), ([0.1, -0.2, 0.0], [0, 1, 2])):
+        res = d.solve_mdi(robot, q, xdot)
+        np.testing.assert_allclose(res.qdot, np.linalg.pinv(J[rows]) @ np.array(xdot), atol=1e-12)
+    res = d.solve_mdi(robot, q, [0.1, -0.2, 0.3], task="planar_pose", qdot0="joint_limits")
+    np.testing.assert_allclose(J[[0, 1, 5]] @ res.qdot, [0.1, -0.2, 0.3], atol=1e-12)
+    with pytest.raises(ModelInputError) as err:
+        d.solve_mdi(robot, q, [0.1] * 5)
+    assert err.value.field == "xdot"
+
+
+def test_jacobian_report_rows_frame_and_ellipsoids():
+    robot = load_robot("puma560")
+    q = _random_q(robot)
+    J = d.geometric_jacobian(robot, q)
+    R = tool_transform(robot, q)[:3, :3]
+    rep = d.jacobian_report(robot, q, frame="tool", task="position")
+    assert rep.rows == (0, 1, 2) and rep.task == "position"
+    np.testing.assert_allclose(rep.J, R.T @ J[:3], atol=1e-12)
+    np.testing.assert_allclose(rep.analysis.singular_values, np.linalg.svd(J[:3], compute_uv=False), atol=1e-12)
+    np.testing.assert_allclose(rep.velocity.radii, np.linalg.svd(J[:3], compute_uv=False), atol=1e-12)
+    np.testing.assert_allclose(rep.force.radii, 1 / rep.velocity.radii, rtol=1e-9)
+    np.testing.assert_allclose(rep.velocity.center, tool_transform(robot, q)[:3, 3])
+    assert d.jacobian_report(robot, np.zeros(6)).singular                     # wrist singular at q = 0
+    analytic = d.jacobian_report(load_robot("planar_2r"), [0.3, 0.2], "analytic", representation="euler_zxz")
+    assert analytic.singular and analytic.J.shape == (6, 2) and analytic.note
+    with pytest.raises(ModelInputError) as err:
+        d.jacobian_report(robot, q, "hessian")
+    assert err.value.field == "kind"
+    with pytest.raises(ModelInputError) as err:
+        d.jacobian_report(robot, q[:5])
+    assert err.value.field == "q"

@@ -154,3 +154,41 @@ def test_warm_started_solve_follows_a_small_target_motion():
 def test_default_method_is_analytic_where_it_exists():
     assert solve_ik(load_robot("puma560"), tool_transform(load_robot("puma560"), np.zeros(6))).method == "analytic"
     assert solve_ik(load_robot("ur5"), tool_transform(load_robot("ur5"), np.full(6, 0.3))).method == "dls"
+
+
+@pytest.mark.parametrize("method", ["analytic", "newton", "gradient", "pinv", "dls"])
+def test_absurd_targets_are_refused_and_far_ones_answer_finite_numbers(method):
+    from server.models.errors import ModelInputError
+    from server.models.inverse_geometric import MAX_TARGET_DISTANCE, target_from_matrix, target_from_pose
+    robot = load_robot("puma560")
+    T = np.eye(4)
+    T[0, 3] = 1e300
+    with pytest.raises(ModelInputError) as err:
+        solve_ik(robot, T, method)
+    assert err.value.field == "target.T"
+    with pytest.raises(ModelInputError) as err:
+        target_from_matrix(T, "goal.T")
+    assert err.value.field == "goal.T"
+    with pytest.raises(ModelInputError) as err:
+        target_from_pose([1e300, 1e300, 0.0])
+    assert err.value.field == "target.position"
+    T[0, 3] = 0.99 * MAX_TARGET_DISTANCE
+    res = solve_ik(robot, target_from_matrix(T), method, max_iterations=20, restarts=1)
+    numbers = np.array([res.error, *res.history, *res.q])
+    assert not res.converged and np.all(np.isfinite(numbers)) and res.error > 0.9 * MAX_TARGET_DISTANCE
+
+
+def test_target_from_pose_names_the_orientation_fields():
+    from server.models.errors import ModelInputError
+    from server.models.inverse_geometric import target_from_pose
+    for representation, value, field in (("rpy", [1.0, 2.0], "target.orientation.value"),
+                                         ("axis_angle", [0, 0, 0, 1.0], "target.orientation.value"),
+                                         ("spin", [1.0], "target.orientation.representation")):
+        with pytest.raises(ModelInputError) as err:
+            target_from_pose([0.3, 0.0, 0.2], representation, value)
+        assert err.value.field == field
+    robot = load_robot("tx2_60")
+    target = target_from_pose([0.3, 0.1, 0.4], "rpy", [math.pi, 0.0, 0.0])
+    np.testing.assert_allclose(target.T[:3, 2], [0, 0, -1], atol=1e-15)
+    res = solve_ik(robot, target)
+    np.testing.assert_allclose(tool_transform(robot, res.q), target.T, atol=1e-9)

@@ -1,7 +1,8 @@
 """Panel Differential (chapters 5–7): velocity and force ellipsoids, w, κ, σ_i, rank, singularity, statics.
 
-Everything comes from ``server.models.differential`` at the session's q: the task Jacobian (rows chosen
-by the task), its SVD (``analyze``), the ellipsoids drawn at the tool point O_{n+1}, and τ = Jᵀ·F for the
+Everything comes from ``server.models.differential`` at the session's q: ``jacobian_report`` (the function
+behind POST /v1/jacobian) gives the task Jacobian (rows chosen by the task), its SVD figures, the
+ellipsoids drawn at the tool point O_{n+1}; ``statics`` gives τ = Jᵀ·F for the
 wrench typed in (force in N, moment in N·m, world axes). Updated live when q changes.
 """
 from __future__ import annotations
@@ -12,7 +13,7 @@ import numpy as np
 import viser
 import viser.transforms as vtf
 
-from server.models import differential, geometric
+from server.models import differential
 from server.models.errors import ModelInputError
 from web.display import matrix_html, note_html
 from web.i18n import t
@@ -69,14 +70,9 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         handle.visible = visible
 
     def update(s: LabSession) -> None:
-        fm = geometric.forward(s.robot, s.q)
-        J = differential.tool_jacobian(s.robot, fm)
-        rows = differential.task_rows(task.value)
-        info = differential.analyze(J[list(rows)])
-        centre = fm.T[:3, 3]
-        vel = differential.velocity_ellipsoid(J, centre, rows)
+        report = differential.jacobian_report(s.robot, s.q, task=task.value)
+        info, vel, frc = report.analysis, report.velocity, report.force
         draw("velocity", vel, DRAWN_TIME, VELOCITY_COLOR, True)
-        frc = differential.force_ellipsoid(J, centre, rows)
         finite = frc.radii[frc.radii < differential.FORCE_RADIUS_CAP]
         scale = FORCE_DRAWN_FRACTION * characteristic_length(s.robot) / max(float(finite.max(initial=1.0)), 1e-9)
         draw("force", frc, scale, FORCE_COLOR, show_force.value)
@@ -88,8 +84,8 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         ]
         if info.det is not None:
             html.append(matrix_html([info.det], "det J", digits=6, testid="differential-det"))
-        if info.singular:
-            html.append(note_html(t(s, "differential.singular", rank=info.rank, m=len(rows)), level="warning",
+        if report.singular:
+            html.append(note_html(t(s, "differential.singular", rank=info.rank, m=len(report.rows)), level="warning",
                                   testid="differential-singular"))
         figures.content = "".join(html)
         show_torques(s)

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-import numpy as np
 from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -11,11 +10,8 @@ from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.schemas import FiniteFloat, RobotRef, Vec3
 from server.models import differential as diff
-from server.models.errors import ModelInputError
-from server.models.geometric import check_configuration, forward
-from server.models.inverse_geometric import solve_ik
+from server.models.inverse_geometric import solve_ik, target_from_matrix, target_from_pose
 from server.models.limits import MAX_ITERATIONS, MAX_JOINTS, MAX_RESTARTS
-from server.models.spatial import homogeneous, to_matrix
 
 router = APIRouter(prefix="/v1", tags=["differential"])
 
@@ -56,23 +52,12 @@ class JacobianResponse(BaseModel):
 def jacobian(req: JacobianRequest) -> NumpyJSONResponse:
     """J(q) (geometric, world or R_b axes) or J_a(q), its SVD, rank, κ, w and the velocity ellipsoid."""
     robot = resolve_robot(req.robot)
-    q = check_configuration(robot, req.q)
-    fm = forward(robot, q)
-    J_world = diff.tool_jacobian(robot, fm)
-    rows = diff.task_rows(req.task, robot)
-    representation_singular = False
-    if req.kind == "analytic":
-        J = diff.analytic_jacobian(robot, q, req.representation)
-        matrix, representation_singular = J.J, J.singular
-    else:
-        frame = None if req.frame == "world" else req.frame
-        matrix = diff.project(J_world, diff.frame_rotation(robot, fm, frame))[list(rows)]
-    info = diff.analyze(matrix)
-    ell = diff.velocity_ellipsoid(J_world, fm.T[:3, 3], rows)
+    rep = diff.jacobian_report(robot, req.q, req.kind, req.frame, req.representation, req.task)
+    info, ell = rep.analysis, rep.velocity
     return NumpyJSONResponse({
-        "J": matrix, "singular_values": info.singular_values, "rank": info.rank,
+        "J": rep.J, "singular_values": info.singular_values, "rank": info.rank,
         "condition_number": info.condition_number, "manipulability": info.manipulability,
-        "singular": bool(info.singular or representation_singular),
+        "singular": rep.singular,
         "ellipsoid": {"center": ell.center, "axes": ell.axes, "radii": ell.radii},
     })
 
@@ -123,19 +108,16 @@ def ik(req: IKRequest) -> NumpyJSONResponse:
     """The inverse geometric model: every closed-form solution, or a bounded numeric solve."""
     robot = resolve_robot(req.robot)
     if isinstance(req.target, TargetT):
-        T = np.asarray(req.target.T, dtype=float)
+        target = target_from_matrix(req.target.T, "target.T")
     else:
         o = req.target.orientation
-        R = np.eye(3) if o is None else to_matrix(o.representation, o.value)
-        T = homogeneous(R, req.target.position)
-    res = solve_ik(robot, T, req.method, req.q0, req.tolerance, req.max_iterations, req.restarts, req.task)
+        target = target_from_pose(req.target.position, None if o is None else o.representation,
+                                  None if o is None else o.value, "target")
+    res = solve_ik(robot, target, req.method, req.q0, req.tolerance, req.max_iterations, req.restarts, req.task)
     return NumpyJSONResponse({
         "converged": res.converged, "q": res.q, "solutions": res.solutions, "iterations": res.iterations,
         "error": res.error, "reason": res.reason, "history": res.history,
     })
-
-
-_TASK_OF_SIZE = {6: "full", 4: "position_yaw", 3: "position", 2: "planar"}
 
 
 class MDIRequest(BaseModel):
@@ -162,15 +144,7 @@ class MDIResponse(BaseModel):
 def mdi(req: MDIRequest) -> NumpyJSONResponse:
     """The inverse differential model q̇ = K(q)·ẋ (+ null-space term)."""
     robot = resolve_robot(req.robot)
-    q = check_configuration(robot, req.q)
-    task = req.task or _TASK_OF_SIZE.get(len(req.xdot))
-    if task is None:
-        raise ModelInputError("xdot", "ẋ has 2, 3, 4 or 6 values (or name the task)")
-    J = diff.tool_jacobian(robot, forward(robot, q))[list(diff.task_rows(task))]
-    qdot0 = req.qdot0
-    if isinstance(qdot0, str):
-        qdot0 = diff.secondary_velocity(robot, q, qdot0, task=task)
-    res = diff.solve_mdi(J, req.xdot, req.method, req.weights, req.damping, qdot0)
+    res = diff.solve_mdi(robot, req.q, req.xdot, req.method, req.weights, req.damping, req.qdot0, req.task)
     return NumpyJSONResponse({"qdot": res.qdot, "residual": res.residual, "compatible": res.compatible})
 
 
