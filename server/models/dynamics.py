@@ -226,7 +226,9 @@ def christoffel(robot: Robot, q) -> np.ndarray:
     if robot.dof > MAX_CHRISTOFFEL_JOINTS:
         raise ModelInputError("robot", f"the Christoffel symbols are served for at most {MAX_CHRISTOFFEL_JOINTS} "
                                        f"joints (n³ values); this robot has {robot.dof}")
-    return christoffel_from_derivatives(inertia_derivatives(robot, q))
+    c = christoffel_from_derivatives(inertia_derivatives(robot, q))
+    _check_finite(c, "c_ijk", "q")
+    return c
 
 
 def coriolis_from_christoffel(c: np.ndarray, qd: np.ndarray) -> np.ndarray:
@@ -289,14 +291,35 @@ def dynamic_terms(robot: Robot, q, qd, qdd, gravity=None, friction: bool = True,
     fr = friction_torque(robot, qd) if friction else np.zeros(robot.dof)
     ext = external_torque(robot, q, wrench) if wrench is not None else np.zeros(robot.dof)
     terms = DynamicTerms(A, C, g, A @ qdd, C @ qd, fr, ext)
-    _check_finite(terms.tau.sum() + C.sum(), "τ")
+    _check_finite(np.append(terms.tau, C), "τ")
     return terms
 
 
-def _check_finite(total: float, what: str) -> None:
-    """Refuse inputs so large that ``what`` overflows (``total`` sums its values)."""
-    if not math.isfinite(total):
-        raise ModelInputError("", f"{what} overflows double precision: the joint values or rates are too large")
+def _check_finite(values: np.ndarray, what: str, field: str = "") -> None:
+    """Refuse inputs so large that ``what`` (its ``values``) overflows double precision."""
+    if not np.all(np.isfinite(values)):
+        raise ModelInputError(field, f"{what} overflows double precision: the joint values or rates are too large")
+
+
+def require_regular_inertia(robot: Robot, engine_: DynamicEngine, q: np.ndarray) -> None:
+    """Refuse a configuration where A(q) is singular (some joint motion moves no mass or inertia, so q̈ is
+    undefined), naming the massless links: λ_min(A) ≤ n·ε·λ_max(A). A joint with a_jj = 0 moves nothing;
+    the last such joint j names its link (robot.joints[j].mass), else the robot (a joint combination)."""
+    A = engine_.inertia(q)
+    eig = np.linalg.eigvalsh(A)
+    tol = robot.dof * np.finfo(float).eps * max(float(eig[-1]), 0.0)
+    if eig[0] > tol:
+        return
+    idle = np.flatnonzero(np.diag(A) <= tol)
+    if idle.size:
+        j = int(idle[-1])
+        names = ", ".join(f"q{i + 1}" for i in idle)
+        links = f"link {j + 1}" if j == robot.dof - 1 else f"links {j + 1}…{robot.dof}"
+        raise ModelInputError(f"robot.joints[{j}].mass", f"A(q) is singular: a motion of {names} moves no mass or "
+                              f"inertia ({links} massless, or with its mass on the axis and no inertia about it); "
+                              f"give link {j + 1} a mass and an inertia")
+    raise ModelInputError("robot", "A(q) is singular at this q: a combination of the joint motions moves no mass "
+                                   "or inertia (check the links' masses and inertias)")
 
 
 def inverse_dynamics(robot: Robot, q, qd, qdd, gravity=None, friction: bool = True, wrench=None) -> np.ndarray:
@@ -307,7 +330,7 @@ def inverse_dynamics(robot: Robot, q, qd, qdd, gravity=None, friction: bool = Tr
                           gravity_vector3(gravity), friction)
     if wrench is not None:
         tau = tau + external_torque(robot, q, wrench)
-    _check_finite(tau.sum(), "τ")
+    _check_finite(tau, "τ")
     return tau
 
 
@@ -318,8 +341,10 @@ def forward_dynamics(robot: Robot, q, qd, tau, gravity=None, friction: bool = Tr
     tau = check_configuration(robot, tau, "tau")
     if wrench is not None:
         tau = tau - external_torque(robot, q, wrench)
-    qdd = engine_.forward(q, check_configuration(robot, qd, "qd"), tau, gravity_vector3(gravity), friction)
-    _check_finite(qdd.sum(), "q̈")
+    qd = check_configuration(robot, qd, "qd")
+    require_regular_inertia(robot, engine_, q)
+    qdd = engine_.forward(q, qd, tau, gravity_vector3(gravity), friction)
+    _check_finite(qdd, "q̈")
     return qdd
 
 
@@ -422,6 +447,7 @@ def simulate(robot: Robot, q0, qd0, duration: float, dt: float, control: Control
     t = sample_times(duration, dt, "dt", MAX_SIMULATION_STEPS + 1)
     m, n = t.shape[0], robot.dof
     engine_ = DynamicEngine(robot, private=True)
+    require_regular_inertia(robot, engine_, q)
     law, q_ref = _control_law(robot, engine_, control, q, t, g0, friction)
     forward = engine_.forward
     Q, V, TAU, E, K = np.empty((m, n)), np.empty((m, n)), np.empty((m, n)), np.empty(m), np.empty(m)

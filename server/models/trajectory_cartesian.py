@@ -35,8 +35,7 @@ from server.models.inverse_geometric import solve_ik
 from server.models.limits import MAX_IK_SAMPLES
 from server.models.robot import Robot
 from server.models.spatial import axis_angle_to_matrix, check_rotation, matrix_to
-from server.models.trajectory_joint import (sample_count, sample_times, trapezoid_for_duration, trapezoid_law,
-                                            trapezoid_times)
+from server.models.trajectory_joint import sample_times, trapezoid_for_duration, trapezoid_law, trapezoid_times
 
 MAX_VIA_POINTS = 100          # via points of one Cartesian path
 _SPEED_ITERATIONS = 200       # rounds of lowering the cruise speeds until the blends fit
@@ -118,6 +117,11 @@ def _consumption(dirs, speeds, amax, blend_distance):
     return d_out[:-1] + d_in[1:], dT, d_in, d_out, v_in, v_out
 
 
+def corner_field(k: int, count: int) -> str:
+    """The request field of corner k of a path of ``count`` corners: "start", "via[k-1]" or "goal"."""
+    return "start" if k == 0 else "goal" if k == count - 1 else f"via[{k - 1}]"
+
+
 def point_path(corners, vmax: float, amax: float, blend_distance: float | None = None,
                speeds=None) -> PointPath:
     """The timed path of the tool point through ``corners`` (k, 3): start, via points, goal (m); V_M, A_M > 0;
@@ -133,8 +137,14 @@ def point_path(corners, vmax: float, amax: float, blend_distance: float | None =
             raise ModelInputError(name, "must be a finite number > 0")
     if blend_distance is not None and not (math.isfinite(blend_distance) and blend_distance > 0):
         raise ModelInputError("blend_distance", "must be a finite number > 0 m")
-    seg = np.diff(pts, axis=0)
-    lengths = np.linalg.norm(seg, axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        seg = np.diff(pts, axis=0)
+        lengths = np.linalg.norm(seg, axis=1)
+    if not np.all(np.isfinite(lengths)):
+        k = int(np.argmax(~np.isfinite(lengths)))
+        far = k if np.abs(pts[k]).max() >= np.abs(pts[k + 1]).max() else k + 1
+        raise ModelInputError(corner_field(far, len(pts)), f"the length of segment {k + 1} of the path (start, "
+                              "via…, goal) overflows double precision: the point is too far away")
     if pts.shape[0] == 2 and lengths[0] == 0.0:
         z = np.zeros((1, 3))
         return PointPath(pts, np.zeros(1), (), np.zeros(1), pts[:1], z, z, 0.0)
@@ -165,7 +175,8 @@ def point_path(corners, vmax: float, amax: float, blend_distance: float | None =
         near = np.minimum.reduce([lengths, np.r_[lengths[0], lengths[:-1]], np.r_[lengths[1:], lengths[-1]]])
         speeds = np.minimum(speeds, np.sqrt(amax * near / 2.0))
     used, dT, d_in, d_out, v_in, v_out = _consumption(dirs, speeds, amax, blend_distance)
-    cruise = np.maximum(lengths - used, 0.0) / speeds
+    with np.errstate(over="ignore"):  # a t_f beyond double precision is refused below
+        cruise = np.maximum(lengths - used, 0.0) / speeds
     t0, p0, v0, acc, blends = [], [], [], [], []
     t = 0.0
     for k in range(len(pts)):
@@ -178,6 +189,10 @@ def point_path(corners, vmax: float, amax: float, blend_distance: float | None =
         if k < len(dirs):
             t0.append(t), p0.append(end), v0.append(v_out[k]), acc.append(np.zeros(3))
             t += cruise[k]
+    if not math.isfinite(t):
+        field = "amax" if not np.all(np.isfinite(dT)) else "vmax"
+        raise ModelInputError(field, f"the path takes longer than double precision can hold (t_f = {t:g} s): "
+                                     f"{'A_M' if field == 'amax' else 'V_M'} is too small for its length")
     return PointPath(pts, speeds, tuple(blends), np.array(t0), np.array(p0), np.array(v0), np.array(acc), t)
 
 
@@ -216,6 +231,10 @@ def orientation_law(R_i, R_f, wmax: float, wdmax: float, tf: float | None = None
     if angle == 0.0:
         return OrientationLaw(R_i, axis, 0.0, 0.0, 0.0, 0.0, 0.0)
     tau, t_min, w, _ = trapezoid_times(angle, wmax, wdmax)
+    if not math.isfinite(t_min):
+        field = "wmax" if not math.isfinite(angle / wmax) else "wdmax"
+        raise ModelInputError(field, f"the rotation of {angle:.3g} rad takes longer than double precision can hold: "
+                                     f"{'ω_M' if field == 'wmax' else 'ω̇_M'} is too small")
     if tf is not None and tf > t_min:
         tau, w = trapezoid_for_duration(angle, wdmax, tf)
         t_min = tf
@@ -253,7 +272,10 @@ def task_trajectory(T_start, T_goal, via=(), vmax: float = 0.1, amax: float = 0.
         path = path.scaled(rot.tf / path.tf)
     elif path.tf > rot.tf and rot.angle:
         rot = orientation_law(T_start[:3, :3], T_goal[:3, :3], wmax, wdmax, path.tf)
-    return TaskTrajectory(path, rot, max(path.tf, rot.tf))
+    tf = max(path.tf, rot.tf)
+    if not math.isfinite(tf):
+        raise ModelInputError("vmax", f"the motion takes longer than double precision can hold (t_f = {tf:g} s)")
+    return TaskTrajectory(path, rot, tf)
 
 
 # --- samples converted to joint values by the inverse models ---------------------------------------------
@@ -316,14 +338,12 @@ def sample_joint_path(robot: Robot, trajectory: TaskTrajectory, dt: float, q0=No
     from the previous one (q0, or the robot's home configuration, for the first). Reports the samples out of
     reach, against a joint limit, near a singularity (κ > NEAR_SINGULAR_KAPPA) or whose joint speed
     |Δq|/dt exceeds K_v (a jump of solution branch or the approach of a singularity). A sample that is not
-    reached keeps the previous sample's q (the IK's best effort for the first one)."""
-    if sample_count(trajectory.tf, dt) > MAX_IK_SAMPLES:
-        finest = trajectory.tf / (MAX_IK_SAMPLES - 2)
-        raise ModelInputError("dt", f"a step of {dt:g} s over t_f = {trajectory.tf:.3g} s needs more than "
-                              f"{MAX_IK_SAMPLES} inverse-model solves; use dt ≥ {finest:.3g} s")
+    reached keeps the previous sample's q (the IK's best effort for the first one). At most MAX_IK_SAMPLES
+    samples (inverse-model solves) and MAX_TRAJECTORY_VALUES values per array, refused before any solve."""
+    columns = max(robot.dof, 9)   # widest array per sample: q (n joints) or the rotation matrices (9 values)
+    t = sample_times(trajectory.tf, dt, "dt", MAX_IK_SAMPLES, columns)
     task = task or default_task(robot)
     rows = list(task_rows(task, robot))
-    t = sample_times(trajectory.tf, dt)
     P, V, _ = trajectory.path.evaluate(t)
     _, R, W = trajectory.orientation.evaluate(t)
     lo, hi, kv = robot.q_lower, robot.q_upper, robot.qd_max

@@ -36,7 +36,7 @@ from typing import Literal
 import numpy as np
 
 from server.models.errors import ModelInputError
-from server.models.limits import MAX_JOINTS, MAX_SAMPLES
+from server.models.limits import MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 
 Profile = Literal["cubic", "quintic", "trapezoid"]
 PROFILES: tuple[str, ...] = ("cubic", "quintic", "trapezoid")
@@ -115,7 +115,8 @@ class JointTrajectory:
         # one shared law: evaluate it on a column (m, 1) and scale by D; one law per axis: rows (n, m)
         law = [x[None, :] if shared else x[:, None] for x in self._law]
         tcol = t[:, None] if shared else t[None, :]
-        u, du, ddu = (trapezoid_law if self.profile == "trapezoid" else _polynomial_law[self.profile])(tcol, *law)
+        with np.errstate(over="ignore"):   # the branches np.where discards may overflow; the kept ones do not
+            u, du, ddu = (trapezoid_law if self.profile == "trapezoid" else _polynomial_law[self.profile])(tcol, *law)
         done = tcol >= law[0]  # at rest at q_f: exactly q_f, not q_0 + D·1.0 rounded
         if shared:
             return np.where(done, self.qf, self.q0 + u * d), du * d, ddu * d
@@ -123,8 +124,9 @@ class JointTrajectory:
         return q, np.ascontiguousarray((du * d[:, None]).T), np.ascontiguousarray((ddu * d[:, None]).T)
 
     def sample(self, dt: float) -> TrajectorySamples:
-        """Samples every dt seconds from 0, the last one exactly at t_f (bounded by MAX_SAMPLES)."""
-        t = sample_times(self.tf, dt)
+        """Samples every dt seconds from 0, the last one exactly at t_f (at most MAX_SAMPLES samples and
+        MAX_TRAJECTORY_VALUES values, samples × axes, in each of q, q̇, q̈); refused before any sampling."""
+        t = sample_times(self.tf, dt, columns=self.dof)
         q, qd, qdd = self.evaluate(t)
         return TrajectorySamples(t, q, qd, qdd)
 
@@ -161,23 +163,44 @@ def _quintic_law(t, tf, *_):
 _polynomial_law = {"cubic": _cubic_law, "quintic": _quintic_law}
 
 
-def sample_count(tf: float, dt: float, field_name: str = "dt", limit: int = MAX_SAMPLES) -> int:
+def sample_limit(columns: int = 1, limit: int = MAX_SAMPLES) -> int:
+    """Most samples allowed for arrays of ``columns`` values per sample (one per axis): ``limit``, and no
+    more than MAX_TRAJECTORY_VALUES values per array."""
+    return max(2, min(limit, MAX_TRAJECTORY_VALUES // max(int(columns), 1)))
+
+
+def sample_count(tf: float, dt: float, field_name: str = "dt", limit: int = MAX_SAMPLES, columns: int = 1) -> int:
     """Number of samples of [0, t_f] at step dt (the end point t_f always included); refuses dt ≤ 0 and a
-    count over ``limit`` with ModelInputError(field_name, ...)."""
+    count over :func:`sample_limit` (``limit`` samples, MAX_TRAJECTORY_VALUES values of ``columns`` per
+    sample) with ModelInputError(field_name, ...) naming the step that would fit."""
     if not (math.isfinite(dt) and dt > 0):
         raise ModelInputError(field_name, "the time step must be a finite number > 0 s")
+    if not (math.isfinite(tf) and tf >= 0):
+        raise ModelInputError(field_name, f"t_f = {tf:g} s cannot be sampled (a finite duration ≥ 0 s is needed)")
+    bound = sample_limit(columns, limit)
     steps = tf / dt
-    if not math.isfinite(steps) or steps + 2 > limit:
+    if not math.isfinite(steps) or steps + 2 > bound:
+        values = (f" ({MAX_TRAJECTORY_VALUES} values of {columns} axes per array)"
+                  if bound < limit else "")
         raise ModelInputError(
-            field_name, f"a step of {dt:g} s over t_f = {tf:g} s gives more than {limit} samples; use dt ≥ "
-            f"{tf / (limit - 2):.3g} s")
+            field_name, f"a step of {dt:g} s over t_f = {tf:g} s gives more than {bound} samples{values}; use "
+            f"dt ≥ {_round_up(tf / (bound - 2)):.3g} s")
     m = int(math.floor(steps + 1e-9)) + 1
     return m if abs((m - 1) * dt - tf) <= 1e-9 * max(1.0, tf) else m + 1
 
 
-def sample_times(tf: float, dt: float, field_name: str = "dt", limit: int = MAX_SAMPLES) -> np.ndarray:
+def _round_up(x: float) -> float:
+    """x rounded up to 3 significant digits (a step that still fits once printed)."""
+    if not (math.isfinite(x) and x > 0):
+        return x
+    unit = 10.0 ** (math.floor(math.log10(x)) - 2)
+    return math.ceil(x / unit) * unit
+
+
+def sample_times(tf: float, dt: float, field_name: str = "dt", limit: int = MAX_SAMPLES,
+                 columns: int = 1) -> np.ndarray:
     """0, dt, 2dt, ... and t_f itself (s); bounded as :func:`sample_count`."""
-    m = sample_count(tf, dt, field_name, limit)
+    m = sample_count(tf, dt, field_name, limit, columns)
     t = np.arange(m, dtype=float) * dt
     t[-1] = tf
     return t
@@ -209,15 +232,22 @@ def _bounds(name: str, value, n: int) -> np.ndarray:
     return arr
 
 
+def _representable(value: float, field: str, what: str) -> None:
+    """Refuse a derived time, speed or acceleration that double precision cannot hold (0, ±inf, NaN)."""
+    if not (math.isfinite(value) and value > 0):
+        raise ModelInputError(field, f"{what} = {value:g} is not a finite number > 0 in double precision: the "
+                                     "bound and the displacement are too far apart in magnitude")
+
+
 def trapezoid_times(distance: float, v: float, a: float) -> tuple[float, float, float, bool]:
     """Bang–coast–bang over a distance ≥ 0 with speed bound v and acceleration a:
     (τ, t_f, peak speed, triangular)."""
     if distance <= 0:
         return 0.0, 0.0, 0.0, False
-    if distance * a >= v * v:
+    if distance / v >= v / a:   # |D| ≥ V²/A, written so that no product overflows
         tau = v / a
         return tau, tau + distance / v, v, False
-    tau = math.sqrt(distance / a)
+    tau = math.sqrt(distance) / math.sqrt(a)
     return tau, 2.0 * tau, a * tau, True
 
 
@@ -234,7 +264,7 @@ def trapezoid_for_duration(distance: float, a: float, tf: float) -> tuple[float,
 def polynomial_min_time(profile: str, distance: float, kv: float, ka: float) -> float:
     """Minimum t_f (s) of the cubic or quintic law over a distance ≥ 0 with bounds K_v, K_a."""
     cv, ca = _POLY_PEAKS[profile]
-    return max(cv * distance / kv, math.sqrt(ca * distance / ka))
+    return max(cv * (distance / kv), math.sqrt(ca) * math.sqrt(distance) / math.sqrt(ka))
 
 
 def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize: bool = True) -> JointTrajectory:
@@ -254,7 +284,11 @@ def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize
         raise ModelInputError("qf", f"expected {n} values like q0, got {qf.shape[0]}")
     kv = _bounds("kv", kv, n)
     ka = _bounds("ka", ka, n)
-    d = qf - q0
+    with np.errstate(over="ignore"):
+        d = qf - q0
+    if not np.all(np.isfinite(d)):
+        j = int(np.argmax(~np.isfinite(d)))
+        raise ModelInputError(f"qf[{j}]", f"the displacement q_f − q_0 of axis {j + 1} overflows double precision")
     dist = np.abs(d)
     moving = dist > 0
     if profile == "trapezoid":
@@ -265,12 +299,21 @@ def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize
 def _polynomial(profile, q0, qf, d, dist, kv, ka, synchronize) -> JointTrajectory:
     n = q0.shape[0]
     cv, ca = _POLY_PEAKS[profile]
-    tf_min = np.array([polynomial_min_time(profile, dist[j], kv[j], ka[j]) for j in range(n)])
+    tf_min = np.array([polynomial_min_time(profile, float(dist[j]), float(kv[j]), float(ka[j])) for j in range(n)])
+    moving = np.flatnonzero(dist > 0)
+    for j in moving:
+        dj, kvj, kaj = float(dist[j]), float(kv[j]), float(ka[j])
+        speed_bound = cv * (dj / kvj) >= math.sqrt(ca) * math.sqrt(dj) / math.sqrt(kaj)
+        _representable(tf_min[j], f"kv[{j}]" if speed_bound else f"ka[{j}]", f"the minimum time of axis {j + 1} (s)")
     tf_all = float(tf_min.max(initial=0.0))
     tf = np.where(dist > 0, tf_all if synchronize else tf_min, 0.0)
+    # the normalised law's peak acceleration ca/t_f² must exist in double precision too
+    for j in moving if not synchronize else moving[tf_min[moving] == tf_all][:1]:
+        _representable(ca / float(tf[j]) / float(tf[j]), f"ka[{j}]",
+                       f"the normalised peak acceleration of axis {j + 1} (1/s²)")
     safe = np.where(tf > 0, tf, 1.0)
-    lam = np.where(tf > 0, cv * dist / (safe * kv), 0.0)
-    gam = np.where(tf > 0, ca * dist / (safe * safe * ka), 0.0)
+    lam = np.where(tf > 0, cv * (dist / safe / kv), 0.0)        # ordered so that no product overflows
+    gam = np.where(tf > 0, ca * (dist / safe / safe / ka), 0.0)
     axes = tuple(AxisMotion(float(d[j]), float(kv[j]), float(ka[j]), float(tf[j]), None, float(tf_min[j]),
                             float(lam[j]), float(gam[j]), False) for j in range(n))
     law_tf = np.array([tf_all]) if synchronize else tf
@@ -280,24 +323,39 @@ def _polynomial(profile, q0, qf, d, dist, kv, ka, synchronize) -> JointTrajector
 
 def _trapezoid(q0, qf, d, dist, moving, kv, ka, synchronize) -> JointTrajectory:
     n = q0.shape[0]
-    own = [trapezoid_times(dist[j], kv[j], ka[j]) for j in range(n)]
+    with np.errstate(over="ignore", under="ignore"):
+        own = [trapezoid_times(float(dist[j]), float(kv[j]), float(ka[j])) for j in range(n)]
     tf_min = np.array([o[1] for o in own])
     case = None
     if synchronize and moving.any():
         # one normalised trapezoid s(t) ∈ [0, 1] shared by every moving axis
-        v_s = float(np.min(kv[moving] / dist[moving]))
-        a_s = float(np.min(ka[moving] / dist[moving]))
+        axes_ = np.flatnonzero(moving)
+        with np.errstate(over="ignore"):
+            j_v = int(axes_[np.argmin(kv[moving] / dist[moving])])
+            j_a = int(axes_[np.argmin(ka[moving] / dist[moving])])
+        v_s, a_s = float(kv[j_v] / dist[j_v]), float(ka[j_a] / dist[j_a])
+        _representable(v_s, f"kv[{j_v}]", f"the normalised speed bound K_v/|D| of axis {j_v + 1} (1/s)")
+        _representable(a_s, f"ka[{j_a}]", f"the normalised acceleration bound K_a/|D| of axis {j_a + 1} (1/s²)")
         tau_s, tf_s, vpeak_s, tri_s = trapezoid_times(1.0, v_s, a_s)
+        _representable(tf_s, f"ka[{j_a}]" if tri_s else f"kv[{j_v}]", "the final time t_f (s)")
+        _representable(tau_s, f"ka[{j_a}]", "the switching time τ (s)")
         tau = np.where(moving, tau_s, 0.0)
         tf = np.where(moving, tf_s, 0.0)
         vpeak = dist * vpeak_s
         acc = dist * a_s
         triangular = moving & tri_s
-        taus = (kv / ka)[moving]
+        with np.errstate(over="ignore"):
+            taus = (kv / ka)[moving]
         case = "equal_tau" if np.allclose(taus, taus[0], rtol=_TAU_RTOL, atol=0.0) else "general"
         tau_all = tau_s
         law = (np.array([tf_s]), np.array([tau_s]), np.array([vpeak_s]), np.array([a_s]))
     else:
+        for j in np.flatnonzero(moving):
+            tau_j, tf_j, v_j, tri_j = own[j]
+            _representable(tf_j, f"ka[{j}]" if tri_j else f"kv[{j}]", f"the final time of axis {j + 1} (s)")
+            _representable(tau_j, f"ka[{j}]", f"the switching time of axis {j + 1} (s)")
+            _representable(v_j / dist[j], f"kv[{j}]", f"the normalised peak speed of axis {j + 1} (1/s)")
+            _representable(ka[j] / dist[j], f"ka[{j}]", f"the normalised acceleration K_a/|D| of axis {j + 1} (1/s²)")
         tau = np.array([o[0] for o in own])
         tf = tf_min.copy()
         vpeak = np.array([o[2] for o in own])

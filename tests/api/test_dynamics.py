@@ -112,10 +112,10 @@ def test_inverse_nan_refused(client):
 def test_overflowing_inputs_are_422_not_inf(client):
     r = client.post("/v1/dynamics/inverse", json={"robot": "planar_2r", "q": [0, 0], "qd": [1e200, 1e200],
                                                   "qdd": [0, 0]})
-    assert r.status_code == 422 and "overflows" in r.text
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "qd"]
     r = client.post("/v1/dynamics/forward", json={"robot": "planar_2r", "q": [0, 0], "qd": [1e200, 0],
                                                   "tau": [0, 0]})
-    assert r.status_code == 422 and "overflows" in r.text
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "qd"]
 
 
 def test_simulate_free_fall_conserves_energy(client):
@@ -175,3 +175,24 @@ def test_simulate_bad_input_is_422(client, body, loc):
     r = client.post("/v1/dynamics/simulate", json={"robot": "planar_2r", "q0": [0, 0], "qd0": [0, 0], **body})
     assert r.status_code == 422, r.text
     assert r.json()["detail"][0]["loc"][:len(loc)] == loc
+
+
+def test_christoffel_of_overflowing_q_is_422(client):
+    r = client.post("/v1/dynamics/christoffel", json={"robot": "ppp", "q": [1e308, 1e308, 1e308]})
+    assert r.status_code == 422, r.text                     # was a 200 of NaN (null) symbols
+    assert r.json()["detail"][0]["loc"] == ["body", "q"]
+
+
+def test_forward_with_singular_inertia_names_the_massless_link(client):
+    massless = {"sigma": 0, "mass": 0, "com": [0, 0, 0], "inertia": [[0, 0, 0], [0, 0, 0], [0, 0, 0]]}
+    heavy = {"sigma": 0, "a": 0.5, "mass": 2.0, "com": [0.25, 0, 0],
+             "inertia": [[0.01, 0, 0], [0, 0.02, 0], [0, 0, 0.02]]}
+    robot = {"name": "tip_massless", "joints": [heavy, dict(massless, a=0.5)]}
+    r = client.post("/v1/dynamics/forward", json={"robot": robot, "q": [0.1, 0.2], "qd": [0, 0], "tau": [0, 0]})
+    assert r.status_code == 422, r.text                     # was "q̈ overflows … joint values too large"
+    detail = r.json()["detail"][0]
+    assert detail["loc"] == ["body", "robot", "joints", 1, "mass"]
+    assert "A(q) is singular" in detail["msg"]
+    sim = client.post("/v1/dynamics/simulate", json={"robot": robot, "q0": [0.1, 0.2], "qd0": [0, 0],
+                                                     "duration": 0.1, "dt": 0.01})
+    assert sim.status_code == 422 and sim.json()["detail"][0]["loc"] == ["body", "robot", "joints", 1, "mass"]

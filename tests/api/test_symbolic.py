@@ -87,3 +87,12 @@ def test_over_bound_derivation_says_so_and_the_server_keeps_serving(client, monk
     ok = client.post("/v1/symbolic/fk", json={"robot": "planar_2r"})
     assert ok.status_code == 200 and ok.json()["complete"] is True
     assert client.get("/v1/robots").status_code == 200
+
+
+@pytest.mark.parametrize("path, extra", [("fk", {}), ("jacobian", {}), ("paul", {"p": 1})])
+def test_symbolic_joint_bound_refuses_before_work(client, path, extra):
+    robot = {"name": "long", "joints": [{"sigma": 0, "a": 1, "alpha": 0.3}] * (limits.MAX_SYMBOLIC_JOINTS + 1)}
+    r = client.post(f"/v1/symbolic/{path}", json={"robot": robot, **extra})   # 32 joints took 20 s of a worker
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"][0]["loc"] == ["body", "robot"]
+    assert r.elapsed.total_seconds() < 2.0

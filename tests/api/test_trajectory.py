@@ -8,7 +8,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.api.app import create_app
-from server.models.limits import MAX_SAMPLES
+from server.models.limits import MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 
 
 @pytest.fixture(scope="module")
@@ -181,3 +181,51 @@ def test_cartesian_bad_input_is_422(client, body, loc_end):
     r = _cart(client, **body)
     assert r.status_code == 422, r.text
     assert loc_end in [str(x) for x in r.json()["detail"][0]["loc"]]
+
+
+# --- regressions: extreme magnitudes and unbounded answers are 422s naming the field ----------------------
+
+def test_joint_displacement_overflow_names_qf(client):
+    r = _joint(client, q0=[-1e308, 0], qf=[1e308, 1], kv=1, ka=1)      # q_f − q_0 = inf (was a 500)
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"][0]["loc"] == ["body", "qf", 0]
+
+
+def test_joint_underflowing_bounds_name_the_bound(client):
+    r = _joint(client, q0=[0, 0, 0], qf=[1e-300, 1, 1e300], kv=[1, 1e-300, 1e300], ka=[1e300, 1, 1e-300],
+               profile="trapezoid", synchronize=True)                 # K_a/|D| underflows to 0 (was a 500)
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"][0]["loc"] == ["body", "ka", 2]
+
+
+def test_joint_values_bound_refuses_a_huge_answer(client):
+    # 32 axes at dt = 1.01e-5 s: 99 010 samples × 32 = 3.2 M values per array (was a 277 MB answer)
+    r = _joint(client, q0=[0] * 32, qf=[1] * 32, kv=1, ka=1, dt=1.01e-5)
+    assert r.status_code == 422, r.text
+    detail = r.json()["detail"][0]
+    assert detail["loc"] == ["body", "dt"]
+    fits = float(detail["msg"].split("use dt ≥ ")[1].split(" s")[0])
+    ok = _joint(client, q0=[0] * 32, qf=[1] * 32, kv=1, ka=1, dt=fits)  # the step the 422 names fits
+    assert ok.status_code == 200
+    assert len(ok.json()["t"]) * 32 <= MAX_TRAJECTORY_VALUES
+    desc = client.get("/openapi.json").json()["components"]["schemas"]["JointTrajectoryIn"]["properties"]["dt"]
+    assert str(MAX_TRAJECTORY_VALUES) in desc["description"]
+
+
+@pytest.mark.parametrize("extra, loc", [
+    ({"goal": {"position": [1e300, 0, 0]}, "vmax": 1e300, "amax": 1e300}, ["body", "goal"]),
+    ({"goal": {"position": [1.0, 0.5, 0]}, "via": [[1e308, 0, 0]]}, ["body", "via", 0]),
+    ({"goal": {"position": [1.0, 0.5, 0]}, "vmax": 1e-320}, ["body", "vmax"]),
+])
+def test_cartesian_overflowing_path_names_its_cause(client, extra, loc):
+    body = {"robot": "planar_2r", "start": {"q": [0.3, 0.8]}, "vmax": 0.5, "amax": 1.0, **extra}
+    r = _cart(client, **body)                                         # t_f = inf used to blame dt
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"][0]["loc"][:len(loc)] == loc
+
+
+def test_cartesian_bad_T_is_named_T(client):
+    T = [[2, 0, 0, 1], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    r = _cart(client, robot="planar_2r", start={"q": [0.3, 0.8]}, goal={"T": T}, vmax=0.5, amax=1.0)
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"][0]["loc"] == ["body", "goal", "T"]

@@ -210,3 +210,14 @@ def test_planar_2r_lagrange_with_named_inertial_parameters_is_the_textbook_model
     assert (d.A - expected_A).applyfunc(sp.expand) == sp.zeros(2, 2)
     assert (d.C - expected_C).applyfunc(sp.expand) == sp.zeros(2, 2)
     assert d.g == sp.zeros(2, 1)                 # vertical axes: gravity does no work
+
+
+def test_each_derivation_refuses_a_robot_over_its_joint_bound():
+    from server.models import limits
+    from server.models.robot import robot_from_dict
+    joints = [{"sigma": 0, "a": 1.0}] * (limits.MAX_SYMBOLIC_JOINTS + 1)
+    robot = robot_from_dict({"name": "long", "joints": joints})
+    for derive in (forward_derivation, jacobian_derivation, lambda r: paul_equations(r, 1)):
+        with pytest.raises(ModelInputError) as err:
+            derive(robot)
+        assert err.value.field == "robot" and str(limits.MAX_SYMBOLIC_JOINTS) in err.value.reason

@@ -434,3 +434,21 @@ def test_cartesian_sample_bound():
     with pytest.raises(ModelInputError) as err:
         sample_joint_path(robot, tr, tr.tf / MAX_IK_SAMPLES)
     assert err.value.field == "dt"
+
+
+def test_extreme_magnitudes_give_finite_laws_or_a_named_refusal():
+    """Every combination of tiny and huge D, K_v, K_a either samples to finite numbers or is refused naming
+    qf / kv / ka (no ZeroDivisionError, no inf or NaN in the answer)."""
+    mags = (1e-320, 1e-300, 1e-10, 1.0, 1e10, 1e300, 1.7e308)
+    for d in mags:
+        for kv in mags:
+            for ka in mags:
+                for profile in PROFILES:
+                    try:
+                        tr = joint_trajectory([0.0, 0.0], [d, 1.0], [kv, 1.0], [ka, 1.0], profile)
+                    except ModelInputError as err:
+                        assert err.field.split("[")[0] in ("qf", "kv", "ka")
+                        continue
+                    s = tr.sample(tr.tf / 20)
+                    assert all(np.isfinite(x).all() for x in (s.t, s.q, s.qd, s.qdd)), (d, kv, ka, profile)
+                    assert all(math.isfinite(a.lam) and math.isfinite(a.gamma) for a in tr.axes)

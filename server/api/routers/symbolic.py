@@ -11,7 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.schemas import RobotRef
-from server.models.limits import MAX_JOINTS, SYMBOLIC_TIMEOUT_S
+from server.models.limits import MAX_JOINTS, MAX_SYMBOLIC_DYNAMICS_JOINTS, MAX_SYMBOLIC_JOINTS, SYMBOLIC_TIMEOUT_S
 from server.models.symbolic import run_bounded
 
 router = APIRouter(prefix="/v1/symbolic", tags=["symbolic"])
@@ -22,15 +22,20 @@ _SYMBOLS_DOC = ("table cells kept as symbols, named the course's way: a{i-1}, al
                 "cz{i}, Ixx{i} … Iyz{i} the inertial parameters of body i; g the gravity magnitude")
 
 
+_SIZE_DOC = (f"at most {MAX_SYMBOLIC_JOINTS} joints for fk, jacobian and paul, {MAX_SYMBOLIC_DYNAMICS_JOINTS} for "
+             "dynamics; a larger robot is a 422 (loc robot) before any derivation starts")
+
+
 class SymbolicRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    robot: RobotRef
+    robot: RobotRef = Field(description=f"a preset id or an inline DHM description; {_SIZE_DOC}")
     symbols: SymbolNames = Field(default_factory=list, description=_SYMBOLS_DOC, examples=[["a2", "r7"]])
 
 
 class PaulRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    robot: RobotRef
+    robot: RobotRef = Field(description=f"a preset id or an inline DHM description; at most {MAX_SYMBOLIC_JOINTS} "
+                                        "joints (else 422 before any derivation starts)")
     p: int = Field(ge=0, lt=MAX_JOINTS, description="the split: T_{p,p-1}···T_{1,0}·U_0 = T_{p,p+1}···T_{n-1,n}")
 
 
@@ -102,13 +107,15 @@ def _answer(result: dict) -> NumpyJSONResponse:
 
 @router.post("/fk", response_model=FKSymbolicResponse)
 def symbolic_fk(req: SymbolicRequest) -> NumpyJSONResponse:
-    """T_{i-1,i}, T_{0,n} computed from the right with the intermediate variables D_i, X, the MGD algorithm."""
+    """T_{i-1,i}, T_{0,n} computed from the right with the intermediate variables D_i, X, the MGD algorithm;
+    robots of at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
     return _answer(run_bounded("fk", resolve_robot(req.robot), symbols=req.symbols))
 
 
 @router.post("/jacobian", response_model=JacobianSymbolicResponse)
 def symbolic_jacobian(req: SymbolicRequest) -> NumpyJSONResponse:
-    """The symbolic geometric Jacobian, its simplified determinant and the singular configurations."""
+    """The symbolic geometric Jacobian, its simplified determinant and the singular configurations; robots of
+    at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
     return _answer(run_bounded("jacobian", resolve_robot(req.robot), symbols=req.symbols))
 
 
@@ -120,5 +127,6 @@ def symbolic_dynamics(req: SymbolicRequest) -> NumpyJSONResponse:
 
 @router.post("/paul", response_model=PaulSymbolicResponse)
 def symbolic_paul(req: PaulRequest) -> NumpyJSONResponse:
-    """Paul's method: the matrix equation of split p, its scalar equations and their course types."""
+    """Paul's method: the matrix equation of split p, its scalar equations and their course types; robots of
+    at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
     return _answer(run_bounded("paul", resolve_robot(req.robot), p=req.p))

@@ -5,7 +5,7 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, field_validator, model_validator
 
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
@@ -13,9 +13,9 @@ from server.api.schemas import FiniteFloat, RobotRef, Vec3
 from server.models.errors import ModelInputError
 from server.models.geometric import check_configuration, tool_transform
 from server.models.inverse_geometric import METHODS
-from server.models.limits import MAX_IK_SAMPLES, MAX_JOINTS, MAX_SAMPLES
+from server.models.limits import MAX_IK_SAMPLES, MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 from server.models.robot import Robot
-from server.models.spatial import homogeneous, matrix_to, to_matrix
+from server.models.spatial import check_rotation, homogeneous, matrix_to, to_matrix
 from server.models.trajectory_cartesian import MAX_VIA_POINTS, sample_joint_path, task_trajectory
 from server.models.trajectory_joint import default_step, joint_trajectory
 
@@ -53,7 +53,9 @@ class JointTrajectoryIn(BaseModel):
     profile: Literal["cubic", "quintic", "trapezoid"] = "trapezoid"
     synchronize: bool = Field(True, description="all axes start and end together (and share τ for the trapezoid)")
     dt: PositiveFloat | None = Field(
-        None, description=f"sampling step, s; at most {MAX_SAMPLES} samples; default: about 1000 samples")
+        None, description=f"sampling step, s; at most {MAX_SAMPLES} samples and at most {MAX_TRAJECTORY_VALUES} "
+                          "values (samples × axes) in each of q, qd, qdd (a finer step is a 422 that names the "
+                          "step that fits); default: about 1000 samples")
 
 
 class AxisOut(BaseModel):
@@ -133,6 +135,20 @@ class PoseIn(BaseModel):
     position: Vec3 | None = Field(None, description="tool point, m")
     orientation: OrientationIn | None = None
 
+    @field_validator("T")
+    @classmethod
+    def _homogeneous(cls, T: list[list[float]] | None) -> list[list[float]] | None:
+        """T is a homogeneous transform: R ∈ SO(3) and the last row [0, 0, 0, 1] (errors at loc …T)."""
+        if T is None:
+            return T
+        if max(abs(v - e) for v, e in zip(T[3], (0.0, 0.0, 0.0, 1.0))) > 1e-9:
+            raise ValueError("the last row of a homogeneous matrix is [0, 0, 0, 1]")
+        try:
+            check_rotation(np.array(T, dtype=float)[:3, :3], "T")
+        except ModelInputError as exc:
+            raise ValueError(f"its rotation block: {exc.reason}") from None
+        return T
+
     @model_validator(mode="after")
     def _one_kind(self) -> "PoseIn":
         given = [k for k in ("q", "T", "position") if getattr(self, k) is not None]
@@ -162,8 +178,10 @@ class CartesianTrajectoryIn(BaseModel):
     blend_distance: PositiveFloat | None = Field(
         None, description="d_1: blends start this far before each via point (default: the shortest blend "
                           "within amax, ΔT = |V_2 K_BC − V_1 K_AB| / A_M)")
-    dt: PositiveFloat | None = Field(None, description=f"sampling step, s; at most {MAX_IK_SAMPLES} samples; "
-                                                        "default: about 200 samples")
+    dt: PositiveFloat | None = Field(None, description=f"sampling step, s; at most {MAX_IK_SAMPLES} samples and at "
+                                                        f"most {MAX_TRAJECTORY_VALUES} values (samples × joints, or "
+                                                        "samples × 9 for the orientation) in each array; default: "
+                                                        "about 200 samples")
     q0: JointVector | None = Field(None, description="configuration the first inverse solve starts from "
                                                      "(default: start.q, else the robot's home)")
     method: Literal[METHODS] | None = Field(None, description="inverse geometric method (default: analytic when "

@@ -7,6 +7,7 @@
 - :mod:`.lagrange`  K, V, A(q), c_ijk, C(q, q̇), g(q) (≤ 3 joints)
 - :mod:`.paul`      Paul's method: the matrix equation of a split p, its equations and their types
 - :mod:`.render`    plain text, LaTeX, presentation MathML
+- :mod:`.bounds`    the joint bound of each derivation (a larger robot is refused before any work)
 - :mod:`.bounded`   :func:`run_bounded`, the time-bounded worker every caller goes through
 """
 from server.models.symbolic.bounded import run_bounded

@@ -22,6 +22,7 @@ from typing import Any
 from server.models import limits
 from server.models.errors import ModelInputError
 from server.models.robot import Robot
+from server.models.symbolic.bounds import require_size
 
 _ROOT = Path(__file__).resolve().parents[3]
 
@@ -78,7 +79,10 @@ def _replace(worker: _Worker) -> None:
 def run_bounded(task: str, robot: Robot, timeout: float | None = None, **kwargs: Any) -> dict[str, Any]:
     """Run derivation ``task`` ("fk", "jacobian", "dynamics", "paul") of ``robot``; returns its last
     answer (a dict) plus ``timed_out`` (bool), ``complete`` (bool), ``reason`` (str | None) and
-    ``seconds`` (wall time). ``timeout`` (s) defaults to, and is capped by, limits.SYMBOLIC_TIMEOUT_S."""
+    ``seconds`` (wall time). ``timeout`` (s) defaults to, and is capped by, limits.SYMBOLIC_TIMEOUT_S.
+    A robot over the derivation's joint bound (:data:`~server.models.symbolic.bounds.JOINT_BOUNDS`) is refused
+    (ModelInputError) before a worker is taken."""
+    require_size(task, robot)
     cap = limits.SYMBOLIC_TIMEOUT_S
     bound = cap if timeout is None else min(float(timeout), cap)
     start = time.monotonic()

@@ -23,6 +23,7 @@ import sympy as sp
 
 from server.models.robot import Robot
 from server.models.symbolic import render
+from server.models.symbolic.bounds import require_size
 from server.models.symbolic.table import SymbolicRobot, symbolic_robot
 
 #: Names of the operational coordinates returned by the MGD algorithm (position, partial cosines).
@@ -214,7 +215,8 @@ def _compound(expr: sp.Expr, variables: set[sp.Symbol]) -> bool:
 
 def forward_derivation(robot: Robot, symbols: Sequence[str] = ()) -> ForwardDerivation:
     """The symbolic MGD of ``robot`` with the table cells named in ``symbols`` kept as symbols
-    (naming: :mod:`server.models.symbolic.table`)."""
+    (naming: :mod:`server.models.symbolic.table`); at most MAX_SYMBOLIC_JOINTS joints."""
+    require_size("fk", robot)
     table = symbolic_robot(robot, symbols)
     notation = table.notation
     transforms = table.transforms

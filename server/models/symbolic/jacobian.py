@@ -18,6 +18,7 @@ import sympy as sp
 from server.models.differential import TASKS, default_task
 from server.models.robot import Robot
 from server.models.symbolic import render
+from server.models.symbolic.bounds import require_size
 from server.models.symbolic.table import SymbolicRobot, symbolic_robot
 
 ROW_NAMES = ("v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z")
@@ -134,7 +135,8 @@ def _jacobian_in_frame(table: SymbolicRobot, robot: Robot, k: int) -> sp.Matrix:
 
 def jacobian_derivation(robot: Robot, symbols: Sequence[str] = (), determinant: bool = True) -> JacobianDerivation:
     """The symbolic Jacobian of ``robot`` at the tool point; with ``determinant`` also det and the
-    singular configurations (:func:`add_determinant`, the slow part)."""
+    singular configurations (:func:`add_determinant`, the slow part); at most MAX_SYMBOLIC_JOINTS joints."""
+    require_size("jacobian", robot)
     table = symbolic_robot(robot, symbols)
     notation = table.notation
     frames, T = [], sp.eye(4)

@@ -16,10 +16,9 @@ from typing import Sequence
 
 import sympy as sp
 
-from server.models.errors import ModelInputError
-from server.models.limits import MAX_SYMBOLIC_DYNAMICS_JOINTS
 from server.models.robot import Robot
 from server.models.symbolic import render
+from server.models.symbolic.bounds import require_size
 from server.models.symbolic.table import SymbolicRobot, exact, symbolic_robot
 
 
@@ -79,9 +78,7 @@ class DynamicsDerivation:
 
 def dynamics_derivation(robot: Robot, symbols: Sequence[str] = ()) -> DynamicsDerivation:
     """A(q), the c_ijk, C(q, q̇), g(q), K and V of ``robot`` (≤ MAX_SYMBOLIC_DYNAMICS_JOINTS joints)."""
-    if robot.dof > MAX_SYMBOLIC_DYNAMICS_JOINTS:
-        raise ModelInputError("robot", f"the symbolic dynamic model is derived for at most "
-                                       f"{MAX_SYMBOLIC_DYNAMICS_JOINTS} joints; this robot has {robot.dof}")
+    require_size("dynamics", robot)
     table = symbolic_robot(robot, symbols)
     nt = table.notation
     n = robot.dof

@@ -27,6 +27,7 @@ import sympy as sp
 from server.models.errors import ModelInputError
 from server.models.robot import Robot
 from server.models.symbolic import render
+from server.models.symbolic.bounds import require_size
 from server.models.symbolic.notation import Notation
 from server.models.symbolic.table import SymbolicRobot, symbolic_robot
 
@@ -223,7 +224,9 @@ def _classify_pair(nt: Notation, robot: Robot, a: PaulEquation, b: PaulEquation)
 
 
 def paul_equations(robot: Robot, p: int, symbols: Sequence[str] = ()) -> PaulDerivation:
-    """The matrix equation of split ``p`` and its 9 scalar equations, each labelled with its type."""
+    """The matrix equation of split ``p`` and its 9 scalar equations, each labelled with its type
+    (at most MAX_SYMBOLIC_JOINTS joints)."""
+    require_size("paul", robot)
     n = robot.dof
     if not isinstance(p, int) or not 0 <= p <= n - 1:
         raise ModelInputError("p", f"the split p is an integer in 0..{n - 1} for this {n}-joint robot")
