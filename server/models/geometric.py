@@ -41,12 +41,13 @@ def check_configuration(robot: Robot, q: Sequence[float], field: str = "q") -> n
     arr = q if type(q) is np.ndarray and q.dtype == np.float64 else np.asarray(q, dtype=float)
     if arr.shape != (robot.dof,):
         raise ModelInputError(field, f"{robot.name} has {robot.dof} joints, got {arr.size} joint values")
-    if not math.isfinite(arr.sum()) or np.abs(arr).max() > MAX_MAGNITUDE:
-        _refuse_values(arr, field)
+    if not float(arr @ arr) <= MAX_MAGNITUDE ** 2:  # cheap and sufficient (False for NaN); else look closer
+        _check_values(arr, field)
     return arr
 
 
-def _refuse_values(arr: np.ndarray, field: str) -> None:
+def _check_values(arr: np.ndarray, field: str) -> None:
+    """Raise ModelInputError unless every value is finite and within ±MAX_MAGNITUDE."""
     if not np.all(np.isfinite(arr)):
         raise ModelInputError(field, "joint values must be finite numbers")
     if np.abs(arr).max() > MAX_MAGNITUDE:
@@ -64,8 +65,7 @@ def check_configurations(robot: Robot, Q: Sequence[Sequence[float]], field: str 
         raise ModelInputError(field, f"expected one row of {robot.dof} joint values per configuration")
     if not 1 <= arr.shape[0] <= MAX_BATCH:
         raise ModelInputError(field, f"a batch holds 1 to {MAX_BATCH} configurations, got {arr.shape[0]}")
-    if not math.isfinite(arr.sum()) or np.abs(arr).max() > MAX_MAGNITUDE:
-        _refuse_values(arr, field)
+    _check_values(arr, field)
     return arr
 
 
