@@ -8,14 +8,14 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
-from server.api.schemas import FiniteFloat, RobotRef, Vec3
+from server.api.routing import OrjsonRoute
+from server.api.schemas import FiniteFloat, Representation, RobotRef, Vec3
 from server.models import differential as diff
 from server.models.inverse_geometric import solve_ik, target_from_matrix, target_from_pose
 from server.models.limits import MAX_ITERATIONS, MAX_JOINTS, MAX_RESTARTS
 
-router = APIRouter(prefix="/v1", tags=["differential"])
+router = APIRouter(prefix="/v1", tags=["differential"], route_class=OrjsonRoute)
 
-Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
 Task = Literal["full", "position_yaw", "position", "planar_pose", "planar"]
 Vector = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
 Matrix = list[list[float]]

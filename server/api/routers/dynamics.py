@@ -8,11 +8,12 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
+from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat, RobotRef, Vec3
 from server.models import dynamics
 from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_JOINTS, MAX_SIMULATION_STEPS
 
-router = APIRouter(prefix="/v1/dynamics", tags=["dynamics"])
+router = APIRouter(prefix="/v1/dynamics", tags=["dynamics"], route_class=OrjsonRoute)
 
 JointValues = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
 Wrench = Annotated[list[FiniteFloat], Field(min_length=6, max_length=6)]

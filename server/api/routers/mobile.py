@@ -9,12 +9,13 @@ from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.responses import NumpyJSONResponse
+from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat
 from server.models.limits import MAX_SIMULATION_STEPS, MAX_WAYPOINTS, MAX_WHEELS
 from server.models.mobile import (BROCKETT, controllability, kinematics, make_vehicle, simulate_spec,
                                   steerable_wheel_commands)
 
-router = APIRouter(prefix="/v1/mobile", tags=["mobile robots"])
+router = APIRouter(prefix="/v1/mobile", tags=["mobile robots"], route_class=OrjsonRoute)
 
 Model = Literal["unicycle", "car"]
 Vec2 = Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)]

@@ -7,12 +7,13 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
+from server.api.routing import OrjsonRoute
 from server.api.schemas import RobotIn
 from server.models.limits import MAX_URDF_BYTES
 from server.models.robot import UnknownRobotError, list_presets, load_robot, save_robot
 from server.models.urdf import robot_from_urdf, robot_to_urdf
 
-router = APIRouter(prefix="/v1/robots", tags=["robots"])
+router = APIRouter(prefix="/v1/robots", tags=["robots"], route_class=OrjsonRoute)
 
 
 class RobotSummary(BaseModel):

@@ -10,11 +10,12 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
+from server.api.routing import OrjsonRoute
 from server.api.schemas import RobotRef
 from server.models.limits import MAX_JOINTS, MAX_SYMBOLIC_DYNAMICS_JOINTS, MAX_SYMBOLIC_JOINTS, SYMBOLIC_TIMEOUT_S
 from server.models.symbolic import run_bounded
 
-router = APIRouter(prefix="/v1/symbolic", tags=["symbolic"])
+router = APIRouter(prefix="/v1/symbolic", tags=["symbolic"], route_class=OrjsonRoute)
 
 SymbolNames = Annotated[list[Annotated[str, Field(max_length=16)]], Field(max_length=8 * MAX_JOINTS)]
 _SYMBOLS_DOC = ("table cells kept as symbols, named the course's way: a{i-1}, alpha{i-1} (row i's a_{i-1}, "

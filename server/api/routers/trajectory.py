@@ -9,7 +9,8 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSche
 
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
-from server.api.schemas import FiniteFloat, RobotRef, Vec3
+from server.api.routing import OrjsonRoute
+from server.api.schemas import FiniteFloat, Representation, RobotRef, Vec3
 from server.models.errors import ModelInputError
 from server.models.geometric import check_configuration, tool_transform
 from server.models.inverse_geometric import METHODS
@@ -19,7 +20,7 @@ from server.models.spatial import check_rotation, homogeneous, matrix_to, to_mat
 from server.models.trajectory_cartesian import MAX_VIA_POINTS, sample_joint_path, task_trajectory
 from server.models.trajectory_joint import default_step, joint_trajectory
 
-router = APIRouter(prefix="/v1/trajectories", tags=["trajectories"])
+router = APIRouter(prefix="/v1/trajectories", tags=["trajectories"], route_class=OrjsonRoute)
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 JointVector = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
@@ -115,7 +116,6 @@ def joint(req: JointTrajectoryIn) -> NumpyJSONResponse:
 
 # --- Cartesian ------------------------------------------------------------------------------------------
 
-Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
 
 
 class OrientationIn(BaseModel):
