@@ -8,13 +8,13 @@ repeated runs; the results replace the "geometric" section of bench/RESULTS.md.
 """
 from __future__ import annotations
 
+import http.client
 import socket
 import sys
 import threading
 import time
 from pathlib import Path
 
-import httpx
 import numpy as np
 import orjson
 import pinocchio as pin
@@ -51,12 +51,20 @@ def http_medians(requests: dict[str, tuple[str, bytes]], count: int = 400) -> di
     while not server.started:
         time.sleep(0.05)
     out = {}
-    with httpx.Client(base_url=f"http://127.0.0.1:{port}", headers={"content-type": "application/json"}) as client:
-        for name, (path, body) in requests.items():
-            for _ in range(20):
-                client.post(path, content=body).raise_for_status()
-            samples = call_seconds(lambda: client.post(path, content=body).raise_for_status(), [()] * count)
-            out[name] = float(np.median(samples))
+    connection = http.client.HTTPConnection("127.0.0.1", port)  # one keep-alive connection, a lean client
+
+    def post(path: str, body: bytes) -> None:
+        connection.request("POST", path, body=body, headers={"content-type": "application/json"})
+        response = connection.getresponse()
+        response.read()
+        if response.status != 200:
+            raise RuntimeError(f"{path}: HTTP {response.status}")
+
+    for name, (path, body) in requests.items():
+        for _ in range(20):
+            post(path, body)
+        out[name] = float(np.median(call_seconds(lambda: post(path, body), [()] * count)))
+    connection.close()
     server.should_exit = True
     thread.join(timeout=5)
     return out
@@ -105,7 +113,7 @@ def main() -> None:
     section = "\n".join([
         "## Forward geometric model (issue 2)",
         f"Run: `.venv/bin/python bench/bench_geometric.py`, {time.strftime('%Y-%m-%d %H:%M')}, "
-        "2-core machine, medians. HTTP over loopback with a keep-alive httpx client.",
+        "2-core machine, medians. HTTP over loopback, one keep-alive connection of the standard library's http.client (the same client for the floor and the measures).",
         "",
         *table,
     ])

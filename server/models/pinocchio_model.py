@@ -12,7 +12,6 @@ the link's inertial parameters (zero where the description has none); the frame 
 from __future__ import annotations
 
 import threading
-import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -68,17 +67,16 @@ def build_model(robot: Robot, gravity: np.ndarray | None = None) -> PinocchioRob
     return PinocchioRobot(model, model.createData(), tool_id)
 
 
-_ENGINES: "weakref.WeakKeyDictionary[Robot, PinocchioRobot]" = weakref.WeakKeyDictionary()
 _ENGINES_LOCK = threading.Lock()
 
 
 def engine(robot: Robot) -> PinocchioRobot:
     """The cached pinocchio model of this robot (built once per Robot object). Hold ``.lock`` while
     using ``.data``."""
-    built = _ENGINES.get(robot)
+    built = robot.__dict__.get("_pinocchio")  # kept on the (frozen) robot itself: the cheapest look-up
     if built is None:
         with _ENGINES_LOCK:
-            built = _ENGINES.get(robot)
+            built = robot.__dict__.get("_pinocchio")
             if built is None:
-                built = _ENGINES[robot] = build_model(robot)
+                built = robot.__dict__["_pinocchio"] = build_model(robot)
     return built
