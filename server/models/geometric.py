@@ -36,12 +36,15 @@ class ForwardModel:
     T: np.ndarray           # (4, 4): world → tool frame R_{n+1}
 
 
+_FLOAT64 = np.dtype(np.float64)
+
+
 def check_configuration(robot: Robot, q: Sequence[float], field: str = "q") -> np.ndarray:
     """q as a float array of the robot's dof, finite; raises ModelInputError otherwise."""
-    arr = q if type(q) is np.ndarray and q.dtype == np.float64 else np.asarray(q, dtype=float)
+    arr = q if type(q) is np.ndarray and q.dtype is _FLOAT64 else np.asarray(q, dtype=float)
     if arr.shape != (robot.dof,):
         raise ModelInputError(field, f"{robot.name} has {robot.dof} joints, got {arr.size} joint values")
-    if not float(arr @ arr) <= MAX_MAGNITUDE ** 2:  # cheap and sufficient (False for NaN); else look closer
+    if not arr.dot(arr) <= MAX_MAGNITUDE ** 2:  # cheap and sufficient (False for NaN); else look closer
         _check_values(arr, field)
     return arr
 

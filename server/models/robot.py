@@ -103,6 +103,10 @@ class Robot:
     def dof(self) -> int:
         return len(self.joints)
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle the description only, not the caches that modules keep on it (e.g. "_pinocchio")."""
+        return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
+
     @property
     def structure(self) -> str:
         """The joint types, e.g. "RRPRRR"."""

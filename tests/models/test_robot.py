@@ -83,3 +83,12 @@ def test_lengths_beyond_the_magnitude_bound_are_refused():
     with pytest.raises(ModelInputError) as err:
         robot_from_dict({"joints": [{"sigma": 1, "a": 1e308}], "tool": {"xyz": [1e308, 0, 0]}})
     assert err.value.field == "joints[0].a" and "within" in err.value.reason
+
+
+def test_a_robot_pickles_without_its_engine_cache():
+    import pickle
+
+    robot = load_robot("puma560")
+    tool_transform(robot, robot.q_home())          # builds and caches the pinocchio engine on the robot
+    again = pickle.loads(pickle.dumps(robot))      # the symbolic workers receive robots this way
+    assert np.allclose(tool_transform(again, again.q_home() + 0.1), tool_transform(robot, robot.q_home() + 0.1))
