@@ -138,12 +138,12 @@ def main() -> None:
         "|---|---|---|---|---|---|",
         *lines,
         "",
-        "Notes. The Jacobian goes through pinocchio (`tool_pose_and_jacobian`); the remaining gap is Python call",
-        "overhead (checking q, the model cache, the lock). A numeric iteration costs one pinocchio FK + Jacobian",
-        "(~2 µs) plus ~10 numpy calls (error log3, JᵀJ + λI, solve, limits): with a median of 11 LM iterations the",
-        "100 µs target is out of reach of a Python loop — the C++ `ik_LM` sets the bar. The closed form enumerates",
-        "up to 8 candidates with the equation types (scalar Python) and checks each with the forward model; its cost",
-        "is the per-candidate numpy overhead, not the algebra. Drag steps converge in 2–3 iterations.",
+        "Notes. The Jacobian goes through pinocchio (`tool_kinematics`); the remaining gap is Python call overhead",
+        "(checking q, the model cache, the lock). A numeric LM iteration costs ~11 µs: two pinocchio calls (pose and",
+        "Jacobian) plus a handful of numpy calls on reused arrays (log3 error, JᵀJ + λI, Cholesky solve); with a median",
+        "of 11 iterations the 100 µs target is out of reach of a Python loop — the C++ `ik_LM` sets the bar. The",
+        "closed form enumerates up to 8 candidates with the equation types (scalar Python floats, ~60 µs), then checks",
+        "each with the forward model and the joint limits (~50 µs). Drag steps converge in 2–3 iterations.",
         "",
     ])
     write_section("differential", section)

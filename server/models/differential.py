@@ -105,17 +105,36 @@ def tool_jacobian(robot: Robot, fm: ForwardModel) -> np.ndarray:
     return jacobian_from_frames(robot.sigma, fm.frames, fm.T[:3, 3], robot.dof)
 
 
-def tool_pose_and_jacobian(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(world → tool T (4, 4), world-axes tool Jacobian J (6, n)) at a checked q, in one pass.
+def tool_kinematics(robot: Robot):
+    """(lock, evaluate) for loops over q (numeric MGI, drag): ``evaluate(q)`` at a checked q gives
+    (R (3, 3), p (3,), J (6, n)), the world → tool rotation and position and the world-axes tool
+    Jacobian, in one pinocchio pass. Call ``evaluate`` only while holding ``lock`` (hold it for a whole
+    loop: one acquisition); the arrays stay valid until the next call.
 
-    The fast path for loops (numeric MGI, drag): pinocchio evaluates the same chain and the same J (its
-    model is the DHM table, ``server.models.pinocchio_model``); the tests hold J equal to
-    :func:`tool_jacobian`, the course's column formula, and to finite differences."""
+    Pinocchio evaluates the same chain and the same J (its model is the DHM table,
+    ``server.models.pinocchio_model``); the tests hold J equal to :func:`tool_jacobian`, the course's
+    column formula, and to finite differences."""
     pr = engine(robot)
-    with pr.lock:
-        J = pin.computeFrameJacobian(pr.model, pr.data, q, pr.tool_frame_id, _WORLD_ALIGNED)
-        T = pin.updateFramePlacement(pr.model, pr.data, pr.tool_frame_id).homogeneous
-    return T, (J if J.ndim == 2 else J.reshape(6, 1))
+    model, data, frame = pr.model, pr.data, pr.tool_frame_id
+    jacobian, placement = pin.computeFrameJacobian, pin.updateFramePlacement
+    single = robot.dof == 1                                  # pinocchio gives (6,) for a single joint
+
+    def evaluate(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        J = jacobian(model, data, q, frame, _WORLD_ALIGNED)  # forward kinematics included
+        M = placement(model, data, frame)
+        return M.rotation, M.translation, (J.reshape(6, 1) if single else J)
+    return pr.lock, evaluate
+
+
+def tool_pose_and_jacobian(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(world → tool T (4, 4), world-axes tool Jacobian J (6, n)) at a checked q, in one pass
+    (see :func:`tool_kinematics`)."""
+    lock, evaluate = tool_kinematics(robot)
+    with lock:
+        R, p, J = evaluate(q)
+        T = np.empty((4, 4))
+        T[:3, :3], T[:3, 3], T[3] = R, p, (0.0, 0.0, 0.0, 1.0)
+    return T, J
 
 
 def geometric_jacobian(robot: Robot, q, frame: int | str | None = None) -> np.ndarray:
@@ -221,6 +240,9 @@ _DEFAULT_TASKS_SIZE = 256
 def default_task(robot: Robot) -> str:
     """The largest task of ``TASKS`` (in its order) that the robot can perform in full, judged by the rank
     of its tool Jacobian at a fixed generic configuration; "position" when none fits."""
+    task = robot.__dict__.get("_default_task")       # kept on the (immutable) robot: the cheapest look-up
+    if task is not None:
+        return task
     key = (tuple((j.sigma, j.a, j.alpha, j.r, j.theta) for j in robot.joints), robot.q_lower.tobytes(),
            robot.q_upper.tobytes(), robot.base.tobytes(), robot.tool.tobytes())
     task = _DEFAULT_TASKS.get(key)
@@ -228,6 +250,7 @@ def default_task(robot: Robot) -> str:
         if len(_DEFAULT_TASKS) >= _DEFAULT_TASKS_SIZE:
             _DEFAULT_TASKS.clear()
         task = _DEFAULT_TASKS[key] = _largest_task(robot)
+    robot.__dict__["_default_task"] = task
     return task
 
 

@@ -46,7 +46,16 @@ def _is(angle: float, value: float) -> bool:
 
 
 def recognise(robot: Robot) -> ClosedForm | None:
-    """The closed-form family of ``robot`` from its DHM table, or None when there is none."""
+    """The closed-form family of ``robot`` from its DHM table, or None when there is none (kept on the
+    immutable robot after the first call)."""
+    try:
+        return robot.__dict__["_closed_form"]
+    except KeyError:
+        form = robot.__dict__["_closed_form"] = _recognise(robot)
+        return form
+
+
+def _recognise(robot: Robot) -> ClosedForm | None:
     joints = robot.joints
     if all(_is(j.alpha, 0.0) or _is(j.alpha, math.pi) for j in joints):
         n_rev = sum(1 for j in joints if not j.sigma)
@@ -132,33 +141,48 @@ def _two_link(L1: np.ndarray, L2: np.ndarray, target: np.ndarray, free_first: fl
 
 # --- spherical-wrist arms ------------------------------------------------------------------------
 
+def _wrist_constants(robot: Robot) -> tuple[np.ndarray, ...]:
+    """The target-independent matrices of ``_solve_wrist`` (kept on the immutable robot): base⁻¹, tool⁻¹,
+    A_0⁻¹ = (Rot(x, α_0)·Trans(x, a_0))⁻¹, Rot(x, α_0), Rot(x, α_1), Rot(x, α_2), Rot(x, α_3)ᵀ."""
+    try:
+        return robot.__dict__["_wrist_constants"]
+    except KeyError:
+        j = robot.joints
+        A0_inv = inverse_transform(dhm_transform(j[0].a, j[0].alpha, 0.0, 0.0))
+        constants = (inverse_transform(robot.base), inverse_transform(robot.tool), A0_inv,
+                     rot_x(j[0].alpha), rot_x(j[1].alpha), rot_x(j[2].alpha), rot_x(j[3].alpha).T)
+        robot.__dict__["_wrist_constants"] = constants
+        return constants
+
+
 def _solve_wrist(robot: Robot, T: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
     j = robot.joints
-    T06 = inverse_transform(robot.base) @ T @ inverse_transform(robot.tool)
+    base_inv, tool_inv, A0_inv, Rx0, Rx1, Rx2, W = _wrist_constants(robot)
+    T06 = base_inv @ T @ tool_inv
     # Remove the constant Rot(x, α_0)·Trans(x, a_0) of joint 1: P = A_0⁻¹·O_4.
-    A0 = dhm_transform(j[0].a, j[0].alpha, 0.0, 0.0)
     centre = T06[:3, 3] - j[5].r * T06[:3, 2]         # O_4 = O_6 − r_6·z_6
-    P = inverse_transform(A0)[:3, :3] @ centre + inverse_transform(A0)[:3, 3]
+    P = (A0_inv[:3, :3] @ centre + A0_inv[:3, 3]).tolist()   # Python floats: the scalar algebra is faster
+    f = free.tolist()
     # O_4 in R_3: Rot(x, α_3)·(a_3, 0, r_4)
-    c3 = np.array([j[3].a, -math.sin(j[3].alpha) * j[3].r, math.cos(j[3].alpha) * j[3].r])
+    c3 = (j[3].a, -math.sin(j[3].alpha) * j[3].r, math.cos(j[3].alpha) * j[3].r)
     s1 = math.sin(j[1].alpha)
     arms: list[tuple[float, float, float]] = []      # (θ_1, θ_2, θ_3 or r_3 total)
     if j[2].sigma == 0:
         p2z = c3[2] + j[2].r                         # O_4 in R_2, z: constant (α_2 = 0)
     else:
         s2a = math.sin(j[2].alpha)
-        c3r = np.array([math.cos(j[2].theta) * c3[0] - math.sin(j[2].theta) * c3[1],
-                        math.sin(j[2].theta) * c3[0] + math.cos(j[2].theta) * c3[1]])
+        c3r = (math.cos(j[2].theta) * c3[0] - math.sin(j[2].theta) * c3[1],
+               math.sin(j[2].theta) * c3[0] + math.cos(j[2].theta) * c3[1])
         p2z = s2a * c3r[1]                           # constant (θ_3 fixed)
         e = j[2].a + c3r[0]
     d = -s1 * (p2z + j[1].r)                         # O_4 in R_1, y: constant
-    for th1 in eq.type1(P[1], -P[0], d, free=free[0] + j[0].theta):
+    for th1 in eq.type1(P[1], -P[0], d, free=f[0] + j[0].theta):
         U = math.cos(th1) * P[0] + math.sin(th1) * P[1] - j[1].a
         V = (P[2] - j[0].r) / s1
         if j[2].sigma == 0:
             X, Y = j[2].a, math.hypot(c3[0], c3[1])
             beta = math.atan2(c3[1], c3[0])
-            for th2, th23 in eq.type6(X, Y, U, V, free=free[1] + j[1].theta):
+            for th2, th23 in eq.type6(X, Y, U, V, free=f[1] + j[1].theta):
                 arms.append((th1, th2, th23 - beta))
         else:
             # (U, V) = Rz(θ_2)·(e, p2y), p2y = −sin α_2·(c3z + r_3 + q_3): e = 0 is the course's type 3.
@@ -175,8 +199,6 @@ def _solve_wrist(robot: Robot, T: np.ndarray, free: np.ndarray) -> list[np.ndarr
     out = []
     s4, s5 = math.sin(j[4].alpha), math.sin(j[5].alpha)
     # R_{0,3} = Rx(α_0)·Rz(θ_1)·Rx(α_1)·Rz(θ_2)·Rx(α_2)·Rz(θ_3) (translations do not turn the frames)
-    Rx0, Rx1, Rx2 = rot_x(j[0].alpha), rot_x(j[1].alpha), rot_x(j[2].alpha)
-    W = rot_x(j[3].alpha).T
     R06 = T06[:3, :3]
     if not arms:
         return out
@@ -184,7 +206,6 @@ def _solve_wrist(robot: Robot, T: np.ndarray, free: np.ndarray) -> list[np.ndarr
     th3 = arm[:, 2] if j[2].sigma == 0 else np.full(len(arms), j[2].theta)
     R03 = Rx0 @ _rz_batch(arm[:, 0]) @ Rx1 @ _rz_batch(arm[:, 1]) @ Rx2 @ _rz_batch(th3)
     Ms = (W @ np.swapaxes(R03, 1, 2) @ R06).tolist()   # each = Rz(θ4)·Rx(α4)·Rz(θ5)·Rx(α5)·Rz(θ6)
-    f = [float(v) for v in free]
     for (th1, th2, x3), M in zip(arms, Ms):
         q = [th1 - j[0].theta, th2 - j[1].theta, x3 - (j[2].theta if j[2].sigma == 0 else j[2].r)]
         c5 = min(1.0, max(-1.0, -s4 * s5 * M[2][2]))

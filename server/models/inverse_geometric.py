@@ -35,7 +35,7 @@ import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
 from server.models import inverse_closed_form as closed
-from server.models.differential import TASKS, default_task, pseudo_inverse, task_rows, tool_pose_and_jacobian
+from server.models.differential import TASKS, default_task, pseudo_inverse, task_rows, tool_kinematics
 from server.models.errors import ModelInputError
 from server.models.geometric import check_configuration, tool_transform
 from server.models.limits import MAX_ITERATIONS, MAX_MAGNITUDE, MAX_RESTARTS
@@ -80,9 +80,13 @@ class IKResult:
 def pose_error(T: np.ndarray, T_target: np.ndarray) -> np.ndarray:
     """e = [p_d − p; θ·u] (6,), θ·u = log(R_d·Rᵀ) the rotation vector of the remaining rotation, world axes
     (θ ∈ [0, π]; pinocchio's log3, well conditioned up to θ = π)."""
-    out = np.empty(6)
-    out[:3] = T_target[:3, 3] - T[:3, 3]
-    out[3:] = pin.log3(T_target[:3, :3] @ T[:3, :3].T)
+    return _pose_error_into(np.empty(6), T_target[:3, :3], T_target[:3, 3], T[:3, :3], T[:3, 3])
+
+
+def _pose_error_into(out: np.ndarray, R_d: np.ndarray, p_d: np.ndarray, R: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """``pose_error`` of the pose (R, p) for the target (R_d, p_d), written into ``out`` (6,)."""
+    np.subtract(p_d, p, out=out[:3])
+    out[3:] = pin.log3(R_d.dot(R.T))
     return out
 
 
@@ -94,13 +98,29 @@ def task_error(T: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np
 # --- joint limits ---------------------------------------------------------------------------
 
 def _limit_projector(robot: Robot):
-    """q ↦ q within the limits: revolute joints whose range spans 2π wrap, the others are clipped."""
+    """q ↦ q within the limits: revolute joints whose range spans 2π wrap, the others are clipped; a q
+    already within the limits (and, on a wrapping joint, within [q_min, q_min + 2π]) is returned as is.
+    Kept on the immutable robot after the first call."""
+    try:
+        return robot.__dict__["_limit_projector"]
+    except KeyError:
+        project = robot.__dict__["_limit_projector"] = _make_limit_projector(robot)
+        return project
+
+
+def _make_limit_projector(robot: Robot):
     lo, hi = robot.q_lower, robot.q_upper
     wraps = (robot.sigma == 0) & (hi - lo >= 2 * math.pi - 1e-9)
     if not wraps.any():
         return lambda q: np.minimum(np.maximum(q, lo), hi)
+    hi_kept = np.where(wraps, np.minimum(hi, lo + 2 * math.pi), hi)
 
     def project(q: np.ndarray) -> np.ndarray:
+        inside = np.maximum(q, lo)
+        np.minimum(inside, hi_kept, out=inside)
+        inside -= q
+        if inside.dot(inside) == 0.0:                 # the usual case: nothing to do (False for NaN)
+            return q
         q = np.where(wraps, lo + np.mod(q - lo, 2 * math.pi), q)
         return np.minimum(np.maximum(q, lo), hi)
     return project
@@ -116,30 +136,29 @@ def within_limits(robot: Robot, Q: np.ndarray, q_ref: np.ndarray | None = None) 
     rev = robot.sigma == 0
     two_pi = 2 * math.pi
     base = np.where(rev, Q + two_pi * np.round((ref - Q) / two_pi), Q)          # (m, n)
-    shifts = np.where(rev, two_pi, 0.0)[None, None, :] * np.array([0.0, -1.0, 1.0])[:, None, None]
-    cand = base[None] + shifts                                                  # (3, m, n)
-    valid = (cand >= lo) & (cand <= hi)
-    ok = valid.any(axis=0).all(axis=1)
-    pick = np.argmax(valid, axis=0)                  # first valid of: base, base − 2π, base + 2π
-    out = np.take_along_axis(cand, pick[None], axis=0)[0]
-    return np.clip(out, robot.q_lower, robot.q_upper), ok
+    turn = np.where(rev, two_pi, 0.0)
+    below, above = base - turn, base + turn
+    in_base, in_below, in_above = ((c >= lo) & (c <= hi) for c in (base, below, above))
+    ok = (in_base | in_below | in_above).all(axis=1)
+    # the first valid of: base, base − 2π, base + 2π (base where none is)
+    out = np.where(in_base | ~(in_below | in_above), base, np.where(in_below, below, above))
+    return np.minimum(np.maximum(out, robot.q_lower), robot.q_upper), ok
 
 
-def _batch_task_errors(Ts: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np.ndarray:
-    """‖task rows of pose_error(T_k, T_target)‖ for each T_k of Ts (m, 4, 4), vectorised."""
-    R_err = np.einsum("ij,mkj->mik", T_target[:3, :3], Ts[:, :3, :3])
-    v = 0.5 * np.stack([R_err[:, 2, 1] - R_err[:, 1, 2], R_err[:, 0, 2] - R_err[:, 2, 0],
-                        R_err[:, 1, 0] - R_err[:, 0, 1]], axis=1)
-    sin_t = np.linalg.norm(v, axis=1)
-    cos_t = 0.5 * (np.trace(R_err, axis1=1, axis2=2) - 1.0)
-    theta = np.arctan2(sin_t, cos_t)
-    scale = np.where(sin_t > 1e-12, theta / np.where(sin_t > 1e-12, sin_t, 1.0), 1.0)
-    e = np.concatenate([T_target[None, :3, 3] - Ts[:, :3, 3], v * scale[:, None]], axis=1)
-    err = np.linalg.norm(e[:, list(rows)], axis=1)
-    far = cos_t <= -0.99                            # θ near π: the skew part loses the axis
-    for k in np.flatnonzero(far):
-        err[k] = float(np.linalg.norm(task_error(Ts[k], T_target, rows)))
-    return err
+def _task_errors(robot: Robot, Q: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> list[float]:
+    """‖task rows of pose_error‖ of the forward model at each row of Q (m, n)."""
+    R_d, p_d = T_target[:3, :3].copy(), T_target[:3, 3].copy()
+    full, rows = len(rows) == 6, list(rows)
+    e = np.empty(6)
+    out = []
+    lock, evaluate = tool_kinematics(robot)
+    with lock:
+        for q in Q:
+            R, p, _ = evaluate(q)
+            _pose_error_into(e, R_d, p_d, R, p)
+            task_e = e if full else e[rows]
+            out.append(math.sqrt(task_e.dot(task_e)))
+    return out
 
 
 # --- closed form --------------------------------------------------------------------------------
@@ -157,19 +176,21 @@ def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -
     reaching = 0
     best, best_err = q0, math.inf
     Q = np.array(raw).reshape(len(raw), robot.dof)
-    Q = Q[np.all(np.isfinite(Q), axis=1)]            # a degenerate equation may give no number
+    Q = Q[np.isfinite(Q).all(axis=1)]                # a degenerate equation may give no number
     if len(Q):
-        errs = _batch_task_errors(np.array([tool_transform(robot, q) for q in Q]), T_target, rows)
+        errs = _task_errors(robot, Q, T_target, rows)
         Q_in, ok = within_limits(robot, Q, q0)
-        for q, err, q_in, inside in zip(Q, errs, Q_in, ok):
-            err = float(err)
+        same = (np.abs(Q_in[:, None, :] - Q_in[None, :, :]).max(axis=2) < 1e-9).tolist()   # (m, m)
+        kept: list[int] = []
+        for k, (q, err, inside) in enumerate(zip(Q, errs, ok.tolist())):
             if err < best_err:
                 best, best_err = q, err
             if err > ANALYTIC_CHECK_TOL:
                 continue
             reaching += 1
-            if inside and not any(float(np.max(np.abs(q_in - s))) < 1e-9 for s in checked):
-                checked.append(q_in)
+            if inside and not any(same[k][i] for i in kept):
+                kept.append(k)
+                checked.append(Q_in[k])
                 errors.append(err)
     if not checked:
         reason = ("out of reach: every solution is beyond the joint limits" if reaching
@@ -179,7 +200,7 @@ def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -
         errs = [float(np.linalg.norm(task_error(tool_transform(robot, p), T_target, rows))) for p in poses]
         k = int(np.argmin(errs))
         return IKResult(False, poses[k], [], 0, errs[k], reason, [], "analytic", task)
-    order = np.argsort([float(np.linalg.norm(s - q0)) for s in checked])
+    order = np.argsort(np.linalg.norm(np.array(checked) - q0, axis=1))
     sols = [checked[k] for k in order]
     n = len(sols)
     reason = f"{n} solution{'s' if n > 1 else ''} ({form.description})"
@@ -194,7 +215,18 @@ def has_closed_form(robot: Robot, task: str | None = None) -> bool:
 
 # --- numeric --------------------------------------------------------------------------------
 
+def _dls_step(J: np.ndarray, e: np.ndarray, err: float, A: np.ndarray, A_diagonal: np.ndarray) -> np.ndarray:
+    """Levenberg–Marquardt: dq = (JᵀJ + λI)⁻¹Jᵀ·e, λ = LM_GAIN·‖e‖² + LM_DAMPING (err = ‖e‖); A (n, n)
+    and its diagonal view ``A_diagonal`` are work space, overwritten."""
+    np.dot(J.T, J, out=A)
+    A_diagonal += LM_GAIN * err * err + LM_DAMPING
+    b = J.T.dot(e)
+    _, dq, info = dposv(A, b)                              # A is symmetric positive definite: Cholesky
+    return dq if info == 0 else np.linalg.lstsq(A, b, rcond=None)[0]
+
+
 def _step(method: str, J: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """The step of "newton", "pinv" or "gradient" (the module docstring gives each formula)."""
     if method == "newton":
         if J.shape[0] == J.shape[1]:
             try:
@@ -204,15 +236,10 @@ def _step(method: str, J: np.ndarray, e: np.ndarray) -> np.ndarray:
         return pseudo_inverse(J) @ e
     if method == "pinv":
         return pseudo_inverse(J) @ e
-    if method == "gradient":
-        g = J.T @ e
-        Jg = J @ g
-        denom = float(Jg @ Jg)
-        return g * (float(e @ Jg) / denom) if denom > 0 else g
-    A = J.T @ J                                            # dls / Levenberg–Marquardt
-    A.flat[:: A.shape[0] + 1] += LM_GAIN * float(e @ e) + LM_DAMPING
-    _, dq, info = dposv(A, J.T @ e)                        # A is symmetric positive definite: Cholesky
-    return dq if info == 0 else np.linalg.lstsq(A, J.T @ e, rcond=None)[0]
+    g = J.T @ e                                            # gradient
+    Jg = J @ g
+    denom = float(Jg @ Jg)
+    return g * (float(e @ Jg) / denom) if denom > 0 else g
 
 
 def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, task: str,
@@ -221,42 +248,57 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
     rows = list(TASKS[task])
     full = len(rows) == 6
     project = _limit_projector(robot)
-    rng = np.random.default_rng(seed)
+    rng = None                                         # the random starts, made at the first restart
     history: list[float] = []
-    best_q, best_err = project(q0.copy()), math.inf
+    start = project(q0.copy())
+    best_q, best_err = start, math.inf
     total = 0
-    for attempt in range(restarts + 1):
-        q = project(q0.copy()) if attempt == 0 else rng.uniform(robot.q_lower, robot.q_upper)
-        stall, last = 0, math.inf
-        for _ in range(max_iterations):
+    p_d, R_d = T_target[:3, 3].copy(), T_target[:3, :3].copy()
+    e_full = np.empty(6)                               # pose_error, written in place
+    dls = method == "dls"
+    A = np.empty((robot.dof, robot.dof))               # JᵀJ + λI of the dls step, written in place
+    A_diagonal = A.reshape(-1)[:: robot.dof + 1]
+    lock, evaluate = tool_kinematics(robot)
+    with lock:                                         # one acquisition for the whole solve
+        for attempt in range(restarts + 1):
+            if attempt == 0:
+                q = start
+            else:
+                rng = rng or np.random.default_rng(seed)
+                q = rng.uniform(robot.q_lower, robot.q_upper)
+            stall, last = 0, math.inf
+            for _ in range(max_iterations):
+                if total >= MAX_ITERATIONS:
+                    break
+                R, p, J = evaluate(q)
+                _pose_error_into(e_full, R_d, p_d, R, p)
+                if full:
+                    e = e_full
+                else:
+                    e, J = e_full[rows], J[rows]
+                err = math.sqrt(e.dot(e))
+                if not math.isfinite(err):             # a step left the numbers: give up this attempt
+                    break
+                if err < best_err:                     # q is never changed in place: no copy
+                    best_q, best_err = q, err
+                if err <= tolerance:
+                    return IKResult(True, q, [q.copy()], total, err,
+                                    f"converged in {total} iterations" + (f" after {attempt} restarts" if attempt else ""),
+                                    history, method, task)
+                stall = stall + 1 if err > 0.999 * last else 0
+                if stall >= 8:
+                    break
+                last = err
+                dq = _dls_step(J, e, err, A, A_diagonal) if dls else _step(method, J, e)
+                if dq.dot(dq) > MAX_STEP * MAX_STEP:  # then, maybe, a joint step beyond MAX_STEP
+                    big = float(np.abs(dq).max())
+                    if big > MAX_STEP:
+                        dq *= MAX_STEP / big
+                q = project(q + dq)
+                total += 1
+                history.append(err)
             if total >= MAX_ITERATIONS:
                 break
-            T, J = tool_pose_and_jacobian(robot, q)
-            e = pose_error(T, T_target)
-            if not full:
-                e, J = e[rows], J[rows]
-            err = math.sqrt(float(e @ e))
-            if not math.isfinite(err):                 # a step left the numbers: give up this attempt
-                break
-            if err < best_err:
-                best_q, best_err = q.copy(), err
-            if err <= tolerance:
-                return IKResult(True, q, [q.copy()], total, err,
-                                f"converged in {total} iterations" + (f" after {attempt} restarts" if attempt else ""),
-                                history, method, task)
-            stall = stall + 1 if err > 0.999 * last else 0
-            if stall >= 8:
-                break
-            last = err
-            dq = _step(method, J, e)
-            big = float(np.max(np.abs(dq))) if dq.size else 0.0
-            if big > MAX_STEP:
-                dq *= MAX_STEP / big
-            q = project(q + dq)
-            total += 1
-            history.append(err)
-        if total >= MAX_ITERATIONS:
-            break
     reason = (f"not converged after {total} iterations and {restarts} restarts: the target seems out of reach "
               f"(best task error {best_err:.3g})")
     return IKResult(False, best_q, [], total, best_err, reason, history, method, task)
@@ -280,6 +322,9 @@ def _check_position(p: np.ndarray, field: str) -> np.ndarray:
     return p
 
 
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+
+
 def target_from_matrix(T_target, field: str = "target.T") -> IKTarget:
     """The target frame from a homogeneous matrix T (4, 4), checked; errors name ``field``."""
     reason = "T is a 4×4 matrix of finite numbers"
@@ -287,9 +332,9 @@ def target_from_matrix(T_target, field: str = "target.T") -> IKTarget:
         T = np.array(T_target, dtype=float)
     except (TypeError, ValueError):
         raise ModelInputError(field, reason) from None
-    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+    if T.shape != (4, 4) or not np.isfinite(T).all():
         raise ModelInputError(field, reason)
-    if float(np.max(np.abs(T[3] - (0.0, 0.0, 0.0, 1.0)))) > 1e-9:
+    if np.abs(T[3] - _LAST_ROW).max() > 1e-9:
         raise ModelInputError(field, "the last row of a homogeneous matrix is [0, 0, 0, 1]")
     check_rotation(T[:3, :3], field)
     _check_position(T[:3, 3], field)
@@ -318,8 +363,9 @@ def target_from_pose(position, representation: str | None = None, value=None, fi
 
 def _finite_answer(result: IKResult) -> IKResult:
     """``result`` when every number in it is finite (an answer never carries NaN or ±inf)."""
-    numbers = np.concatenate([[result.error], result.history, result.q, *result.solutions])
-    if not np.isfinite(numbers).all():
+    finite = (math.isfinite(result.error) and all(map(math.isfinite, result.history))
+              and np.isfinite(np.concatenate([result.q, *result.solutions])).all())
+    if not finite:
         raise ModelInputError("target", "the task error of this target is not a finite number "
                               "(the target or the robot's dimensions are too large)")
     return result

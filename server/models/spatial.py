@@ -168,7 +168,9 @@ def check_rotation(R: np.ndarray, field: str = "value") -> np.ndarray:
         raise ModelInputError(field, f"a rotation matrix is 3×3, got shape {list(R.shape)}")
     if not np.all(np.isfinite(R)):
         raise ModelInputError(field, "a rotation matrix holds finite numbers only")
-    if np.abs(R.T @ R - np.eye(3)).max() > ORTHONORMAL_TOL or abs(np.linalg.det(R) - 1) > ORTHONORMAL_TOL:
+    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)  # cofactors: no LAPACK call overhead
+    if np.abs(R.T @ R - np.eye(3)).max() > ORTHONORMAL_TOL or abs(det - 1) > ORTHONORMAL_TOL:
         raise ModelInputError(field, "not a rotation matrix: RᵀR must be I and det R must be 1")
     return R
 
