@@ -28,7 +28,7 @@ from server.models.errors import ModelInputError
 from server.models.geometric import ForwardModel, check_configuration, forward
 from server.models.pinocchio_model import engine
 from server.models.robot import Robot
-from server.models.spatial import REPRESENTATIONS, Orientation, matrix_to, rot_x, rot_y, rot_z, skew
+from server.models.spatial import Orientation, REPRESENTATIONS, homogeneous, matrix_to, rot_x, rot_y, rot_z, skew
 
 #: Task name → rows of [v_x, v_y, v_z, ω_x, ω_y, ω_z] it keeps.
 TASKS: dict[str, tuple[int, ...]] = {
@@ -132,9 +132,7 @@ def tool_pose_and_jacobian(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.
     lock, evaluate = tool_kinematics(robot)
     with lock:
         R, p, J = evaluate(q)
-        T = np.empty((4, 4))
-        T[:3, :3], T[:3, 3], T[3] = R, p, (0.0, 0.0, 0.0, 1.0)
-    return T, J
+        return homogeneous(R, p), J
 
 
 def geometric_jacobian(robot: Robot, q, frame: int | str | None = None) -> np.ndarray:
@@ -232,26 +230,12 @@ def task_rows(task: str | None, robot: Robot | None = None) -> tuple[int, ...]:
     return TASKS[task]
 
 
-#: default_task answers by robot description (bounded: cleared when full).
-_DEFAULT_TASKS: dict[tuple, str] = {}
-_DEFAULT_TASKS_SIZE = 256
 
 
 def default_task(robot: Robot) -> str:
     """The largest task of ``TASKS`` (in its order) that the robot can perform in full, judged by the rank
     of its tool Jacobian at a fixed generic configuration; "position" when none fits."""
-    task = robot.__dict__.get("_default_task")       # kept on the (immutable) robot: the cheapest look-up
-    if task is not None:
-        return task
-    key = (tuple((j.sigma, j.a, j.alpha, j.r, j.theta) for j in robot.joints), robot.q_lower.tobytes(),
-           robot.q_upper.tobytes(), robot.base.tobytes(), robot.tool.tobytes())
-    task = _DEFAULT_TASKS.get(key)
-    if task is None:
-        if len(_DEFAULT_TASKS) >= _DEFAULT_TASKS_SIZE:
-            _DEFAULT_TASKS.clear()
-        task = _DEFAULT_TASKS[key] = _largest_task(robot)
-    robot.__dict__["_default_task"] = task
-    return task
+    return robot.memo("default_task", lambda: _largest_task(robot))
 
 
 def _largest_task(robot: Robot) -> str:
@@ -313,7 +297,7 @@ def analyze(J: np.ndarray) -> JacobianAnalysis:
 
 def manipulability(robot: Robot, q, task: str | None = None) -> float:
     """w(q) = √det(J·Jᵀ) of the tool Jacobian restricted to the task rows."""
-    J = tool_jacobian(robot, forward(robot, check_configuration(robot, q)))
+    _, J = tool_pose_and_jacobian(robot, check_configuration(robot, q))   # called 2n times per gradient
     return analyze(J[list(task_rows(task, robot))]).manipulability
 
 

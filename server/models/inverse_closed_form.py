@@ -48,18 +48,13 @@ def _is(angle: float, value: float) -> bool:
 def recognise(robot: Robot) -> ClosedForm | None:
     """The closed-form family of ``robot`` from its DHM table, or None when there is none (kept on the
     immutable robot after the first call)."""
-    try:
-        return robot.__dict__["_closed_form"]
-    except KeyError:
-        form = robot.__dict__["_closed_form"] = _recognise(robot)
-        return form
+    return robot.memo("closed_form", lambda: _recognise(robot))
 
 
 def _recognise(robot: Robot) -> ClosedForm | None:
     joints = robot.joints
     if all(_is(j.alpha, 0.0) or _is(j.alpha, math.pi) for j in joints):
-        n_rev = sum(1 for j in joints if not j.sigma)
-        n_pri = len(joints) - n_rev
+        n_rev, n_pri = robot.structure.count("R"), robot.structure.count("P")
         flat_prismatic = all(abs(j.theta) < ANGLE_TOL for j in joints if j.sigma)
         if joints[0].sigma == 0 and n_rev in (2, 3) and n_pri <= 1 and flat_prismatic:
             task = {(2, 0): "planar", (3, 0): "planar_pose", (2, 1): "position", (3, 1): "position_yaw"}[(n_rev, n_pri)]
@@ -144,15 +139,11 @@ def _two_link(L1: np.ndarray, L2: np.ndarray, target: np.ndarray, free_first: fl
 def _wrist_constants(robot: Robot) -> tuple[np.ndarray, ...]:
     """The target-independent matrices of ``_solve_wrist`` (kept on the immutable robot): base⁻¹, tool⁻¹,
     A_0⁻¹ = (Rot(x, α_0)·Trans(x, a_0))⁻¹, Rot(x, α_0), Rot(x, α_1), Rot(x, α_2), Rot(x, α_3)ᵀ."""
-    try:
-        return robot.__dict__["_wrist_constants"]
-    except KeyError:
-        j = robot.joints
-        A0_inv = inverse_transform(dhm_transform(j[0].a, j[0].alpha, 0.0, 0.0))
-        constants = (inverse_transform(robot.base), inverse_transform(robot.tool), A0_inv,
-                     rot_x(j[0].alpha), rot_x(j[1].alpha), rot_x(j[2].alpha), rot_x(j[3].alpha).T)
-        robot.__dict__["_wrist_constants"] = constants
-        return constants
+    j = robot.joints
+    return robot.memo("wrist_constants", lambda: (
+        inverse_transform(robot.base), inverse_transform(robot.tool),
+        inverse_transform(dhm_transform(j[0].a, j[0].alpha, 0.0, 0.0)),
+        rot_x(j[0].alpha), rot_x(j[1].alpha), rot_x(j[2].alpha), rot_x(j[3].alpha).T))
 
 
 def _solve_wrist(robot: Robot, T: np.ndarray, free: np.ndarray) -> list[np.ndarray]:

@@ -101,11 +101,7 @@ def _limit_projector(robot: Robot):
     """q ↦ q within the limits: revolute joints whose range spans 2π wrap, the others are clipped; a q
     already within the limits (and, on a wrapping joint, within [q_min, q_min + 2π]) is returned as is.
     Kept on the immutable robot after the first call."""
-    try:
-        return robot.__dict__["_limit_projector"]
-    except KeyError:
-        project = robot.__dict__["_limit_projector"] = _make_limit_projector(robot)
-        return project
+    return robot.memo("limit_projector", lambda: _make_limit_projector(robot))
 
 
 def _make_limit_projector(robot: Robot):

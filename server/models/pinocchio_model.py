@@ -6,8 +6,8 @@ own SE3 products (not with server.models.geometric, so the cross-check stays ind
 transform is folded into the first placement, so the configuration vector q is the same. Body i carries
 the link's inertial parameters (zero where the description has none); the frame "tool" is R_{n+1}.
 
-:func:`engine` keeps one model per Robot (robots are immutable); its ``lock`` serialises the use of
-``data``, which pinocchio does not share between threads.
+:func:`engine` keeps one model per Robot (robots are immutable, see Robot.memo); its ``lock`` serialises
+the use of ``data``, which pinocchio does not share between threads.
 """
 from __future__ import annotations
 
@@ -67,16 +67,6 @@ def build_model(robot: Robot, gravity: np.ndarray | None = None) -> PinocchioRob
     return PinocchioRobot(model, model.createData(), tool_id)
 
 
-_ENGINES_LOCK = threading.Lock()
-
-
 def engine(robot: Robot) -> PinocchioRobot:
-    """The cached pinocchio model of this robot (built once per Robot object). Hold ``.lock`` while
-    using ``.data``."""
-    built = robot.__dict__.get("_pinocchio")  # kept on the (frozen) robot itself: the cheapest look-up
-    if built is None:
-        with _ENGINES_LOCK:
-            built = robot.__dict__.get("_pinocchio")
-            if built is None:
-                built = robot.__dict__["_pinocchio"] = build_model(robot)
-    return built
+    """The pinocchio model of this robot, built once per Robot object. Hold ``.lock`` while using ``.data``."""
+    return robot.memo("pinocchio", lambda: build_model(robot))

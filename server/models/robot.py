@@ -20,7 +20,7 @@ from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import yaml
@@ -103,8 +103,17 @@ class Robot:
     def dof(self) -> int:
         return len(self.joints)
 
+    def memo(self, name: str, build: Callable[[], Any]) -> Any:
+        """A value derived once from this (immutable) robot and kept on it, e.g. its pinocchio model or its
+        closed-form family: ``build()`` runs on the first call only (a race builds twice, one value wins)."""
+        key = "_" + name
+        try:
+            return self.__dict__[key]
+        except KeyError:
+            return self.__dict__.setdefault(key, build())
+
     def __getstate__(self) -> dict[str, Any]:
-        """Pickle the description only, not the caches that modules keep on it (e.g. "_pinocchio")."""
+        """Pickle the description only, not the values kept by :meth:`memo`."""
         return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
 
     @property

@@ -28,13 +28,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from server.models.differential import analyze, default_task, task_rows, tool_jacobian
+from server.models.differential import analyze, default_task, task_rows, tool_pose_and_jacobian
 from server.models.errors import ModelInputError
-from server.models.geometric import forward
 from server.models.inverse_geometric import solve_ik
 from server.models.limits import MAX_IK_SAMPLES
 from server.models.robot import Robot
-from server.models.spatial import axis_angle_to_matrix, check_rotation, matrix_to
+from server.models.spatial import axis_angle_to_matrix, check_rotation, homogeneous, matrix_to
 from server.models.trajectory_joint import sample_times, trapezoid_for_duration, trapezoid_law, trapezoid_times
 
 MAX_VIA_POINTS = 100          # via points of one Cartesian path
@@ -352,9 +351,7 @@ def sample_joint_path(robot: Robot, trajectory: TaskTrajectory, dt: float, q0=No
     ok = np.zeros(len(t), dtype=bool)
     events: list[tuple[int, str, str]] = []
     for k in range(len(t)):
-        T = np.eye(4)
-        T[:3, :3], T[:3, 3] = R[k], P[k]
-        res = solve_ik(robot, T, method=method, q0=q_prev, task=task, restarts=10 if k == 0 else 0)
+        res = solve_ik(robot, homogeneous(R[k], P[k]), method=method, q0=q_prev, task=task, restarts=10 if k == 0 else 0)
         q = np.asarray(res.q, dtype=float)
         at_limit = (q <= lo + LIMIT_MARGIN) | (q >= hi - LIMIT_MARGIN)
         if res.converged:
@@ -366,7 +363,7 @@ def sample_joint_path(robot: Robot, trajectory: TaskTrajectory, dt: float, q0=No
             events.append((k, "joint limit", f"{where}: {res.reason}"))
         else:
             events.append((k, "out of reach", res.reason))
-        kappa = analyze(tool_jacobian(robot, forward(robot, q))[rows]).condition_number
+        kappa = analyze(tool_pose_and_jacobian(robot, q)[1][rows]).condition_number
         if res.converged and (kappa == 0.0 or kappa > NEAR_SINGULAR_KAPPA):
             events.append((k, "near singularity", f"condition number κ = {kappa:.3g} of the Jacobian"
                            if kappa else "the Jacobian has rank 0"))

@@ -309,19 +309,20 @@ def robot_to_urdf(robot: Robot) -> str:
     at q = 0 and axis z; simple link geometry; the links' inertial parameters; a fixed base and tool."""
     radius = 0.02
     joints = robot.joints
-    segments = [dhm_transform(nxt.a, nxt.alpha, nxt.r, nxt.theta)[:3, 3] for nxt in joints[1:]] + [robot.tool[:3, 3]]
+    origins = [dhm_transform(j.a, j.alpha, j.r, j.theta) for j in joints]  # T_{i-1,i} at q = 0
+    segments = [T[:3, 3] for T in origins[1:]] + [robot.tool[:3, 3]]
     lines = ['<?xml version="1.0"?>', f'<robot name="{escape(robot.name)}">', '  <link name="world"/>',
              _link_xml("base_link", None, None, radius)]
     lines.append(f'  <joint name="base_joint" type="fixed"><parent link="world"/><child link="base_link"/>'
                  f"<origin {_xyz_rpy(robot.base)}/></joint>")
-    for i, (joint, segment) in enumerate(zip(joints, segments), start=1):
+    for i, (joint, origin, segment) in enumerate(zip(joints, origins, segments), start=1):
         lines.append(_link_xml(f"link_{i}", joint, segment, radius))
         kind = "prismatic" if joint.is_prismatic else "revolute"
         parent = "base_link" if i == 1 else f"link_{i - 1}"
         lower, upper = robot.q_lower[i - 1], robot.q_upper[i - 1]
         lines.append(
             f'  <joint name="{escape(joint.name or f"q{i}")}" type="{kind}"><parent link="{parent}"/>'
-            f'<child link="link_{i}"/><origin {_xyz_rpy(dhm_transform(joint.a, joint.alpha, joint.r, joint.theta))}/>'
+            f'<child link="link_{i}"/><origin {_xyz_rpy(origin)}/>'
             f'<axis xyz="0 0 1"/><limit lower="{lower:.12g}" upper="{upper:.12g}" effort="100" '
             f'velocity="{robot.qd_max[i - 1]:.12g}"/>'
             f'<dynamics damping="{joint.fv:.12g}" friction="{joint.fs:.12g}"/></joint>')

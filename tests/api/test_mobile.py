@@ -90,6 +90,7 @@ def test_simulate_controllers_converge(client, controller):
     assert r.status_code == 200, r.text
     body = r.json()
     assert body["converged"] is True
+    assert body["tolerance"]
     for name, tol in body["tolerance"].items():
         assert abs(body["errors"][name][-1]) <= tol
     assert body["reference"]["path"]

@@ -71,7 +71,7 @@ def test_joint_defaults_to_the_robot_limits(client):
     (dict(q0=[0, 0], qf=[1, 1], kv=[1, 1, 1], ka=1), "kv", "one per axis"),
     (dict(q0=[0, 0], qf=[1, 1], ka=1), "kv", "required"),
     (dict(q0=[0], qf=[1], kv=1, ka=1, dt=1e-9), "dt", "samples"),
-    (dict(q0=[0], qf=[1], kv=1, ka=1, profile="septic"), "profile", ""),
+    (dict(q0=[0], qf=[1], kv=1, ka=1, profile="septic"), "profile", "trapezoid"),
     (dict(robot="planar_2r", q0=[0, 0, 0], qf=[1, 1, 1]), "q0", "expected 2"),
 ])
 def test_joint_bad_input_is_422_with_the_reason(client, body, loc_end, words):
@@ -150,7 +150,7 @@ def test_cartesian_out_of_reach_is_reported_not_an_error(client):
     body = r.json()
     assert body["reachable"] is False
     kinds = {i["kind"] for i in body["issues"]}
-    assert "out of reach" in kinds or "joint limit" in kinds
+    assert "out of reach" in kinds
     assert not body["converged"][-1] and body["converged"][0]
     assert all(np.isfinite(np.array(body["q"])).ravel())
 

@@ -440,6 +440,7 @@ def test_extreme_magnitudes_give_finite_laws_or_a_named_refusal():
     """Every combination of tiny and huge D, K_v, K_a either samples to finite numbers or is refused naming
     qf / kv / ka (no ZeroDivisionError, no inf or NaN in the answer)."""
     mags = (1e-320, 1e-300, 1e-10, 1.0, 1e10, 1e300, 1.7e308)
+    accepted = set()
     for d in mags:
         for kv in mags:
             for ka in mags:
@@ -452,3 +453,5 @@ def test_extreme_magnitudes_give_finite_laws_or_a_named_refusal():
                     s = tr.sample(tr.tf / 20)
                     assert all(np.isfinite(x).all() for x in (s.t, s.q, s.qd, s.qdd)), (d, kv, ka, profile)
                     assert all(math.isfinite(a.lam) and math.isfinite(a.gamma) for a in tr.axes)
+                    accepted.add((d, kv, ka))
+    assert (1.0, 1.0, 1.0) in accepted and (1e10, 1e-10, 1.0) in accepted   # the checks are not refusing everything
