@@ -30,7 +30,8 @@ import numpy as np
 
 from server.models.differential import analyze, default_task, task_rows, tool_pose_and_jacobian
 from server.models.errors import ModelInputError
-from server.models.inverse_geometric import solve_ik
+from server.models.geometric import check_configuration, tool_transform
+from server.models.inverse_geometric import solve_ik, target_from_matrix, target_from_pose
 from server.models.limits import MAX_IK_SAMPLES
 from server.models.robot import Robot
 from server.models.spatial import axis_angle_to_matrix, check_rotation, homogeneous, matrix_to
@@ -255,6 +256,31 @@ class TaskTrajectory:
         if self.orientation.angle:
             times |= {self.orientation.tau, self.orientation.tf - self.orientation.tau}
         return sorted(times)
+
+
+def path_pose(robot: Robot, name: str, q=None, T=None, position=None, orientation=None,
+              R_default: np.ndarray | None = None) -> np.ndarray:
+    """The world → tool frame a Cartesian path starts or ends at (4, 4), given by a configuration ``q``, a
+    homogeneous ``T``, or a ``position`` (m) with an ``orientation`` (representation, value) — ``R_default``
+    when none is given. Checked like an IK target; errors name ``name.q`` / ``name.T`` / ``name.position`` /
+    ``name.orientation.…``."""
+    if q is not None:
+        return tool_transform(robot, check_configuration(robot, q, f"{name}.q"))
+    if T is not None:
+        return target_from_matrix(T, f"{name}.T").T
+    if orientation is None:
+        return homogeneous(R_default if R_default is not None else np.eye(3),
+                           target_from_pose(position, field=name).T[:3, 3])
+    return target_from_pose(position, *orientation, field=name).T
+
+
+def initial_configuration(robot: Robot, q0=None, start_q=None) -> np.ndarray:
+    """The configuration the path's first IK solve starts from: ``q0``, else the start's q, else q_home."""
+    if q0 is not None:
+        return check_configuration(robot, q0, "q0")
+    if start_q is not None:
+        return check_configuration(robot, start_q, "start.q")
+    return robot.q_home()
 
 
 def task_trajectory(T_start, T_goal, via=(), vmax: float = 0.1, amax: float = 0.5, wmax: float = 1.0,

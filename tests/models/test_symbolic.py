@@ -93,6 +93,7 @@ def test_prrrrp_reproduces_the_course_intermediate_variables():
     expected_X = [S.c2 * (S.D7 + S.s34 * S.r7), S.s2 * (S.D7 + S.s34 * S.r7), S.D8 + S.q1 - S.c34 * S.r7,
                   S.c2 * S.D5 + S.s2 * S.s5, S.s2 * S.D5 - S.c2 * S.s5, S.D6,
                   S.c2 * S.s34, S.s2 * S.s34, -S.c34]
+    assert len(d.X) == len(expected_X)
     for got, expected in zip(d.X, expected_X):
         assert sp.expand(got - expected) == 0, got
     abbreviations = {str(k): v for k, v in d.abbreviations()}

@@ -5,19 +5,20 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, field_validator, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat, Representation, RobotRef, Vec3
 from server.models.errors import ModelInputError
-from server.models.geometric import check_configuration, tool_transform
+from server.models.geometric import tool_transform
 from server.models.inverse_geometric import METHODS
 from server.models.limits import MAX_IK_SAMPLES, MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 from server.models.robot import Robot
-from server.models.spatial import check_rotation, homogeneous, matrix_to, to_matrix
-from server.models.trajectory_cartesian import MAX_VIA_POINTS, sample_joint_path, task_trajectory
+from server.models.spatial import matrix_to
+from server.models.trajectory_cartesian import (MAX_VIA_POINTS, initial_configuration, path_pose, sample_joint_path,
+                                                task_trajectory)
 from server.models.trajectory_joint import default_step, joint_trajectory
 
 router = APIRouter(prefix="/v1/trajectories", tags=["trajectories"], route_class=OrjsonRoute)
@@ -135,20 +136,6 @@ class PoseIn(BaseModel):
     position: Vec3 | None = Field(None, description="tool point, m")
     orientation: OrientationIn | None = None
 
-    @field_validator("T")
-    @classmethod
-    def _homogeneous(cls, T: list[list[float]] | None) -> list[list[float]] | None:
-        """T is a homogeneous transform: R ∈ SO(3) and the last row [0, 0, 0, 1] (errors at loc …T)."""
-        if T is None:
-            return T
-        if max(abs(v - e) for v, e in zip(T[3], (0.0, 0.0, 0.0, 1.0))) > 1e-9:
-            raise ValueError("the last row of a homogeneous matrix is [0, 0, 0, 1]")
-        try:
-            check_rotation(np.array(T, dtype=float)[:3, :3], "T")
-        except ModelInputError as exc:
-            raise ValueError(f"its rotation block: {exc.reason}") from None
-        return T
-
     @model_validator(mode="after")
     def _one_kind(self) -> "PoseIn":
         given = [k for k in ("q", "T", "position") if getattr(self, k) is not None]
@@ -215,17 +202,8 @@ class CartesianTrajectoryOut(BaseModel):
 
 
 def _pose(robot: Robot, pose: PoseIn, name: str, R_default: np.ndarray) -> np.ndarray:
-    if pose.q is not None:
-        return tool_transform(robot, check_configuration(robot, pose.q, f"{name}.q"))
-    if pose.T is not None:
-        return np.array(pose.T, dtype=float)
-    if pose.orientation is None:
-        return homogeneous(R_default, pose.position)
-    try:
-        R = to_matrix(pose.orientation.representation, pose.orientation.value)
-    except ModelInputError as exc:
-        raise ModelInputError(f"{name}.orientation.{exc.field}", exc.reason) from exc
-    return homogeneous(R, pose.position)
+    orientation = None if pose.orientation is None else (pose.orientation.representation, pose.orientation.value)
+    return path_pose(robot, name, pose.q, pose.T, pose.position, orientation, R_default)
 
 
 @router.post("/cartesian", response_model=CartesianTrajectoryOut)
@@ -233,12 +211,7 @@ def cartesian(req: CartesianTrajectoryIn) -> NumpyJSONResponse:
     """Task-space motion of the tool, sampled and converted to joint values; unreachable samples, joint
     limits, singularities and joint-speed jumps are reported in ``issues`` (200 with ``reachable: false``)."""
     robot = resolve_robot(req.robot)
-    if req.q0 is not None:
-        q0 = check_configuration(robot, req.q0, "q0")
-    elif req.start.q is not None:
-        q0 = check_configuration(robot, req.start.q, "start.q")
-    else:
-        q0 = robot.q_home()
+    q0 = initial_configuration(robot, req.q0, req.start.q)
     T_start = _pose(robot, req.start, "start", tool_transform(robot, q0)[:3, :3])
     T_goal = _pose(robot, req.goal, "goal", T_start[:3, :3])
     traj = task_trajectory(T_start, T_goal, req.via, req.vmax, req.amax, req.wmax, req.wdmax, req.blend_distance,

@@ -19,7 +19,8 @@ from server.models.differential import TASKS, default_task
 from server.models.robot import Robot
 from server.models.symbolic import render
 from server.models.symbolic.bounds import require_size
-from server.models.symbolic.table import SymbolicRobot, symbolic_robot
+from server.models.symbolic.table import (SymbolicRobot, frames, inverse_transform, point_columns,
+                                          symbolic_robot)
 
 ROW_NAMES = ("v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z")
 
@@ -119,17 +120,8 @@ def _jacobian_in_frame(table: SymbolicRobot, robot: Robot, k: int) -> sp.Matrix:
     back = sp.eye(4)                                  # T_{j,k}
     for j in range(k - 1, -1, -1):
         back = (Ts[j] * back).applyfunc(notation.regroup)
-        R, p = back[:3, :3].T, -back[:3, :3].T * back[:3, 3]
-        rel[j] = sp.Matrix(sp.BlockMatrix([[R, p], [sp.zeros(1, 3), sp.ones(1, 1)]])).applyfunc(notation.regroup)
-    J = sp.zeros(6, n)
-    point = rel[n][:3, 3]
-    for j, joint in enumerate(robot.joints, start=1):
-        z, o = rel[j][:3, 2], rel[j][:3, 3]
-        if joint.is_prismatic:
-            J[:3, j - 1] = z
-        else:
-            J[:3, j - 1] = z.cross(point - o)
-            J[3:, j - 1] = z
+        rel[j] = inverse_transform(back).applyfunc(notation.regroup)
+    J = point_columns([rel[j] for j in range(1, n + 1)], robot.joints, rel[n][:3, 3])
     return J.applyfunc(notation.regroup)
 
 
@@ -139,24 +131,15 @@ def jacobian_derivation(robot: Robot, symbols: Sequence[str] = (), determinant: 
     require_size("jacobian", robot)
     table = symbolic_robot(robot, symbols)
     notation = table.notation
-    frames, T = [], sp.eye(4)
-    for Ti in table.transforms:
-        T = (T * Ti).applyfunc(notation.regroup)
-        frames.append(T)
+    chain = frames(table)
+    T = chain[-1] if chain else sp.eye(4)
     p = (T * table.tool)[:3, 3].applyfunc(notation.regroup)
-    n = len(frames)
-    J = sp.zeros(6, n)
-    for j, (F, joint) in enumerate(zip(frames, robot.joints)):
-        z = F[:3, 2]
-        if joint.is_prismatic:
-            J[:3, j] = z
-        else:
-            J[:3, j] = z.cross(p - F[:3, 3])
-            J[3:, j] = z
+    n = len(chain)
+    J = point_columns(chain, robot.joints, p)
     J = J.applyfunc(lambda e: sp.factor_terms(notation.regroup(e)))
     task = default_task(robot)
     rows = TASKS[task]
-    derivation = JacobianDerivation(table, frames, J, task, rows, len(rows) == n)
+    derivation = JacobianDerivation(table, chain, J, task, rows, len(rows) == n)
     return add_determinant(derivation, robot) if determinant else derivation
 
 

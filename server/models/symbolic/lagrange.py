@@ -19,7 +19,7 @@ import sympy as sp
 from server.models.robot import Robot
 from server.models.symbolic import render
 from server.models.symbolic.bounds import require_size
-from server.models.symbolic.table import SymbolicRobot, exact, symbolic_robot
+from server.models.symbolic.table import SymbolicRobot, exact, frames, point_columns, symbolic_robot
 
 
 @dataclass
@@ -84,10 +84,7 @@ def dynamics_derivation(robot: Robot, symbols: Sequence[str] = ()) -> DynamicsDe
     n = robot.dof
     q = nt.q
     qd = tuple(sp.Symbol(f"qdot_{i}", real=True) for i in range(1, n + 1))
-    frames, T = [], sp.eye(4)
-    for Ti in table.transforms:
-        T = (T * Ti).applyfunc(nt.regroup)
-        frames.append(T)
+    chain = frames(table)
     down = sp.Matrix([exact(v) for v in table.base_rotation.T @ [0.0, 0.0, -1.0]])
     g0 = table.gravity * down
     A, V = sp.zeros(n, n), sp.Integer(0)
@@ -95,16 +92,10 @@ def dynamics_derivation(robot: Robot, symbols: Sequence[str] = ()) -> DynamicsDe
         if body is None:
             continue
         mass, com, inertia = body
-        R, O = frames[i][:3, :3], frames[i][:3, 3]
+        R, O = chain[i][:3, :3], chain[i][:3, 3]
         G = (O + R * com).applyfunc(nt.regroup)
-        Jv, Jw = sp.zeros(3, n), sp.zeros(3, n)
-        for j in range(i + 1):
-            z = frames[j][:3, 2]
-            if robot.joints[j].is_prismatic:
-                Jv[:, j] = z
-            else:
-                Jv[:, j] = z.cross(G - frames[j][:3, 3])
-                Jw[:, j] = z
+        J = point_columns(chain[:i + 1], robot.joints[:i + 1], G, n)
+        Jv, Jw = J[:3, :], J[3:, :]
         I0 = R * inertia * R.T
         A += mass * Jv.T * Jv + Jw.T * I0 * Jw
         V += -mass * (g0.T * G)[0, 0]

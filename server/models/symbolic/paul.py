@@ -29,7 +29,7 @@ from server.models.robot import Robot
 from server.models.symbolic import render
 from server.models.symbolic.bounds import require_size
 from server.models.symbolic.notation import Notation
-from server.models.symbolic.table import SymbolicRobot, symbolic_robot
+from server.models.symbolic.table import SymbolicRobot, inverse_transform, symbolic_robot
 
 FORMS = {
     "linear": "X·q_j = Y",
@@ -51,15 +51,6 @@ def target_matrix() -> sp.Matrix:
     for axis in "xyz":
         rows.append([sp.Symbol(f"{col}_{axis}", real=True) for col in "xyzp"])
     return sp.Matrix(rows + [[0, 0, 0, 1]])
-
-
-def inverse_transform(T: sp.Matrix) -> sp.Matrix:
-    """T⁻¹ = [Rᵀ, −Rᵀ·p; 0, 1]."""
-    R, p = T[:3, :3].T, T[:3, 3]
-    out = sp.eye(4)
-    out[:3, :3] = R
-    out[:3, 3] = -R * p
-    return out
 
 
 @dataclass

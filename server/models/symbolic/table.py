@@ -91,6 +91,38 @@ def dhm_matrix(ct: sp.Expr, st: sp.Expr, ca: sp.Expr, sa: sp.Expr, a: sp.Expr, r
     ])
 
 
+def inverse_transform(T: sp.Matrix) -> sp.Matrix:
+    """T⁻¹ = [Rᵀ, −Rᵀ·p; 0, 1]."""
+    R, p = T[:3, :3].T, T[:3, 3]
+    out = sp.eye(4)
+    out[:3, :3] = R
+    out[:3, 3] = -R * p
+    return out
+
+
+def frames(table: "SymbolicRobot") -> list[sp.Matrix]:
+    """T_{0,i}, i = 1…n: the running product of the table's transforms, regrouped at every step."""
+    out, T = [], sp.eye(4)
+    for Ti in table.transforms:
+        T = (T * Ti).applyfunc(table.notation.regroup)
+        out.append(T)
+    return out
+
+
+def point_columns(frames: Sequence[sp.Matrix], joints: Sequence, point: sp.Matrix, n: int | None = None) -> sp.Matrix:
+    """The 6×n geometric Jacobian [v; ω] of ``point``: column j from frame j (z_j, O_j) and joint j,
+    revolute [z_j × (point − O_j); z_j], prismatic [z_j; 0]; columns past ``len(frames)`` are zero."""
+    J = sp.zeros(6, len(frames) if n is None else n)
+    for j, (F, joint) in enumerate(zip(frames, joints)):
+        z = F[:3, 2]
+        if joint.is_prismatic:
+            J[:3, j] = z
+        else:
+            J[:3, j] = z.cross(point - F[:3, 3])
+            J[3:, j] = z
+    return J
+
+
 def _check_names(robot: Robot, names: Sequence[str]) -> None:
     n = robot.dof
     for k, name in enumerate(names):
