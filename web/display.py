@@ -6,6 +6,7 @@ Panels show model results with ``gui.add_html(matrix_html(...))`` and update the
 from __future__ import annotations
 
 import html
+import math
 from typing import Sequence
 
 import numpy as np
@@ -18,6 +19,16 @@ def number(x: float, digits: int = 4) -> str:
     """x with a fixed number of decimals; -0 printed as 0."""
     text = f"{float(x):.{digits}f}"
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
+def to_display(value: float, angle: bool) -> float:
+    """A model value (rad or m) → the GUI's unit (° or m), rounded off float noise (30° not 29.999…)."""
+    return round(math.degrees(value), 6) if angle else round(value, 9)
+
+
+def from_display(value: float, angle: bool) -> float:
+    """A GUI value (° or m) → the model's unit (rad or m)."""
+    return math.radians(value) if angle else value
 
 
 def matrix_html(

@@ -38,6 +38,17 @@ def pose(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return matrix_to_quaternion(T[:3, :3]).value, np.asarray(T[:3, 3], dtype=float)
 
 
+def segments(points: np.ndarray, z: float = 0.0) -> np.ndarray:
+    """The consecutive segments of a polyline, (k-1, 2, 3) float32 for viser's ``add_line_segments``; points
+    (k, 3), or (k, 2) on the plane at height z. Fewer than two points give no segment, (0, 2, 3)."""
+    P = np.asarray(points, dtype=float)
+    if P.ndim == 2 and P.shape[1] == 2:
+        P = np.column_stack([P, np.full(len(P), z)])
+    if len(P) < 2:
+        return np.zeros((0, 2, 3), dtype=np.float32)
+    return np.stack([P[:-1], P[1:]], axis=1).astype(np.float32)
+
+
 def characteristic_length(robot: Robot) -> float:
     """A length (m) of the order of the robot's reach: Σ|a_{i-1}| + |r_i| (+ half the prismatic strokes) + tool."""
     length = float(np.linalg.norm(robot.tool[:3, 3]))

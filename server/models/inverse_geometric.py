@@ -43,6 +43,8 @@ from server.models.robot import Robot
 from server.models.spatial import check_rotation, homogeneous, to_matrix
 
 METHODS = ("analytic", "newton", "gradient", "pinv", "dls")
+#: The method used when none is named and the robot has no closed form for the task.
+DEFAULT_NUMERIC = "dls"
 #: Default iterations per attempt of each numeric method.
 DEFAULT_ITERATIONS = {"newton": 60, "gradient": 2000, "pinv": 60, "dls": 100}
 #: Levenberg–Marquardt damping λ_k = LM_GAIN·‖e‖² + LM_DAMPING (m², rad²): strong far from the target,
@@ -376,7 +378,7 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
     task_rows(task)
     q0 = robot.q_home() if q0 is None else check_configuration(robot, q0, "q0")
     if method is None:
-        method = "analytic" if has_closed_form(robot, task) else "dls"
+        method = "analytic" if has_closed_form(robot, task) else DEFAULT_NUMERIC
     if method not in METHODS:
         raise ModelInputError("method", f"unknown method {method!r}; known: " + ", ".join(METHODS))
     if not (math.isfinite(tolerance) and tolerance > 0):

@@ -11,13 +11,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import viser
-import viser.transforms as vtf
 
-from server.models import differential
+from server.models import differential, spatial
 from server.models.errors import ModelInputError
 from web.display import matrix_html, note_html
 from web.i18n import t
-from web.scene import characteristic_length
+from web.scene import characteristic_length, pose
 
 if TYPE_CHECKING:
     from web.session import LabSession
@@ -58,15 +57,15 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         torques = gui.add_html("")
 
     def draw(name: str, ell: differential.Ellipsoid, scale: float, color, visible: bool) -> None:
-        wxyz = vtf.SO3.from_matrix(_rotation_of_axes(ell.axes)).wxyz
+        wxyz, center = pose(spatial.homogeneous(_rotation_of_axes(ell.axes), ell.center))
         radii = tuple(float(max(r * scale, MIN_DRAWN)) for r in ell.radii)
         handle = handles.get(name)
         if handle is None:
             handle = scene.add_icosphere(f"/{KEY}/{name}", radius=1.0, color=color, subdivisions=3, opacity=0.45,
-                                         scale=radii, wxyz=wxyz, position=ell.center)
+                                         scale=radii, wxyz=wxyz, position=center)
             handles[name] = handle
         else:
-            handle.scale, handle.wxyz, handle.position = radii, wxyz, ell.center
+            handle.scale, handle.wxyz, handle.position = radii, wxyz, center
         handle.visible = visible
 
     def update(s: LabSession) -> None:

@@ -17,14 +17,15 @@ import viser
 
 from server.models import dynamics
 from server.models.errors import ModelInputError
-from web.display import matrix_html, note_html
+from web.display import from_display, matrix_html, note_html, to_display
 from web.i18n import t
-from web.panels.geometric import from_display, slider_label, to_display
+from web.panels.geometric import slider_label
 
 if TYPE_CHECKING:
     from web.session import LabSession
 
-G0 = 9.81
+#: |g₀| (m/s²): the magnitude of the model's default gravity.
+G0 = float(np.linalg.norm(dynamics.DEFAULT_GRAVITY))
 #: Gravity directions offered (world axes), m/s².
 GRAVITY_DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "−z": (0.0, 0.0, -G0), "−y": (0.0, -G0, 0.0), "−x": (-G0, 0.0, 0.0),
@@ -103,10 +104,10 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             for i, (joint, lower, upper, value) in enumerate(
                     zip(s.robot.joints, s.robot.q_lower, s.robot.q_upper, s.q), start=1):
                 prismatic = joint.is_prismatic
-                low, high = to_display(lower, prismatic), to_display(upper, prismatic)
+                low, high = to_display(lower, not prismatic), to_display(upper, not prismatic)
                 slider = gui.add_slider(slider_label(i, prismatic), min=low, max=high,
                                         step=(high - low) / 720 if prismatic else 0.5,
-                                        initial_value=float(np.clip(to_display(value, prismatic), low, high)))
+                                        initial_value=float(np.clip(to_display(value, not prismatic), low, high)))
                 slider.on_update(lambda _, index=i - 1, p=prismatic: on_slider(index, p))
                 rate = gui.add_vector2(rate_label(i, prismatic), (0.0, 0.0), step=0.01)
                 rate.on_update(lambda _: refresh(session))
@@ -234,8 +235,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             every = max(1, len(sim.t) // 1000)
             q_plot, e_plot = state["plots"]
             q_plot.data = (sim.t[::every], *sim.q[::every].T)
-            e_plot.data = (sim.t[::every], sim.energy[::every], sim.kinetic[::every],
-                           sim.energy[::every] - sim.kinetic[::every])
+            e_plot.data = (sim.t[::every], sim.energy[::every], sim.kinetic[::every], sim.potential[::every])
             q_plot.visible = e_plot.visible = True
             robot = session.robot
         threading.Thread(target=replay, args=(session, robot, sim, stop), daemon=True).start()
@@ -258,12 +258,12 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             if index >= len(sliders) or len(sliders) != session.robot.dof:
                 return
             q = session.q.copy()
-            q[index] = from_display(sliders[index].value, prismatic)
+            q[index] = from_display(sliders[index].value, not prismatic)
             session.set_q(q)
 
     def sync_sliders(s: LabSession) -> None:
         for slider, joint, value in zip(state["sliders"], s.robot.joints, s.q):
-            shown = to_display(value, joint.is_prismatic)
+            shown = to_display(value, not joint.is_prismatic)
             if abs(slider.value - shown) > 1e-9:
                 slider.value = shown
 

@@ -13,7 +13,7 @@ import numpy as np
 import viser
 
 from server.models import geometric, spatial
-from web.display import matrix_html, note_html
+from web.display import from_display, matrix_html, note_html, to_display
 from web.i18n import t
 from web.scene import frame_name
 
@@ -28,16 +28,6 @@ _SLIDER_STEPS = 720  # slider resolution over the prismatic range
 def slider_label(i: int, prismatic: bool) -> str:
     """Label of the slider of joint i (1-based): "q1 (°)" or "q3 (m)"."""
     return f"q{i} ({'m' if prismatic else '°'})"
-
-
-def to_display(value: float, prismatic: bool) -> float:
-    """q_i in SI (rad or m) → the slider's unit (° or m), rounded off float noise (30° not 29.999…)."""
-    return round(value, 9) if prismatic else round(math.degrees(value), 6)
-
-
-def from_display(value: float, prismatic: bool) -> float:
-    """Slider's unit (° or m) → q_i in SI (rad or m)."""
-    return value if prismatic else math.radians(value)
 
 
 def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
@@ -70,12 +60,12 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
                 zip(s.robot.joints, s.robot.q_lower, s.robot.q_upper, s.q), start=1
             ):
                 prismatic = joint.is_prismatic
-                low, high = to_display(lower, prismatic), to_display(upper, prismatic)
+                low, high = to_display(lower, not prismatic), to_display(upper, not prismatic)
                 step = (high - low) / _SLIDER_STEPS if prismatic else 0.5
                 digits = 3 if prismatic else 0
                 slider = gui.add_slider(
                     slider_label(i, prismatic), min=low, max=high, step=step,
-                    initial_value=float(np.clip(to_display(value, prismatic), low, high)),
+                    initial_value=float(np.clip(to_display(value, not prismatic), low, high)),
                     marks=((low, f"{low:.{digits}f}"), (high, f"{high:.{digits}f}")),
                 )
                 slider.on_update(lambda _, index=i - 1, p=prismatic: on_slider(index, p))
@@ -89,17 +79,17 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             sliders = state["sliders"]
             if index >= len(sliders) or len(sliders) != session.robot.dof:
                 return
-            if abs(sliders[index].value - to_display(session.q[index], prismatic)) <= 1e-6:
+            if abs(sliders[index].value - to_display(session.q[index], not prismatic)) <= 1e-6:
                 return
             q = session.q.copy()
-            q[index] = from_display(sliders[index].value, prismatic)
+            q[index] = from_display(sliders[index].value, not prismatic)
             session.set_q(q)
 
     def sync_sliders(s: LabSession) -> None:
         state["syncing"] = True
         try:
             for slider, joint, value in zip(state["sliders"], s.robot.joints, s.q):
-                shown = to_display(value, joint.is_prismatic)
+                shown = to_display(value, not joint.is_prismatic)
                 if abs(slider.value - shown) > 1e-6:
                     slider.value = shown
         finally:

@@ -11,9 +11,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import viser
-import viser.transforms as vtf
 
-from server.models import geometric, inverse_geometric
+from server.models import geometric, inverse_geometric, spatial
 from server.models.errors import ModelInputError
 from web.display import matrix_html, note_html
 from web.i18n import t
@@ -27,11 +26,14 @@ KEY = "inverse"
 DRAG_RESTARTS = 0
 #: Restarts of a solve asked with the "Solve" button.
 SOLVE_RESTARTS = 20
+#: The numeric method preselected (``solve_ik``'s own choice without a closed form).
 
 
 def _methods(session: LabSession) -> tuple[str, ...]:
-    numeric = ("dls", "newton", "pinv", "gradient")
-    return ("analytic", *numeric) if inverse_geometric.has_closed_form(session.robot) else numeric
+    """``inverse_geometric.METHODS`` offered for the robot: "analytic" first when it has a closed form, else
+    the numeric methods with the model's default (inverse_geometric.DEFAULT_NUMERIC) first."""
+    numeric = sorted((m for m in inverse_geometric.METHODS if m != "analytic"), key=lambda m: m != inverse_geometric.DEFAULT_NUMERIC)
+    return ("analytic", *numeric) if inverse_geometric.has_closed_form(session.robot) else tuple(numeric)
 
 
 def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
@@ -67,10 +69,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
 
     def gizmo_T() -> np.ndarray:
         gizmo = state["gizmo"]
-        T = np.eye(4)
-        T[:3, :3] = vtf.SO3(np.asarray(gizmo.wxyz)).as_matrix()
-        T[:3, 3] = gizmo.position
-        return T
+        return spatial.homogeneous(spatial.quaternion_to_matrix(gizmo.wxyz), gizmo.position)
 
     def show_status(s: LabSession, result: inverse_geometric.IKResult) -> None:
         lines = []

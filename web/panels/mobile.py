@@ -20,11 +20,13 @@ import numpy as np
 import viser
 
 from server.models.errors import ModelInputError
-from server.models.mobile import (Car, Circle, Unicycle, Vehicle, controllability, make_vehicle, simulate,
-                                  simulate_spec, steerable_wheel_commands)
-from server.models.spatial import matrix_to, rot_z
+from server.models.mobile import (Car, Circle, Unicycle, Vehicle, check_state, controllability, make_vehicle,
+                                  simulate, simulate_spec, steerable_wheel_commands)
+from server.models.spatial import homogeneous, rot_x, rot_z
 from web.display import matrix_html, note_html
 from web.i18n import t
+from web.inputs import numbers, points as parse_points
+from web.scene import pose, segments
 
 if TYPE_CHECKING:
     from web.session import LabSession
@@ -63,33 +65,9 @@ class MobileView:
     hidden: dict = field(default_factory=dict)           # other layers' visibility, set aside while shown
 
 
-def _numbers(text: str, n: int | tuple[int, ...], field_name: str) -> list[float]:
-    """Comma-separated numbers: exactly n (or one of the counts in n)."""
-    try:
-        values = [float(x) for x in text.replace(";", ",").split(",") if x.strip()]
-    except ValueError:
-        raise ModelInputError(field_name, "type numbers separated by commas") from None
-    counts = (n,) if isinstance(n, int) else n
-    if len(values) not in counts or not all(math.isfinite(v) for v in values):
-        raise ModelInputError(field_name, f"expected {' or '.join(map(str, counts))} finite numbers")
-    return values
-
-
-def _points(text: str) -> list[list[float]]:
-    """Waypoints "x, y; x, y; …" (m)."""
-    rows = [r for r in text.split(";") if r.strip()]
-    return [_numbers(r, 2, "waypoints") for r in rows]
-
-
 def _yaw(theta: float) -> tuple[float, float, float, float]:
-    """viser's wxyz of the rotation by θ (rad) about z: the quaternion [η, ε_x, ε_y, ε_z] of rot_z(θ)."""
-    return tuple(float(c) for c in matrix_to("quaternion", rot_z(theta)).value)
-
-
-def _segments(points: np.ndarray) -> np.ndarray:
-    """Consecutive segments of a polyline on the ground, (k-1, 2, 3) float32."""
-    P = np.column_stack([points[:, 0], points[:, 1], np.full(len(points), Z)])
-    return np.stack([P[:-1], P[1:]], axis=1).astype(np.float32)
+    """viser's wxyz of the rotation by θ (rad) about z (``web.scene.pose`` of rot_z(θ))."""
+    return tuple(float(c) for c in pose(homogeneous(rot_z(theta)))[0])
 
 
 def _decimate(n: int, limit: int) -> np.ndarray:
@@ -102,7 +80,7 @@ class VehicleDrawing:
     def __init__(self, scene: viser.SceneApi, vehicle: Vehicle) -> None:
         self.scene, self.vehicle = scene, vehicle
         self.root = scene.add_frame("/mobile/robot", show_axes=False)
-        axle = (math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0)      # cylinder z axis → wheel axle y
+        axle = tuple(pose(homogeneous(rot_x(math.pi / 2)))[0])              # cylinder z axis → wheel axle y
         if isinstance(vehicle, Unicycle):
             r, l = vehicle.r, vehicle.l
             scene.add_box("/mobile/robot/body", color=BODY_COLOR, dimensions=(2.2 * l, 1.6 * l, 1.2 * r),
@@ -129,7 +107,7 @@ class VehicleDrawing:
                                    color=WHEEL_COLOR, wxyz=axle, position=(0.0, 0.0, r))
             R = vehicle.r_min           # the two tightest circles of the rear-axle midpoint, tangent at C
             for s, y in (("right", -R), ("left", R)):
-                scene.add_line_segments(f"/mobile/robot/rmin_{s}", _segments(Circle((0.0, y), R).sample(96))[::2],
+                scene.add_line_segments(f"/mobile/robot/rmin_{s}", segments(Circle((0.0, y), R).sample(96), Z)[::2],
                                         RMIN_COLOR, thickness=0.01 * L)
             length = 1.3 * L
         arrow = np.array([[[0.0, 0.0, Z * 2], [length, 0.0, Z * 2]]], dtype=np.float32)
@@ -274,8 +252,8 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         return make_vehicle("car", params)
 
     def x0_from_widgets(vehicle: Vehicle) -> np.ndarray:
-        values = _numbers(x0_in.value, (3, 4) if isinstance(vehicle, Car) else 3, "x0")
-        X = np.array(values[:2] + [math.radians(a) for a in values[2:]])
+        values = numbers(x0_in.value, (3, 4) if isinstance(vehicle, Car) else 3, "x0")
+        X = np.array([*values[:2], *(math.radians(a) for a in values[2:])])
         if isinstance(vehicle, Car) and len(X) == 3:
             X = np.append(X, 0.0)
         return X
@@ -309,12 +287,9 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         """Take the vehicle and x0 from the widgets; False (reason shown) if refused."""
         try:
             vehicle = vehicle_from_widgets()
-            X = x0_from_widgets(vehicle)
+            X = check_state(vehicle, x0_from_widgets(vehicle), "x0")
         except ModelInputError as exc:
             refused(exc)
-            return False
-        if isinstance(vehicle, Car) and abs(X[3]) > vehicle.phi_max:
-            refused(ModelInputError("x0", "|φ| exceeds φ_max"))
             return False
         view.vehicle, view.X = vehicle, X
         redraw_vehicle()
@@ -362,7 +337,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         handles = []
         size = drawing["robot"].size
         if points is not None and len(points) > 1:
-            handles.append(scene.add_line_segments("/mobile/reference", _segments(points), REFERENCE_COLOR,
+            handles.append(scene.add_line_segments("/mobile/reference", segments(points, Z), REFERENCE_COLOR,
                                                    thickness=0.012 * size))
         if goal is not None:
             handles.append(scene.add_frame("/mobile/goal", axes_length=size, axes_radius=0.04 * size,
@@ -372,7 +347,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     def draw_trace(points: np.ndarray) -> None:
         if len(points) > 1:
             keep = _decimate(len(points), TRACE_POINTS)
-            scene.add_line_segments("/mobile/trace", _segments(points[keep]), TRACE_COLOR,
+            scene.add_line_segments("/mobile/trace", segments(points[keep], Z), TRACE_COLOR,
                                     thickness=0.015 * drawing["robot"].size)
 
     def show_frame(k: int) -> None:
@@ -414,23 +389,23 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         spec: dict = {"kind": law_labels.get(law.value, "path_following")}
         ref = ref_labels.get(reference.value, "circle")
         if spec["kind"] == "posture":
-            g = _numbers(goal_in.value, 3, "goal")
-            spec["goal"] = [g[0], g[1], math.radians(g[2])]
+            g = numbers(goal_in.value, 3, "goal")
+            spec["goal"] = [float(g[0]), float(g[1]), math.radians(g[2])]
             return spec
         spec["speed"] = float(speed_in.value)
         if ref == "line":
-            x, y, psi = _numbers(line_in.value, 3, "reference")
+            x, y, psi = numbers(line_in.value, 3, "reference").tolist()
             spec["reference"] = {"kind": "line", "point": [x, y], "heading": math.radians(psi)}
         elif ref == "circle":
-            x, y, radius = _numbers(circle_in.value, 3, "reference")
+            x, y, radius = numbers(circle_in.value, 3, "reference").tolist()
             spec["reference"] = {"kind": "circle", "center": [x, y], "radius": radius}
         elif ref == "figure_eight":
-            x, y, size = _numbers(eight_in.value, 3, "reference")
+            x, y, size = numbers(eight_in.value, 3, "reference").tolist()
             spec["reference"] = {"kind": "figure_eight", "center": [x, y], "size": size}
         else:
-            spec["reference"] = {"kind": "waypoints", "points": _points(points_in.value)}
+            spec["reference"] = {"kind": "waypoints", "points": parse_points(points_in.value, 2, "waypoints").tolist()}
         if spec["kind"] == "tracking":
-            spec["point"] = _numbers(point_in.value, 2, "point")
+            spec["point"] = numbers(point_in.value, 2, "point").tolist()
         if spec["kind"] == "pure_pursuit":
             spec["lookahead"] = float(lookahead_in.value)
         return spec
@@ -442,15 +417,16 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             if not apply_vehicle():
                 return
             try:
+                spec = controller_spec()
                 sim = simulate_spec(view.vehicle, view.X, float(dt_in.value), float(duration_in.value),
-                                    controller=controller_spec())
+                                    controller=spec)
             except ModelInputError as exc:
                 refused(exc)
                 return
             view.sim = sim
             goal = sim.reference_path[0].tolist() + [0.0] if len(sim.reference_path) == 1 else None
             if goal is not None:
-                goal[2] = controller_spec()["goal"][2]
+                goal[2] = spec["goal"][2]
             draw_reference(None if goal is not None else sim.reference_path, goal)
             plot(sim.t, sim.states, sim.inputs, sim.wheel_speeds, sim.errors)
             final = ", ".join(f"{n} = {abs(v[-1]):.3g} (≤ {sim.tolerance.get(n, float('nan')):.3g})"
@@ -539,7 +515,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     def draw_steerable() -> None:
         """Wheel speeds and angles (v_i, θ_i) for (θ, v, ω), drawn at the origin and tabulated."""
         try:
-            rho = np.array(_points(steer_wheels.value))
+            rho = parse_points(steer_wheels.value, 2, "wheels")
             cmd = steerable_wheel_commands(rho, math.radians(float(steer_theta.value)), float(steer_v.value),
                                            float(steer_w.value))
         except ModelInputError as exc:
@@ -654,7 +630,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         with session.lock:
             text = points_in.value.strip()
             points_in.value = (text + "; " if text else "") + f"{p[0]:.2f}, {p[1]:.2f}"
-            draw_reference(np.array(_points(points_in.value)), None)
+            draw_reference(parse_points(points_in.value, 2, "waypoints"), None)
 
     @click.on_update
     def _click(_: viser.GuiEvent) -> None:

@@ -17,7 +17,7 @@ import viser
 from server.models import robot as robot_model
 from server.models.errors import ModelInputError
 from server.models.urdf import robot_from_urdf, robot_to_urdf
-from web.display import matrix_html, note_html
+from web.display import from_display, matrix_html, note_html, to_display
 from web.i18n import t
 
 if TYPE_CHECKING:
@@ -44,16 +44,6 @@ def cell_label(field: str, i: int, prismatic: bool) -> str:
 
 def _is_angle(field: str, prismatic: bool) -> bool:
     return field in ("alpha", "theta") or (field in ("q_min", "q_max") and not prismatic)
-
-
-def to_display(field: str, value: float, prismatic: bool) -> float:
-    """Model value (m, rad) → the cell's unit (m, °), rounded off float noise (90° not 89.999…)."""
-    return round(math.degrees(value), 6) if _is_angle(field, prismatic) else round(value, 9)
-
-
-def from_display(field: str, value: float, prismatic: bool) -> float:
-    """The cell's unit (m, °) → model value (m, rad)."""
-    return math.radians(value) if _is_angle(field, prismatic) else value
 
 
 def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
@@ -140,9 +130,9 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         p = joint.is_prismatic
         values: dict[str, Any] = {"sigma": SIGMA_OPTIONS[joint.sigma]}
         for field in ("a", "alpha", "r", "theta"):
-            values[field] = to_display(field, getattr(joint, field), p)
-        values["q_min"] = to_display("q_min", float(robot.q_lower[index]), p)
-        values["q_max"] = to_display("q_max", float(robot.q_upper[index]), p)
+            values[field] = to_display(getattr(joint, field), _is_angle(field, p))
+        values["q_min"] = to_display(float(robot.q_lower[index]), not p)
+        values["q_max"] = to_display(float(robot.q_upper[index]), not p)
         return values
 
     def sync_grid(s: LabSession) -> None:
@@ -175,7 +165,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
                         row.pop("q_min", None)
                         row.pop("q_max", None)
                 else:
-                    row[field] = from_display(field, float(handle.value), joint.is_prismatic)
+                    row[field] = from_display(float(handle.value), _is_angle(field, joint.is_prismatic))
 
             if not apply(edit):
                 state["syncing"] = True

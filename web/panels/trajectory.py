@@ -23,6 +23,8 @@ from server.models.trajectory_cartesian import sample_joint_path, task_trajector
 from server.models.trajectory_joint import PROFILES, default_step, joint_trajectory
 from web.display import note_html
 from web.i18n import t
+from web.inputs import numbers, points
+from web.scene import segments
 
 if TYPE_CHECKING:
     from web.session import LabSession
@@ -40,29 +42,6 @@ SOURCES = ("current", "stored", "typed")
 
 def _format(values) -> str:
     return ", ".join(f"{float(v):.4g}" for v in values)
-
-
-def _parse(text: str, n: int, field: str) -> np.ndarray:
-    """Comma-separated numbers: n of them, or one (for every axis)."""
-    try:
-        values = np.array([float(x) for x in text.replace(";", ",").split(",") if x.strip()], dtype=float)
-    except ValueError:
-        raise ModelInputError(field, "type numbers separated by commas") from None
-    if values.size == 1 and n > 1 and field in ("kv", "ka"):
-        values = np.full(n, values[0])
-    if values.size != n:
-        raise ModelInputError(field, f"expected {n} values, got {values.size}")
-    return values
-
-
-def _parse_points(text: str) -> np.ndarray:
-    """Via points "x, y, z; x, y, z" (m)."""
-    rows = [r for r in text.split(";") if r.strip()]
-    try:
-        pts = np.array([[float(x) for x in r.split(",")] for r in rows], dtype=float).reshape(-1, 3)
-    except ValueError:
-        raise ModelInputError("via", "type points as x, y, z; x, y, z (m)") from None
-    return pts
 
 
 def _uplot(gui, title: str, t_s: np.ndarray, Y: np.ndarray, names: list[str], unit: str,
@@ -88,7 +67,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     """Add the Trajectory panel into ``tab``."""
     gui = session.client.gui
     source_labels = {t(session, f"trajectory.src_{s}"): s for s in SOURCES}
-    state: dict = {"stored": [], "plots": [], "result": None, "playing": False, "thread": None, "gen": 0,
+    state: dict = {"stored": [], "plots": [], "result": None, "playing": False, "gen": 0,
                    "path": None, "tool": None}
 
     with tab:
@@ -142,7 +121,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
                 raise ModelInputError(name, t(session, "trajectory.no_stored"))
             options = list(stored.options)
             return state["stored"][options.index(stored.value) if stored.value in options else 0].copy()
-        q = _parse(text, session.robot.dof, name)
+        q = numbers(text, session.robot.dof, name)
         outside = (q < session.robot.q_lower - 1e-12) | (q > session.robot.q_upper + 1e-12)
         if outside.any():
             j = int(np.argmax(outside))
@@ -161,17 +140,16 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
                 state[key].remove()
                 state[key] = None
 
-    def draw_path(points: np.ndarray) -> None:
+    def draw_path(path: np.ndarray) -> None:
         """The tool point's path (task-space line, or the trace of a joint motion) and a marker on it."""
         clear_path()
-        seg = np.stack([points[:-1], points[1:]], axis=1) if len(points) > 1 else np.zeros((0, 2, 3))
+        seg = segments(path)
         if len(seg):
             state["path"] = session.client.scene.add_line_segments(
-                "/trajectory/path", seg.astype(np.float32), PATH_COLOR, thickness=PATH_WIDTH_PX,
-                thickness_units="screen")
+                "/trajectory/path", seg, PATH_COLOR, thickness=PATH_WIDTH_PX, thickness_units="screen")
         size = session.drawing.size if session.drawing is not None else 1.0
         state["tool"] = session.client.scene.add_icosphere("/trajectory/tool", radius=0.02 * size,
-                                                           color=PATH_COLOR, position=tuple(points[0]))
+                                                           color=PATH_COLOR, position=tuple(path[0]))
 
     def compute() -> None:
         """Build the trajectory from the widgets, plot it, draw its path; show the reason if refused."""
@@ -184,14 +162,14 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
                 cartesian = mode.value == t(session, "trajectory.cartesian")
                 if cartesian:
                     traj = task_trajectory(tool_transform(robot, q_a), tool_transform(robot, q_b),
-                                           _parse_points(via.value), float(vmax.value), float(amax.value))
+                                           points(via.value, 3, "via"), float(vmax.value), float(amax.value))
                     dt = max(traj.tf / CARTESIAN_SAMPLES, 1e-3)
                     samples = sample_joint_path(robot, traj, dt, q0=q_a)
                     result = {"kind": "cartesian", "traj": traj, "t": samples.t, "q": samples.q,
                               "points": samples.position, "samples": samples}
                 else:
-                    traj = joint_trajectory(q_a, q_b, _parse(kv.value, robot.dof, "kv"),
-                                            _parse(ka.value, robot.dof, "ka"), profile.value, sync.value)
+                    traj = joint_trajectory(q_a, q_b, numbers(kv.value, robot.dof, "kv", fill=True),
+                                            numbers(ka.value, robot.dof, "ka", fill=True), profile.value, sync.value)
                     s = traj.sample(default_step(traj.tf, JOINT_SAMPLES))
                     result = {"kind": "joint", "traj": traj, "t": s.t, "q": s.q, "samples": s,
                               "points": forward_batch(robot, s.q)[:, :3, 3]}
@@ -294,9 +272,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             return
         stop()
         state["playing"] = True
-        thread = threading.Thread(target=run, args=(state["gen"],), daemon=True)
-        state["thread"] = thread
-        thread.start()
+        threading.Thread(target=run, args=(state["gen"],), daemon=True).start()
 
     @pause.on_click
     def _pause(_: viser.GuiEvent) -> None:
