@@ -30,7 +30,6 @@ The module functions validate their input (ModelInputError naming the field) and
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -194,15 +193,11 @@ class DynamicEngine:
 
 _NO_GRAVITY = np.zeros(3)
 _NO_GRAVITY.flags.writeable = False
-_ENGINES: "weakref.WeakKeyDictionary[Robot, DynamicEngine]" = weakref.WeakKeyDictionary()
 
 
 def dynamic_engine(robot: Robot) -> DynamicEngine:
     """The robot's cached engine; refuses (ModelInputError) a robot whose links lack inertial parameters."""
-    found = _ENGINES.get(robot)
-    if found is None:
-        found = _ENGINES[robot] = DynamicEngine(robot)   # a race only builds the same wrapper twice
-    return found
+    return robot.memo("dynamic_engine", lambda: DynamicEngine(robot))
 
 
 def inertia_matrix(robot: Robot, q) -> np.ndarray:
@@ -374,7 +369,7 @@ class Control:
 @dataclass(frozen=True)
 class Simulation:
     """Samples t (m,) s; q, qd (m, n); tau (m, n) the controller's efforts; energy (m,) = K + V and
-    kinetic (m,) = K in J; q_ref (m, n) the reference of a computed-torque run (else None).
+    kinetic (m,) = K and potential (m,) = V in J; q_ref (m, n) the reference of a computed-torque run (else None).
     ``diverged`` says the run stopped early (|q| or |q̇| over DIVERGENCE_BOUND), ``reason`` why."""
 
     t: np.ndarray
@@ -383,6 +378,7 @@ class Simulation:
     tau: np.ndarray
     energy: np.ndarray
     kinetic: np.ndarray
+    potential: np.ndarray
     q_ref: np.ndarray | None
     diverged: bool
     reason: str
@@ -450,14 +446,15 @@ def simulate(robot: Robot, q0, qd0, duration: float, dt: float, control: Control
     require_regular_inertia(robot, engine_, q)
     law, q_ref = _control_law(robot, engine_, control, q, t, g0, friction)
     forward = engine_.forward
-    Q, V, TAU, E, K = np.empty((m, n)), np.empty((m, n)), np.empty((m, n)), np.empty(m), np.empty(m)
+    Q, V, TAU = np.empty((m, n)), np.empty((m, n)), np.empty((m, n))
+    E, K, P = np.empty(m), np.empty(m), np.empty(m)
     rk4 = integrator == "rk4"
     with np.errstate(all="ignore"):
         for k in range(m):
             tau = law(k, q, v)
             Q[k], V[k], TAU[k] = q, v, tau
-            K[k], E[k] = engine_.energy(q, v, g0)
-            E[k] += K[k]
+            K[k], P[k] = engine_.energy(q, v, g0)
+            E[k] = K[k] + P[k]
             if k == m - 1 or (k % DIVERGENCE_CHECK == 0 and not np.abs(V[k]).max() < DIVERGENCE_BOUND):
                 break
             h = t[k + 1] - t[k]
@@ -482,5 +479,5 @@ def simulate(robot: Robot, q0, qd0, duration: float, dt: float, control: Control
     diverged = last < m
     reason = (f"the motion diverged (|q| or |q̇| over {DIVERGENCE_BOUND:g}) after t = {t[max(last - 1, 0)]:.4g} s; "
               "the samples stop there" if diverged else "")
-    return Simulation(t[:last], Q[:last], V[:last], TAU[:last], E[:last], K[:last],
+    return Simulation(t[:last], Q[:last], V[:last], TAU[:last], E[:last], K[:last], P[:last],
                       None if q_ref is None else q_ref[:last], diverged, reason)

@@ -126,8 +126,10 @@ def test_simulate_free_fall_conserves_energy(client):
     body = r.json()
     assert len(body["t"]) == 2001 and len(body["q"]) == 2001 and len(body["q"][0]) == 2
     assert not body["diverged"] and body["q_ref"] is None
-    assert len(body["kinetic"]) == 2001 and max(body["kinetic"]) > 1.0      # K and V = E − K exchange
+    assert len(body["kinetic"]) == 2001 and max(body["kinetic"]) > 1.0      # K and V exchange
     E = np.array(body["energy"])
+    assert len(body["potential"]) == 2001
+    np.testing.assert_allclose(E, np.array(body["kinetic"]) + np.array(body["potential"]), rtol=0, atol=1e-9)
     assert E.max() - E.min() < 1e-6 * 12.0                # 1e-6 of the 12 J the fall can turn into K
     assert abs(body["q"][-1][0] - 0.5) > 0.1               # it fell
     np.testing.assert_allclose(body["tau"], 0.0)

@@ -272,6 +272,18 @@ def test_free_motion_conserves_energy(robot_id, gravity, duration):
     assert np.abs(sim.energy - sim.energy[0]).max() < 1e-6 * max(1.0, K.max())
 
 
+def test_simulation_energy_is_kinetic_plus_potential():
+    """Each sample: energy = kinetic + potential, and (K, V) are those of D.energy at (q, q̇)."""
+    robot = load_robot("puma560")
+    sim = D.simulate(robot, robot.q_home() + 0.3, np.full(robot.dof, 0.5), 0.2, 1e-3, D.Control("zero"))
+    assert sim.potential.shape == sim.energy.shape == sim.kinetic.shape == sim.t.shape
+    np.testing.assert_allclose(sim.energy, sim.kinetic + sim.potential, rtol=0, atol=1e-12)
+    for k in (0, len(sim.t) // 2, len(sim.t) - 1):
+        K, V = D.energy(robot, sim.q[k], sim.qd[k])
+        assert sim.kinetic[k] == pytest.approx(K, abs=1e-12) and sim.potential[k] == pytest.approx(V, abs=1e-12)
+    assert np.ptp(sim.potential) > 0.01                    # V changes as the robot falls: a non-trivial check
+
+
 def test_semi_implicit_is_first_order():
     """Semi-implicit Euler is first order here (A depends on q: not symplectic in (q, q̇)): halving dt about
     halves its energy error; RK4 at the coarser step is orders of magnitude better."""

@@ -108,7 +108,8 @@ class SimulateResponse(BaseModel):
     qd: list[list[float]]
     tau: list[list[float]] = Field(description="the controller's efforts, held over each step")
     energy: list[float] = Field(description="E = K + V, J")
-    kinetic: list[float] = Field(description="K = ½ q̇ᵀ A q̇, J (V = energy − kinetic)")
+    kinetic: list[float] = Field(description="K = ½ q̇ᵀ A q̇, J")
+    potential: list[float] = Field(description="V, J (energy = kinetic + potential)")
     q_ref: list[list[float]] | None = Field(description="computed_torque: the reference q_r(t)")
     diverged: bool = Field(description="the run stopped early (|q| or |q̇| over the divergence bound)")
     reason: str
@@ -118,9 +119,8 @@ class SimulateResponse(BaseModel):
 def inverse(req: InverseRequest) -> NumpyJSONResponse:
     """τ for (q, q̇, q̈), with A(q), C(q, q̇), g(q) and the friction efforts."""
     robot = resolve_robot(req.robot)
-    tau = dynamics.inverse_dynamics(robot, req.q, req.qd, req.qdd, req.gravity, req.friction, req.wrench)
     terms = dynamics.dynamic_terms(robot, req.q, req.qd, req.qdd, req.gravity, req.friction, req.wrench)
-    return NumpyJSONResponse({"tau": tau, "A": terms.A, "C": terms.C, "g": terms.g, "friction": terms.friction,
+    return NumpyJSONResponse({"tau": terms.tau, "A": terms.A, "C": terms.C, "g": terms.g, "friction": terms.friction,
                               "inertial": terms.inertial, "coriolis": terms.coriolis, "external": terms.external})
 
 
@@ -149,5 +149,5 @@ def simulate(req: SimulateRequest) -> NumpyJSONResponse:
     sim = dynamics.simulate(robot, req.q0, req.qd0, req.duration, req.dt, control, req.gravity, req.friction,
                             req.integrator)
     return NumpyJSONResponse({"t": sim.t, "q": sim.q, "qd": sim.qd, "tau": sim.tau, "energy": sim.energy,
-                              "kinetic": sim.kinetic, "q_ref": sim.q_ref, "diverged": sim.diverged,
+                              "kinetic": sim.kinetic, "potential": sim.potential, "q_ref": sim.q_ref, "diverged": sim.diverged,
                               "reason": sim.reason})
