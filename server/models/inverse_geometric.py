@@ -32,10 +32,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dposv
 
 from server.models import inverse_closed_form as closed
-from server.models.differential import TASKS, default_task, pseudo_inverse, task_rows, tool_kinematics
+from server.models import kernels
+from server.models.differential import RANK_TOL, TASKS, default_task, task_rows
 from server.models.errors import ModelInputError
 from server.models.geometric import check_configuration, tool_transform
 from server.models.limits import MAX_ITERATIONS, MAX_MAGNITUDE, MAX_RESTARTS
@@ -81,15 +81,9 @@ class IKResult:
 
 def pose_error(T: np.ndarray, T_target: np.ndarray) -> np.ndarray:
     """e = [p_d − p; θ·u] (6,), θ·u = log(R_d·Rᵀ) the rotation vector of the remaining rotation, world axes
-    (θ ∈ [0, π]; pinocchio's log3, well conditioned up to θ = π)."""
-    return _pose_error_into(np.empty(6), T_target[:3, :3], T_target[:3, 3], T[:3, :3], T[:3, 3])
-
-
-def _pose_error_into(out: np.ndarray, R_d: np.ndarray, p_d: np.ndarray, R: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """``pose_error`` of the pose (R, p) for the target (R_d, p_d), written into ``out`` (6,)."""
-    np.subtract(p_d, p, out=out[:3])
-    out[3:] = pin.log3(R_d.dot(R.T))
-    return out
+    (θ ∈ [0, π]; pinocchio's log3, well conditioned up to θ = π). The compiled iterations use
+    ``kernels.pose_error``, held equal to this one by the tests."""
+    return np.concatenate([T_target[:3, 3] - T[:3, 3], pin.log3(T_target[:3, :3] @ T[:3, :3].T)])
 
 
 def task_error(T: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np.ndarray:
@@ -98,31 +92,6 @@ def task_error(T: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np
 
 
 # --- joint limits ---------------------------------------------------------------------------
-
-def _limit_projector(robot: Robot):
-    """q ↦ q within the limits: revolute joints whose range spans 2π wrap, the others are clipped; a q
-    already within the limits (and, on a wrapping joint, within [q_min, q_min + 2π]) is returned as is.
-    Kept on the immutable robot after the first call."""
-    return robot.memo("limit_projector", lambda: _make_limit_projector(robot))
-
-
-def _make_limit_projector(robot: Robot):
-    lo, hi = robot.q_lower, robot.q_upper
-    wraps = (robot.sigma == 0) & (hi - lo >= 2 * math.pi - 1e-9)
-    if not wraps.any():
-        return lambda q: np.minimum(np.maximum(q, lo), hi)
-    hi_kept = np.where(wraps, np.minimum(hi, lo + 2 * math.pi), hi)
-
-    def project(q: np.ndarray) -> np.ndarray:
-        inside = np.maximum(q, lo)
-        np.minimum(inside, hi_kept, out=inside)
-        inside -= q
-        if inside.dot(inside) == 0.0:                 # the usual case: nothing to do (False for NaN)
-            return q
-        q = np.where(wraps, lo + np.mod(q - lo, 2 * math.pi), q)
-        return np.minimum(np.maximum(q, lo), hi)
-    return project
-
 
 def within_limits(robot: Robot, Q: np.ndarray, q_ref: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Each row of Q (m, n) with its revolute angles moved by multiples of 2π into the limits (the
@@ -143,19 +112,15 @@ def within_limits(robot: Robot, Q: np.ndarray, q_ref: np.ndarray | None = None) 
     return np.minimum(np.maximum(out, robot.q_lower), robot.q_upper), ok
 
 
-def _task_errors(robot: Robot, Q: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> list[float]:
-    """‖task rows of pose_error‖ of the forward model at each row of Q (m, n)."""
-    R_d, p_d = T_target[:3, :3].copy(), T_target[:3, 3].copy()
-    full, rows = len(rows) == 6, list(rows)
-    e = np.empty(6)
-    out = []
-    lock, evaluate = tool_kinematics(robot)
-    with lock:
-        for q in Q:
-            R, p, _ = evaluate(q)
-            _pose_error_into(e, R_d, p_d, R, p)
-            task_e = e if full else e[rows]
-            out.append(math.sqrt(task_e.dot(task_e)))
+#: The rows of each task as index arrays, for the kernels.
+_TASK_ROWS = {task: np.array(rows) for task, rows in TASKS.items()}
+
+
+def _task_errors(robot: Robot, Q: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np.ndarray:
+    """‖task rows of pose_error‖ of the forward model at each row of Q (m, n) → (m,)."""
+    ch = kernels.chain(robot)
+    out = np.empty(len(Q))
+    kernels.task_errors(ch.C, ch.base, ch.tool, np.ascontiguousarray(Q), T_target, np.array(rows), out)
     return out
 
 
@@ -213,93 +178,43 @@ def has_closed_form(robot: Robot, task: str | None = None) -> bool:
 
 # --- numeric --------------------------------------------------------------------------------
 
-def _dls_step(J: np.ndarray, e: np.ndarray, err: float, A: np.ndarray, A_diagonal: np.ndarray) -> np.ndarray:
-    """Levenberg–Marquardt: dq = (JᵀJ + λI)⁻¹Jᵀ·e, λ = LM_GAIN·‖e‖² + LM_DAMPING (err = ‖e‖); A (n, n)
-    and its diagonal view ``A_diagonal`` are work space, overwritten."""
-    np.dot(J.T, J, out=A)
-    A_diagonal += LM_GAIN * err * err + LM_DAMPING
-    b = J.T.dot(e)
-    _, dq, info = dposv(A, b)                              # A is symmetric positive definite: Cholesky
-    return dq if info == 0 else np.linalg.lstsq(A, b, rcond=None)[0]
-
-
-def _step(method: str, J: np.ndarray, e: np.ndarray) -> np.ndarray:
-    """The step of "newton", "pinv" or "gradient" (the module docstring gives each formula)."""
-    if method == "newton":
-        if J.shape[0] == J.shape[1]:
-            try:
-                return np.linalg.solve(J, e)
-            except np.linalg.LinAlgError:
-                pass
-        return pseudo_inverse(J) @ e
-    if method == "pinv":
-        return pseudo_inverse(J) @ e
-    g = J.T @ e                                            # gradient
-    Jg = J @ g
-    denom = float(Jg @ Jg)
-    return g * (float(e @ Jg) / denom) if denom > 0 else g
-
-
 def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, task: str,
                tolerance: float, max_iterations: int, restarts: int, seed: int = 0) -> IKResult:
-    """Iterate ``method`` from q0, then from random starts within the limits, until ‖e‖ ≤ tolerance."""
-    rows = list(TASKS[task])
-    full = len(rows) == 6
-    project = _limit_projector(robot)
+    """Iterate ``method`` from q0, then from random starts within the limits, until ‖e‖ ≤ tolerance
+    (the iterations run compiled: ``kernels.iterate``)."""
+    ch = kernels.chain(robot)
+    rows = _TASK_ROWS[task]
+    code = kernels.METHOD_CODES[method]
+    T_d = np.ascontiguousarray(T_target)
+    history = np.empty(min(max_iterations, MAX_ITERATIONS))
+    done: list[np.ndarray] = []                        # history of each attempt
     rng = None                                         # the random starts, made at the first restart
-    history: list[float] = []
-    start = project(q0.copy())
-    best_q, best_err = start, math.inf
+    best_q, best_err = q0, math.inf
     total = 0
-    p_d, R_d = T_target[:3, 3].copy(), T_target[:3, :3].copy()
-    e_full = np.empty(6)                               # pose_error, written in place
-    dls = method == "dls"
-    A = np.empty((robot.dof, robot.dof))               # JᵀJ + λI of the dls step, written in place
-    A_diagonal = A.reshape(-1)[:: robot.dof + 1]
-    lock, evaluate = tool_kinematics(robot)
-    with lock:                                         # one acquisition for the whole solve
-        for attempt in range(restarts + 1):
-            if attempt == 0:
-                q = start
-            else:
-                rng = rng or np.random.default_rng(seed)
-                q = rng.uniform(robot.q_lower, robot.q_upper)
-            stall, last = 0, math.inf
-            for _ in range(max_iterations):
-                if total >= MAX_ITERATIONS:
-                    break
-                R, p, J = evaluate(q)
-                _pose_error_into(e_full, R_d, p_d, R, p)
-                if full:
-                    e = e_full
-                else:
-                    e, J = e_full[rows], J[rows]
-                err = math.sqrt(e.dot(e))
-                if not math.isfinite(err):             # a step left the numbers: give up this attempt
-                    break
-                if err < best_err:                     # q is never changed in place: no copy
-                    best_q, best_err = q, err
-                if err <= tolerance:
-                    return IKResult(True, q, [q.copy()], total, err,
-                                    f"converged in {total} iterations" + (f" after {attempt} restarts" if attempt else ""),
-                                    history, method, task)
-                stall = stall + 1 if err > 0.999 * last else 0
-                if stall >= 8:
-                    break
-                last = err
-                dq = _dls_step(J, e, err, A, A_diagonal) if dls else _step(method, J, e)
-                if dq.dot(dq) > MAX_STEP * MAX_STEP:  # then, maybe, a joint step beyond MAX_STEP
-                    big = float(np.abs(dq).max())
-                    if big > MAX_STEP:
-                        dq *= MAX_STEP / big
-                q = project(q + dq)
-                total += 1
-                history.append(err)
-            if total >= MAX_ITERATIONS:
-                break
+    for attempt in range(restarts + 1):
+        if attempt == 0:
+            start = q0.copy()
+            kernels.project_limits(start, ch.lo, ch.hi, ch.wraps)
+        else:
+            rng = rng or np.random.default_rng(seed)
+            start = rng.uniform(robot.q_lower, robot.q_upper)
+        budget = min(max_iterations, MAX_ITERATIONS - total)
+        q, err, steps, status = kernels.iterate(ch.C, ch.base, ch.tool, ch.lo, ch.hi, ch.wraps, T_d, rows, code,
+                                                start, tolerance, budget, LM_GAIN, LM_DAMPING, MAX_STEP,
+                                                RANK_TOL, history)
+        total += steps
+        done.append(history[:steps].copy())
+        if err < best_err:
+            best_q, best_err = q, err
+        if status == kernels.CONVERGED:
+            return IKResult(True, q, [q.copy()], total, err,
+                            f"converged in {total} iterations" + (f" after {attempt} restarts" if attempt else ""),
+                            np.concatenate(done).tolist(), method, task)
+        if total >= MAX_ITERATIONS:
+            break
     reason = (f"not converged after {total} iterations and {restarts} restarts: the target seems out of reach "
               f"(best task error {best_err:.3g})")
-    return IKResult(False, best_q, [], total, best_err, reason, history, method, task)
+    return IKResult(False, best_q, [], total, best_err, reason, np.concatenate(done).tolist(), method, task)
 
 
 # --- entry point ----------------------------------------------------------------------------------
@@ -330,9 +245,9 @@ def target_from_matrix(T_target, field: str = "target.T") -> IKTarget:
         T = np.array(T_target, dtype=float)
     except (TypeError, ValueError):
         raise ModelInputError(field, reason) from None
-    if T.shape != (4, 4) or not np.isfinite(T).all():
+    if T.shape != (4, 4) or not all(map(math.isfinite, T.ravel().tolist())):
         raise ModelInputError(field, reason)
-    if np.abs(T[3] - _LAST_ROW).max() > 1e-9:
+    if T[3].tolist() != [0.0, 0.0, 0.0, 1.0] and np.abs(T[3] - _LAST_ROW).max() > 1e-9:
         raise ModelInputError(field, "the last row of a homogeneous matrix is [0, 0, 0, 1]")
     check_rotation(T[:3, :3], field)
     _check_position(T[:3, 3], field)

@@ -166,11 +166,16 @@ def check_rotation(R: np.ndarray, field: str = "value") -> np.ndarray:
     R = np.asarray(R, dtype=float)
     if R.shape != (3, 3):
         raise ModelInputError(field, f"a rotation matrix is 3×3, got shape {list(R.shape)}")
-    if not np.all(np.isfinite(R)):
+    rows = R.tolist()
+    if not all(map(math.isfinite, rows[0] + rows[1] + rows[2])):
         raise ModelInputError(field, "a rotation matrix holds finite numbers only")
-    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
-    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)  # cofactors: no LAPACK call overhead
-    if np.abs(R.T @ R - np.eye(3)).max() > ORTHONORMAL_TOL or abs(det - 1) > ORTHONORMAL_TOL:
+    (a, b, c), (d, e, f), (g, h, i) = rows
+    # RᵀR − I entry by entry and det R by cofactors, on Python floats (no numpy call overhead); an overflow
+    # makes a diagonal term inf, listed first so that a later NaN cannot hide it from max
+    defect = max(abs(a * a + d * d + g * g - 1), abs(b * b + e * e + h * h - 1), abs(c * c + f * f + i * i - 1),
+                 abs(a * b + d * e + g * h), abs(a * c + d * f + g * i), abs(b * c + e * f + h * i))
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if defect > ORTHONORMAL_TOL or abs(det - 1) > ORTHONORMAL_TOL:
         raise ModelInputError(field, "not a rotation matrix: RᵀR must be I and det R must be 1")
     return R
 

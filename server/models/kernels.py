@@ -1,0 +1,337 @@
+"""Compiled loops (numba) of the forward model and of the numeric MGI: the code that runs thousands of
+times per request, where Python's per-call overhead would dominate (a numeric MGI iteration costs ~1 µs
+here against ~12 µs as a Python loop over pinocchio and numpy calls).
+
+The chain is packed by :func:`chain` as C (n, 6), one row per joint: (cos α_{i-1}, sin α_{i-1}, a_{i-1},
+θ_i, r_i, σ_i), with the base transform (world → R_0) and the tool transform (R_n → R_{n+1}), 4×4.
+Every pose here is world → frame; J is the geometric Jacobian of the tool point O_{n+1} in world axes.
+The tests hold each kernel equal to ``geometric.forward``, to pinocchio and to finite differences.
+Numba compiles each kernel at its first call and keeps it in ``__pycache__`` (``cache=True``).
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+from server.models.robot import Robot
+
+#: Codes of the numeric MGI methods in :func:`iterate` (see ``inverse_geometric`` for the formulas).
+METHOD_CODES = {"newton": 0, "gradient": 1, "pinv": 2, "dls": 3}
+#: How :func:`iterate` ended an attempt.
+CONVERGED, EXHAUSTED, STALLED, NOT_FINITE = 0, 1, 2, 3
+#: An attempt stalls when ‖e‖ has not dropped by 0.1 % for this many iterations in a row.
+STALL_ITERATIONS = 8
+
+_jit = numba.njit(cache=True, fastmath=False)
+
+
+class Chain(NamedTuple):
+    """A robot packed for the kernels: C (n, 6), base and tool (4, 4), joint limits lo, hi (n,) and
+    ``wraps`` (n,) True for a revolute joint whose range spans 2π."""
+
+    C: np.ndarray
+    base: np.ndarray
+    tool: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    wraps: np.ndarray
+
+
+def chain(robot: Robot) -> Chain:
+    """``robot`` packed for the kernels (kept on the immutable robot)."""
+    def build() -> Chain:
+        a, alpha, r, theta = robot.dhm
+        C = np.column_stack([np.cos(alpha), np.sin(alpha), a, theta, r, robot.sigma.astype(float)])
+        lo, hi = robot.q_lower, robot.q_upper
+        wraps = (robot.sigma == 0) & (hi - lo >= 2 * math.pi - 1e-9)
+        return Chain(*(np.ascontiguousarray(v, dtype=float) for v in (C, robot.base, robot.tool, lo, hi)),
+                     np.ascontiguousarray(wraps))
+    return robot.memo("kernel_chain", build)
+
+
+# --- the DHM product ------------------------------------------------------------------------------
+
+@_jit
+def append_joint(F, ca, sa, a, ct, st, r):
+    """F ← F·Rot(x, α)·Trans(x, a)·Rot(z, θ)·Trans(z, r) in place, F (3, 4) the top rows of a frame;
+    ca = cos α, sa = sin α, ct = cos θ, st = sin θ.
+
+    Rot(x, α)·Trans(x, a) keeps x, turns (y, z) by α about x and moves the origin by a·x;
+    Rot(z, θ)·Trans(z, r) then turns (x, y) by θ about the new z and moves the origin by r·z."""
+    for row in range(3):
+        x, y, z, p = F[row, 0], F[row, 1], F[row, 2], F[row, 3]
+        y1 = ca * y + sa * z
+        z1 = ca * z - sa * y
+        F[row, 0] = ct * x + st * y1
+        F[row, 1] = ct * y1 - st * x
+        F[row, 2] = z1
+        F[row, 3] = p + a * x + r * z1
+
+
+@_jit
+def _append_constant(F, M, out):
+    """out ← F·M for a constant transform M (4, 4); F and out (3, 4)."""
+    for row in range(3):
+        for c in range(4):
+            s = F[row, 3] if c == 3 else 0.0
+            for k in range(3):
+                s += F[row, k] * M[k, c]
+            out[row, c] = s
+
+
+@_jit
+def _joint(C, i, q_i):
+    """(cos α, sin α, a, cos θ, sin θ, r) of joint i at q_i: θ = θ_i + (1 − σ_i)q_i, r = r_i + σ_i q_i."""
+    sigma = C[i, 5]
+    theta = C[i, 3] + (1.0 - sigma) * q_i
+    return C[i, 0], C[i, 1], C[i, 2], math.cos(theta), math.sin(theta), C[i, 4] + sigma * q_i
+
+
+@_jit
+def tool_pose(C, base, tool, q, T):
+    """T (3, 4) ← world → R_{n+1} at q."""
+    F = base[:3, :].copy()
+    for i in range(C.shape[0]):
+        ca, sa, a, ct, st, r = _joint(C, i, q[i])
+        append_joint(F, ca, sa, a, ct, st, r)
+    _append_constant(F, tool, T)
+
+
+@_jit
+def tool_poses(C, base, tool, Q, out):
+    """out (m, 3, 4) ← world → R_{n+1} at each row of Q (m, n)."""
+    for k in range(Q.shape[0]):
+        tool_pose(C, base, tool, Q[k], out[k])
+
+
+@_jit
+def tool_pose_jacobian(C, base, tool, q, T, J):
+    """T (3, 4) ← world → R_{n+1} at q; J (6, n) ← the tool point's geometric Jacobian, world axes:
+    column i is [z_i × (O_{n+1} − O_i); z_i] for a revolute joint, [z_i; 0] for a prismatic one."""
+    n = C.shape[0]
+    F = base[:3, :].copy()
+    axes = np.empty((n, 3))
+    origins = np.empty((n, 3))
+    for i in range(n):
+        ca, sa, a, ct, st, r = _joint(C, i, q[i])
+        append_joint(F, ca, sa, a, ct, st, r)
+        for k in range(3):
+            axes[i, k] = F[k, 2]
+            origins[i, k] = F[k, 3]
+    _append_constant(F, tool, T)
+    for i in range(n):
+        zx, zy, zz = axes[i, 0], axes[i, 1], axes[i, 2]
+        if C[i, 5] != 0.0:
+            J[0, i], J[1, i], J[2, i] = zx, zy, zz
+            J[3, i] = J[4, i] = J[5, i] = 0.0
+        else:
+            dx, dy, dz = T[0, 3] - origins[i, 0], T[1, 3] - origins[i, 1], T[2, 3] - origins[i, 2]
+            J[0, i] = zy * dz - zz * dy
+            J[1, i] = zz * dx - zx * dz
+            J[2, i] = zx * dy - zy * dx
+            J[3, i], J[4, i], J[5, i] = zx, zy, zz
+
+
+# --- task error ---------------------------------------------------------------------------------
+
+@_jit
+def rotation_log(R, out):
+    """out (3,) ← θ·u with R = Rot(u, θ), θ ∈ [0, π] (the inverse of Rodrigues' formula).
+
+    v = vee(R − Rᵀ)/2 = sin θ·u and cos θ = (tr R − 1)/2 give θ = atan2(‖v‖, cos θ) at any angle; u = v/‖v‖
+    while sin θ is not small against 1 − cos θ; near θ = π, where v vanishes, u comes from the
+    symmetric part R + Rᵀ = 2 cos θ·I + 2(1 − cos θ)·u·uᵀ (its largest diagonal term), signed by v."""
+    vx = 0.5 * (R[2, 1] - R[1, 2])
+    vy = 0.5 * (R[0, 2] - R[2, 0])
+    vz = 0.5 * (R[1, 0] - R[0, 1])
+    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    s = math.sqrt(vx * vx + vy * vy + vz * vz)
+    theta = math.atan2(s, c)
+    if c > -0.9:
+        f = theta / s if s > 1e-8 else 1.0 + s * s / 6.0      # θ/sin θ, its series near 0
+        out[0], out[1], out[2] = f * vx, f * vy, f * vz
+        return
+    k = 1.0 - c
+    d0, d1, d2 = R[0, 0] - c, R[1, 1] - c, R[2, 2] - c     # k·u_i²
+    if d0 >= d1 and d0 >= d2:
+        u0 = math.sqrt(d0 * k)
+        u1, u2 = 0.5 * (R[0, 1] + R[1, 0]) * k / u0, 0.5 * (R[0, 2] + R[2, 0]) * k / u0
+    elif d1 >= d2:
+        u1 = math.sqrt(d1 * k)
+        u0, u2 = 0.5 * (R[0, 1] + R[1, 0]) * k / u1, 0.5 * (R[1, 2] + R[2, 1]) * k / u1
+    else:
+        u2 = math.sqrt(d2 * k)
+        u0, u1 = 0.5 * (R[0, 2] + R[2, 0]) * k / u2, 0.5 * (R[1, 2] + R[2, 1]) * k / u2
+    norm = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)             # (k·u_i)/‖k·u‖ = u_i
+    if u0 * vx + u1 * vy + u2 * vz < 0.0:
+        norm = -norm
+    out[0], out[1], out[2] = theta * u0 / norm, theta * u1 / norm, theta * u2 / norm
+
+
+@_jit
+def pose_error(T, T_d, e):
+    """e (6,) ← [p_d − p; θ·u], θ·u = log(R_d·Rᵀ) the remaining rotation in world axes; T, T_d world
+    → tool (the top 3 rows are read)."""
+    Re = np.empty((3, 3))
+    for i in range(3):
+        e[i] = T_d[i, 3] - T[i, 3]
+        for j in range(3):
+            Re[i, j] = T_d[i, 0] * T[j, 0] + T_d[i, 1] * T[j, 1] + T_d[i, 2] * T[j, 2]
+    rotation_log(Re, e[3:])
+
+
+@_jit
+def task_errors(C, base, tool, Q, T_d, rows, out):
+    """out (m,) ← ‖task rows of pose_error‖ at each row of Q (m, n)."""
+    T = np.empty((3, 4))
+    e = np.empty(6)
+    for k in range(Q.shape[0]):
+        tool_pose(C, base, tool, Q[k], T)
+        pose_error(T, T_d, e)
+        s = 0.0
+        for i in rows:
+            s += e[i] * e[i]
+        out[k] = math.sqrt(s)
+
+
+# --- numeric MGI ----------------------------------------------------------------------------------
+
+@_jit
+def _pinv_step(J, e, rank_tol):
+    """J⁺·e by the SVD, singular values under rank_tol·max(1, σ_1) dropped."""
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
+    tol = rank_tol * max(1.0, s[0])
+    dq = np.zeros(J.shape[1])
+    for k in range(s.size):
+        if s[k] > tol:
+            dq += (U[:, k] @ e / s[k]) * Vt[k]
+    return dq
+
+
+@_jit
+def _solve_spd(A, b):
+    """b ← A⁻¹·b for a symmetric positive definite A (its lower triangle is overwritten by the Cholesky
+    factor L, A = L·Lᵀ); False, and b untouched, when A is not positive definite."""
+    n = b.size
+    for j in range(n):
+        d = A[j, j]
+        for k in range(j):
+            d -= A[j, k] * A[j, k]
+        if not d > 0.0:
+            return False
+        A[j, j] = math.sqrt(d)
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s / A[j, j]
+    for i in range(n):                                     # L·y = b
+        s = b[i]
+        for k in range(i):
+            s -= A[i, k] * b[k]
+        b[i] = s / A[i, i]
+    for i in range(n - 1, -1, -1):                         # Lᵀ·x = y
+        s = b[i]
+        for k in range(i + 1, n):
+            s -= A[k, i] * b[k]
+        b[i] = s / A[i, i]
+    return True
+
+
+@_jit
+def _dls_step(J, e, lam):
+    """(JᵀJ + λI)⁻¹Jᵀe, by a Cholesky solve of the n×n normal equations (J⁺e if they are not definite)."""
+    m, n = J.shape
+    A = np.empty((n, n))
+    b = np.empty(n)
+    for i in range(n):
+        s = 0.0
+        for k in range(m):
+            s += J[k, i] * e[k]
+        b[i] = s
+        for j in range(i + 1):
+            s = 0.0
+            for k in range(m):
+                s += J[k, i] * J[k, j]
+            A[i, j] = s
+        A[i, i] += lam
+    return b if _solve_spd(A, b) else _pinv_step(J, e, 0.0)
+
+
+@_jit
+def _step(method, J, e, err, gain, damping, rank_tol):
+    """The joint step of one iteration (codes of METHOD_CODES)."""
+    if method == 3:                                        # dls, λ = gain·‖e‖² + damping
+        return _dls_step(J, e, gain * err * err + damping)
+    if method == 0 and J.shape[0] == J.shape[1]:           # newton: J⁻¹e, J⁺e where J is singular
+        try:
+            return np.linalg.solve(J, e)
+        except Exception:
+            return _pinv_step(J, e, rank_tol)
+    if method == 1:                                        # gradient: α·Jᵀe, α the best step along Jᵀe
+        g = J.T @ e
+        Jg = J @ g
+        denom = Jg @ Jg
+        return g * ((e @ Jg) / denom) if denom > 0.0 else g
+    return _pinv_step(J, e, rank_tol)                      # pinv (and newton on a non-square J)
+
+
+@_jit
+def project_limits(q, lo, hi, wraps):
+    """q within the limits, in place: a joint that wraps (revolute, range ≥ 2π) outside [lo, lo + 2π]
+    is brought back by a multiple of 2π, then every joint is clipped to [lo, hi]."""
+    two_pi = 2.0 * math.pi
+    for i in range(q.size):
+        v = q[i]
+        if wraps[i] and (v < lo[i] or v > min(hi[i], lo[i] + two_pi)):
+            v = lo[i] + (v - lo[i]) % two_pi
+        q[i] = min(max(v, lo[i]), hi[i])
+
+
+@_jit
+def iterate(C, base, tool, lo, hi, wraps, T_d, rows, method, q0, tolerance, budget,
+            gain, damping, max_step, rank_tol, history):
+    """One attempt of the numeric MGI from q0 (within the limits), at most ``budget`` steps: at each
+    iteration e = task rows of pose_error, stop when ‖e‖ ≤ tolerance, else q ← project(q + dq), the step
+    scaled so that no joint moves more than ``max_step``. history[k] ← ‖e‖ before step k.
+
+    Returns (q, ‖e‖, steps, status): q the converged configuration (status CONVERGED) or the best one
+    met; status EXHAUSTED (budget spent), STALLED (‖e‖ not dropping) or NOT_FINITE."""
+    n, m = q0.size, rows.size
+    q = q0.copy()
+    best, best_err = q0.copy(), np.inf
+    T = np.empty((3, 4))
+    J_full = np.empty((6, n))
+    e_full = np.empty(6)
+    J = np.empty((m, n))
+    e = np.empty(m)
+    last, stall = np.inf, 0
+    for k in range(budget):
+        tool_pose_jacobian(C, base, tool, q, T, J_full)
+        pose_error(T, T_d, e_full)
+        for i in range(m):
+            e[i] = e_full[rows[i]]
+            J[i] = J_full[rows[i]]
+        err = math.sqrt(e @ e)
+        if not math.isfinite(err):
+            return best, best_err, k, NOT_FINITE
+        if err < best_err:
+            best[:] = q
+            best_err = err
+        if err <= tolerance:
+            return q, err, k, CONVERGED
+        stall = stall + 1 if err > 0.999 * last else 0
+        if stall >= STALL_ITERATIONS:
+            return best, best_err, k, STALLED
+        last = err
+        history[k] = err
+        dq = _step(method, J, e, err, gain, damping, rank_tol)
+        big = np.abs(dq).max()
+        if big > max_step:
+            dq *= max_step / big
+        q += dq
+        project_limits(q, lo, hi, wraps)
+    return best, best_err, budget, EXHAUSTED
