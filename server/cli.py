@@ -11,8 +11,11 @@ def serve(host: str, api_port: int, lab_port: int) -> None:
 
     Ctrl-C stops uvicorn, after which the lab is stopped too.
     """
+    from server.models.warmup import compile_kernels
     from web.app import create_lab  # the lab is optional for API-only use, so import it here
 
+    print("Robot Modeling Lab: loading the compiled kernels (about 20 s the first time)…", flush=True)
+    print(f"  ready in {compile_kernels():.1f} s", flush=True)
     lab = create_lab(host=host, port=lab_port)
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
     print(f"Robot Modeling Lab\n  lab:      http://{shown}:{lab_port}\n"

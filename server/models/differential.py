@@ -24,11 +24,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from server.models import kernels
 from server.models.errors import ModelInputError
 from server.models.geometric import ForwardModel, check_configuration, forward
 from server.models.pinocchio_model import engine
 from server.models.robot import Robot
-from server.models.spatial import Orientation, REPRESENTATIONS, homogeneous, matrix_to, rot_x, rot_y, rot_z, skew
+from server.models.spatial import Orientation, REPRESENTATIONS, matrix_to, rot_x, rot_y, rot_z, skew
 
 #: Task name → rows of [v_x, v_y, v_z, ω_x, ω_y, ω_z] it keeps.
 TASKS: dict[str, tuple[int, ...]] = {
@@ -105,39 +106,20 @@ def tool_jacobian(robot: Robot, fm: ForwardModel) -> np.ndarray:
     return jacobian_from_frames(robot.sigma, fm.frames, fm.T[:3, 3], robot.dof)
 
 
-def tool_kinematics(robot: Robot):
-    """(lock, evaluate) for loops over q (numeric MGI, drag): ``evaluate(q)`` at a checked q gives
-    (R (3, 3), p (3,), J (6, n)), the world → tool rotation and position and the world-axes tool
-    Jacobian, in one pinocchio pass. Call ``evaluate`` only while holding ``lock`` (hold it for a whole
-    loop: one acquisition); the arrays stay valid until the next call.
-
-    Pinocchio evaluates the same chain and the same J (its model is the DHM table,
-    ``server.models.pinocchio_model``); the tests hold J equal to :func:`tool_jacobian`, the course's
-    column formula, and to finite differences."""
-    pr = engine(robot)
-    model, data, frame = pr.model, pr.data, pr.tool_frame_id
-    jacobian, placement = pin.computeFrameJacobian, pin.updateFramePlacement
-    single = robot.dof == 1                                  # pinocchio gives (6,) for a single joint
-
-    def evaluate(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        J = jacobian(model, data, q, frame, _WORLD_ALIGNED)  # forward kinematics included
-        M = placement(model, data, frame)
-        return M.rotation, M.translation, (J.reshape(6, 1) if single else J)
-    return pr.lock, evaluate
-
-
 def tool_pose_and_jacobian(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(world → tool T (4, 4), world-axes tool Jacobian J (6, n)) at a checked q, in one pass
-    (see :func:`tool_kinematics`)."""
-    lock, evaluate = tool_kinematics(robot)
-    with lock:
-        R, p, J = evaluate(q)
-        return homogeneous(R, p), J
+    """(world → tool T (4, 4), world-axes tool Jacobian J (6, n)) at a checked q, in one compiled pass
+    (``kernels.tool_pose_jacobian``: the DHM product and the column formula of :func:`tool_jacobian`; the
+    tests hold it equal to this function, to pinocchio and to finite differences)."""
+    ch = kernels.chain(robot)
+    T, J = np.eye(4), np.empty((6, robot.dof))
+    kernels.tool_pose_jacobian(ch.C, ch.base, ch.tool, q, T, J)
+    return T, J
 
 
 def geometric_jacobian(robot: Robot, q, frame: int | str | None = None) -> np.ndarray:
     """Geometric Jacobian (6, n) of the tool point O_{n+1} and the tool body: world axes, or R_b's axes
-    when ``frame`` names R_b (0..n, n+1/"tool"). Evaluated by pinocchio, see :func:`tool_pose_and_jacobian`."""
+    when ``frame`` names R_b (0..n, n+1/"tool"), see :func:`tool_pose_and_jacobian`. In world axes,
+    pinocchio's own call is the fastest (its model is the same DHM chain, see ``pinocchio_model``)."""
     q = check_configuration(robot, q)
     if frame is None or frame == "world":
         pr = engine(robot)

@@ -25,34 +25,68 @@ from __future__ import annotations
 
 import math
 
+import numba
+
 #: |value| below which a coefficient or a discriminant counts as zero.
 EPS = 1e-10
 
+#: The solvers are compiled by numba at their first call (the closed-form MGI calls them from compiled
+#: code); they stay plain Python: loops rather than generators, empty lists typed by ``_none``.
+_jit = numba.njit(cache=True)
 
+
+@_jit
+def _remainder(angle: float) -> float:
+    """angle − 2π·k, k the nearest integer: in [-π, π]."""
+    return angle - 2.0 * math.pi * math.floor(angle / (2.0 * math.pi) + 0.5)
+
+
+@_jit
 def _wrap(angle: float) -> float:
     """Angle in ]-π, π]."""
-    wrapped = math.remainder(angle, 2.0 * math.pi)
-    return math.pi if wrapped == -math.pi else wrapped
+    wrapped = _remainder(angle)
+    return math.pi if wrapped <= -math.pi else wrapped
 
 
+@_jit
+def _none() -> list[float]:
+    """No angle: an empty list of floats."""
+    return [0.0 for _ in range(0)]
+
+
+@_jit
+def _no_pair() -> list[tuple[float, float]]:
+    """No pair (q_i, q_j): an empty list of pairs."""
+    return [(0.0, 0.0) for _ in range(0)]
+
+
+@_jit
 def _unique(values: list[float]) -> list[float]:
-    out: list[float] = []
+    """The values that differ by more than 1e-9 rad (modulo 2π), in their order."""
+    out = _none()
     for v in values:
-        if all(abs(math.remainder(v - u, 2.0 * math.pi)) > 1e-9 for u in out):
+        new = True
+        for u in out:
+            if abs(_remainder(v - u)) <= 1e-9:
+                new = False
+        if new:
             out.append(v)
     return out
 
 
+@_jit
 def type1(X: float, Y: float, Z: float, free: float = 0.0) -> list[float]:
     """X·cos q + Y·sin q = Z: all q. Solvable iff X² + Y² ≥ Z²; 0 = 0 gives ``[free]``."""
     r2 = X * X + Y * Y
+    out = _none()
     if r2 < EPS * EPS:
-        return [free] if abs(Z) < EPS else []
+        if abs(Z) < EPS:
+            out.append(free)
+        return out
     disc = r2 - Z * Z
     if disc < -EPS * max(1.0, r2):
-        return []
+        return out
     root = math.sqrt(max(disc, 0.0))
-    out = []
     for eps in (1.0, -1.0):
         s = (Y * Z + eps * X * root) / r2
         c = (X * Z - eps * Y * root) / r2
@@ -60,6 +94,7 @@ def type1(X: float, Y: float, Z: float, free: float = 0.0) -> list[float]:
     return _unique(out)
 
 
+@_jit
 def type2(X1: float, Y1: float, Z1: float, X2: float, Y2: float, Z2: float,
           free: float = 0.0) -> list[float]:
     """X1·sin q + Y1·cos q = Z1 and X2·sin q + Y2·cos q = Z2: the q satisfying both."""
@@ -67,46 +102,56 @@ def type2(X1: float, Y1: float, Z1: float, X2: float, Y2: float, Z2: float,
     if abs(det) > EPS:
         s = (Z1 * Y2 - Z2 * Y1) / det
         c = (Z2 * X1 - Z1 * X2) / det
-        return [_wrap(math.atan2(s, c))]
+        out = _none()
+        out.append(_wrap(math.atan2(s, c)))
+        return out
     # Dependent equations: solve the better-conditioned one as a type 1, keep roots of both.
     if X1 * X1 + Y1 * Y1 >= X2 * X2 + Y2 * Y2:
-        candidates, (a, b, z) = type1(Y1, X1, Z1, free), (X2, Y2, Z2)
+        candidates, a, b, z = type1(Y1, X1, Z1, free), X2, Y2, Z2
     else:
-        candidates, (a, b, z) = type1(Y2, X2, Z2, free), (X1, Y1, Z1)
+        candidates, a, b, z = type1(Y2, X2, Z2, free), X1, Y1, Z1
     return [q for q in candidates if abs(a * math.sin(q) + b * math.cos(q) - z) < 1e-8 * max(1.0, abs(z))]
 
 
+@_jit
 def type3(X1: float, Y1: float, X2: float, Y2: float) -> list[tuple[float, float]]:
     """X1·q_j·sin q_i = Y1 and X2·q_j·cos q_i = Y2 (X1, X2 ≠ 0): pairs (q_i, q_j), q_j = ±√(…)."""
     if abs(X1) < EPS or abs(X2) < EPS:
-        return []
+        return _no_pair()
     u, v = Y1 / X1, Y2 / X2               # q_j·sin q_i, q_j·cos q_i
     rho = math.hypot(u, v)
     if rho < EPS:
-        return []                          # q_j = 0 and q_i arbitrary: singular, left to the caller
+        return _no_pair()                  # q_j = 0 and q_i arbitrary: singular, left to the caller
     return [(_wrap(math.atan2(u / qj, v / qj)), qj) for qj in (rho, -rho)]
 
 
+@_jit
 def type4(X1: float, Y1: float, Z1: float, X2: float, Y2: float, Z2: float) -> list[tuple[float, float]]:
     """X1·sin q_i = Y1 + Z1·q_j and X2·cos q_i = Y2 + Z2·q_j: pairs (q_i, q_j).
 
     Normalised ((Y1 + Z1 q_j)/X1)² + ((Y2 + Z2 q_j)/X2)² = 1 is a second-degree equation in q_j.
     """
     if abs(X1) < EPS or abs(X2) < EPS:
-        return []
+        return _no_pair()
     a1, b1, a2, b2 = Y1 / X1, Z1 / X1, Y2 / X2, Z2 / X2
     A, B, C = b1 * b1 + b2 * b2, 2.0 * (a1 * b1 + a2 * b2), a1 * a1 + a2 * a2 - 1.0
+    roots = _none()
     if abs(A) < EPS:
-        roots = [] if abs(B) < EPS else [-C / B]
+        if abs(B) >= EPS:
+            roots.append(-C / B)
     else:
         disc = B * B - 4.0 * A * C
         if disc < -EPS:
-            return []
+            return _no_pair()
         root = math.sqrt(max(disc, 0.0))
-        roots = sorted({(-B + root) / (2 * A), (-B - root) / (2 * A)})
+        low, high = (-B - root) / (2 * A), (-B + root) / (2 * A)
+        roots.append(min(low, high))
+        if high != low:
+            roots.append(max(low, high))
     return [(_wrap(math.atan2(a1 + b1 * qj, a2 + b2 * qj)), qj) for qj in roots]
 
 
+@_jit
 def _sum_of_squares_qi(W2sum: float, X: float, Y: float, Z1: float, Z2: float, free: float) -> list[float]:
     """q_i of A² + B² = W² with A = X·c_i + Y·s_i + Z1, B = X·s_i − Y·c_i + Z2 (types 5 and 7):
     (2X·Z1 − 2Y·Z2)·c_i + (2Y·Z1 + 2X·Z2)·s_i = W² − X² − Y² − Z1² − Z2², a type 1."""
@@ -114,11 +159,12 @@ def _sum_of_squares_qi(W2sum: float, X: float, Y: float, Z1: float, Z2: float, f
     return type1(2.0 * (X * Z1 - Y * Z2), 2.0 * (Y * Z1 + X * Z2), rhs, free)
 
 
+@_jit
 def type5(W: float, X: float, Y: float, Z1: float, Z2: float, free: float = 0.0) -> list[tuple[float, float]]:
     """W·sin q_j = X·cos q_i + Y·sin q_i + Z1 and W·cos q_j = X·sin q_i − Y·cos q_i + Z2: pairs (q_i, q_j)."""
+    out = _no_pair()
     if abs(W) < EPS:
-        return []
-    out = []
+        return out
     for qi in _sum_of_squares_qi(W * W, X, Y, Z1, Z2, free):
         A = X * math.cos(qi) + Y * math.sin(qi) + Z1
         B = X * math.sin(qi) - Y * math.cos(qi) + Z2
@@ -126,13 +172,14 @@ def type5(W: float, X: float, Y: float, Z1: float, Z2: float, free: float = 0.0)
     return out
 
 
+@_jit
 def type6(X: float, Y: float, Z1: float, Z2: float, free: float = 0.0) -> list[tuple[float, float]]:
     """X·cos q_i + Y·cos(q_i + q_j) = Z1 and X·sin q_i + Y·sin(q_i + q_j) = Z2: pairs (q_i, q_j).
 
     Squaring and adding eliminates q_i: c_j = (Z1² + Z2² − X² − Y²) / (2XY); then with
     B1 = X + Y·c_j, B2 = Y·s_j: s_i = (B1·Z2 − B2·Z1)/(B1² + B2²), c_i = (B1·Z1 + B2·Z2)/(B1² + B2²).
     """
-    out: list[tuple[float, float]] = []
+    out = _no_pair()
     if abs(X * Y) < EPS:
         return out
     for qj in type1(2.0 * X * Y, 0.0, Z1 * Z1 + Z2 * Z2 - X * X - Y * Y):
@@ -144,6 +191,7 @@ def type6(X: float, Y: float, Z1: float, Z2: float, free: float = 0.0) -> list[t
     return out
 
 
+@_jit
 def type7(W1: float, W2: float, X: float, Y: float, Z1: float, Z2: float,
           free: float = 0.0) -> list[tuple[float, float]]:
     """W1·cos q_j + W2·sin q_j = X·cos q_i + Y·sin q_i + Z1 and
@@ -152,7 +200,7 @@ def type7(W1: float, W2: float, X: float, Y: float, Z1: float, Z2: float,
     Sum of squares: W1² + W2² = X² + Y² + Z1² + Z2² + 2(X·Z1 − Y·Z2)·c_i + 2(Y·Z1 + X·Z2)·s_i,
     a type 1 in q_i; then q_j from the type 2 system W2·s_j + W1·c_j = A, W1·s_j − W2·c_j = B.
     """
-    out: list[tuple[float, float]] = []
+    out = _no_pair()
     for qi in _sum_of_squares_qi(W1 * W1 + W2 * W2, X, Y, Z1, Z2, free):
         A = X * math.cos(qi) + Y * math.sin(qi) + Z1
         B = X * math.sin(qi) - Y * math.cos(qi) + Z2

@@ -91,37 +91,8 @@ def task_error(T: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np
     return pose_error(T, T_target)[list(rows)]
 
 
-# --- joint limits ---------------------------------------------------------------------------
-
-def within_limits(robot: Robot, Q: np.ndarray, q_ref: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Each row of Q (m, n) with its revolute angles moved by multiples of 2π into the limits (the
-    representative closest to ``q_ref``): (Q', ok (m,)), ok False where some joint cannot be brought
-    inside its limits."""
-    Q = np.atleast_2d(Q)
-    lo, hi = robot.q_lower - 1e-9, robot.q_upper + 1e-9
-    ref = Q if q_ref is None else q_ref[None, :]
-    rev = robot.sigma == 0
-    two_pi = 2 * math.pi
-    base = np.where(rev, Q + two_pi * np.round((ref - Q) / two_pi), Q)          # (m, n)
-    turn = np.where(rev, two_pi, 0.0)
-    below, above = base - turn, base + turn
-    in_base, in_below, in_above = ((c >= lo) & (c <= hi) for c in (base, below, above))
-    ok = (in_base | in_below | in_above).all(axis=1)
-    # the first valid of: base, base − 2π, base + 2π (base where none is)
-    out = np.where(in_base | ~(in_below | in_above), base, np.where(in_below, below, above))
-    return np.minimum(np.maximum(out, robot.q_lower), robot.q_upper), ok
-
-
 #: The rows of each task as index arrays, for the kernels.
 _TASK_ROWS = {task: np.array(rows) for task, rows in TASKS.items()}
-
-
-def _task_errors(robot: Robot, Q: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np.ndarray:
-    """‖task rows of pose_error‖ of the forward model at each row of Q (m, n) → (m,)."""
-    ch = kernels.chain(robot)
-    out = np.empty(len(Q))
-    kernels.task_errors(ch.C, ch.base, ch.tool, np.ascontiguousarray(Q), T_target, np.array(rows), out)
-    return out
 
 
 # --- closed form --------------------------------------------------------------------------------
@@ -133,41 +104,22 @@ def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -
     if form is None or form.task != task:
         return None
     rows = TASKS[task]
-    raw = closed.candidates(robot, form, T_target, q0)
-    checked: list[np.ndarray] = []
-    errors: list[float] = []
-    reaching = 0
-    best, best_err = q0, math.inf
-    Q = np.array(raw).reshape(len(raw), robot.dof)
-    Q = Q[np.isfinite(Q).all(axis=1)]                # a degenerate equation may give no number
-    if len(Q):
-        errs = _task_errors(robot, Q, T_target, rows)
-        Q_in, ok = within_limits(robot, Q, q0)
-        same = (np.abs(Q_in[:, None, :] - Q_in[None, :, :]).max(axis=2) < 1e-9).tolist()   # (m, m)
-        kept: list[int] = []
-        for k, (q, err, inside) in enumerate(zip(Q, errs, ok.tolist())):
-            if err < best_err:
-                best, best_err = q, err
-            if err > ANALYTIC_CHECK_TOL:
-                continue
-            reaching += 1
-            if inside and not any(same[k][i] for i in kept):
-                kept.append(k)
-                checked.append(Q_in[k])
-                errors.append(err)
-    if not checked:
+    Q = np.array(closed.candidates(robot, form, T_target, q0), dtype=float).reshape(-1, robot.dof)
+    ch = kernels.chain(robot)
+    S, errors, reaching, best = kernels.select_solutions(ch.C, ch.base, ch.tool, ch.lo, ch.hi, Q, T_target,
+                                                         _TASK_ROWS[task], q0, ANALYTIC_CHECK_TOL)
+    if not len(S):
         reason = ("out of reach: every solution is beyond the joint limits" if reaching
                   else "out of reach: the target is outside the workspace")
         # the best pose within the limits: q0, or the closest candidate clipped into the limits
-        poses = [q0, np.clip(best, robot.q_lower, robot.q_upper)]
+        poses = [q0] + ([np.clip(Q[best], robot.q_lower, robot.q_upper)] if best >= 0 else [])
         errs = [float(np.linalg.norm(task_error(tool_transform(robot, p), T_target, rows))) for p in poses]
         k = int(np.argmin(errs))
         return IKResult(False, poses[k], [], 0, errs[k], reason, [], "analytic", task)
-    order = np.argsort(np.linalg.norm(np.array(checked) - q0, axis=1))
-    sols = [checked[k] for k in order]
+    sols = list(S)
     n = len(sols)
     reason = f"{n} solution{'s' if n > 1 else ''} ({form.description})"
-    return IKResult(True, sols[0], sols, 0, errors[order[0]], reason, [], "analytic", task)
+    return IKResult(True, sols[0], sols, 0, float(errors[0]), reason, [], "analytic", task)
 
 
 def has_closed_form(robot: Robot, task: str | None = None) -> bool:

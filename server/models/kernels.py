@@ -183,20 +183,6 @@ def pose_error(T, T_d, e):
     rotation_log(Re, e[3:])
 
 
-@_jit
-def task_errors(C, base, tool, Q, T_d, rows, out):
-    """out (m,) ← ‖task rows of pose_error‖ at each row of Q (m, n)."""
-    T = np.empty((3, 4))
-    e = np.empty(6)
-    for k in range(Q.shape[0]):
-        tool_pose(C, base, tool, Q[k], T)
-        pose_error(T, T_d, e)
-        s = 0.0
-        for i in rows:
-            s += e[i] * e[i]
-        out[k] = math.sqrt(s)
-
-
 # --- numeric MGI ----------------------------------------------------------------------------------
 
 @_jit
@@ -335,3 +321,68 @@ def iterate(C, base, tool, lo, hi, wraps, T_d, rows, method, q0, tolerance, budg
         q += dq
         project_limits(q, lo, hi, wraps)
     return best, best_err, budget, EXHAUSTED
+
+
+# --- closed-form MGI: the candidates' checks ----------------------------------------------------
+
+@_jit
+def _within_limits(q, q_ref, C, lo, hi, out):
+    """out ← q with each revolute angle moved by a multiple of 2π into [lo, hi] (the representative
+    closest to q_ref first); False when some joint cannot be brought inside (1e-9 of slack)."""
+    two_pi = 2.0 * math.pi
+    for i in range(q.size):
+        if C[i, 5] != 0.0:                                 # prismatic: no turn to add
+            out[i] = q[i]
+            if not lo[i] - 1e-9 <= q[i] <= hi[i] + 1e-9:
+                return False
+            continue
+        base = q[i] + two_pi * math.floor((q_ref[i] - q[i]) / two_pi + 0.5)
+        for v in (base, base - two_pi, base + two_pi):
+            if lo[i] - 1e-9 <= v <= hi[i] + 1e-9:
+                out[i] = min(max(v, lo[i]), hi[i])
+                break
+        else:
+            return False
+    return True
+
+
+@_jit
+def select_solutions(C, base, tool, lo, hi, Q, T_d, rows, q_ref, tolerance):
+    """The closed-form candidates Q (m, n) that reach T_d (task error ≤ tolerance), brought within the
+    limits, without repeats, sorted by their distance to q_ref.
+
+    Returns (S (k, n), errors (k,), reaching, best): ``reaching`` counts the candidates that reach T_d
+    (within the limits or not), ``best`` is the row of Q with the smallest task error (−1: none finite)."""
+    m, n = Q.shape
+    T = np.empty((3, 4))
+    e = np.empty(6)
+    kept = np.empty((m, n))
+    errors = np.empty(m)
+    count, reaching, best, best_err = 0, 0, -1, np.inf
+    q_in = np.empty(n)
+    for k in range(m):
+        if not np.isfinite(Q[k]).all():                    # a degenerate equation may give no number
+            continue
+        tool_pose(C, base, tool, Q[k], T)
+        pose_error(T, T_d, e)
+        s = 0.0
+        for i in rows:
+            s += e[i] * e[i]
+        err = math.sqrt(s)
+        if err < best_err:
+            best, best_err = k, err
+        if not err <= tolerance:
+            continue
+        reaching += 1
+        if not _within_limits(Q[k], q_ref, C, lo, hi, q_in):
+            continue
+        repeat = False
+        for j in range(count):
+            if np.abs(kept[j] - q_in).max() < 1e-9:
+                repeat = True
+        if not repeat:
+            kept[count] = q_in
+            errors[count] = err
+            count += 1
+    order = np.argsort(np.array([np.linalg.norm(kept[j] - q_ref) for j in range(count)]))
+    return kept[order], errors[order], reaching, best
