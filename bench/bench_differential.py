@@ -24,7 +24,7 @@ import pinocchio as pin
 
 from server.models import differential
 from server.models.geometric import tool_transform
-from server.models.inverse_geometric import pose_error, solve_ik
+from server.models.inverse_geometric import DEFAULT_NUMERIC, pose_error, solve_ik
 from server.models.pinocchio_model import build_model
 from server.models.robot import load_robot
 from server.models.spatial import rot_z
@@ -82,6 +82,8 @@ def main() -> None:
                       for r, T in zip(results, targets)])
         iters = np.median([r.iterations for r in results])
         verdict = "met" if np.median(t) <= 100e-6 and ok == 1.0 else "missed"
+        if method != DEFAULT_NUMERIC:
+            verdict += f" (undamped reference; the target is for the default, {DEFAULT_NUMERIC})"
         medians[method] = float(np.median(t))
         lines.append(f"| numeric IK ({method}) per solve | median {us(np.median(t))}, p90 {us(np.percentile(t, 90))}, "
                      f"success {ok:.0%}, median {iters:.0f} iterations | | | ≤ 100 µs, 100 % | {verdict} |")
@@ -138,12 +140,14 @@ def main() -> None:
         "|---|---|---|---|---|---|",
         *lines,
         "",
-        "Notes. The Jacobian goes through pinocchio (`tool_kinematics`); the remaining gap is Python call overhead",
-        "(checking q, the model cache, the lock). A numeric LM iteration costs ~11 µs: two pinocchio calls (pose and",
-        "Jacobian) plus a handful of numpy calls on reused arrays (log3 error, JᵀJ + λI, Cholesky solve); with a median",
-        "of 11 iterations the 100 µs target is out of reach of a Python loop — the C++ `ik_LM` sets the bar. The",
-        "closed form enumerates up to 8 candidates with the equation types (scalar Python floats, ~60 µs), then checks",
-        "each with the forward model and the joint limits (~50 µs). Drag steps converge in 2–3 iterations.",
+        "Notes. The Jacobian per call is pinocchio's own call behind our input check (the gap is that check and the",
+        "call overhead). The numeric and closed-form MGI run compiled (numba, `server/models/kernels.py`, the equation",
+        "types and the wrist solver): an LM iteration costs ~1 µs, so a solve is dominated by the checks of its",
+        "input and the Python around the compiled attempt; the p90 is the ~1/3 of targets that need random restarts",
+        "from q_home (joint limits). The target applies to the default numeric method (dls); Newton, undamped, needs",
+        "~3× the iterations. The closed form enumerates up to 8 candidates, checks each by the compiled forward",
+        "model, brings it within the limits and drops repeats in one compiled pass. Times exclude the one-off",
+        "compilation (cached in `__pycache__`, done by `robolab serve` before it listens).",
         "",
     ])
     write_section("differential", section)

@@ -291,8 +291,9 @@ def dynamic_terms(robot: Robot, q, qd, qdd, gravity=None, friction: bool = True,
 
 
 def _check_finite(values: np.ndarray, what: str, field: str = "") -> None:
-    """Refuse inputs so large that ``what`` (its ``values``) overflows double precision."""
-    if not np.all(np.isfinite(values)):
+    """Refuse inputs so large that ``what`` (its ``values``) overflows double precision (one NaN or ±inf
+    makes the sum non-finite: one numpy call)."""
+    if not math.isfinite(values.sum()):
         raise ModelInputError(field, f"{what} overflows double precision: the joint values or rates are too large")
 
 
