@@ -71,3 +71,27 @@ def test_yaw_pose_is_the_spatial_quaternion_of_rot_z(theta):
     # the rotation of x by the unit quaternion (η, ε) about z: (cos θ, sin θ) with cos θ = η² − ε_z², sin θ = 2ηε_z
     eta, ez = wxyz[0], wxyz[3]
     assert (eta ** 2 - ez ** 2, 2 * eta * ez) == pytest.approx((np.cos(theta), np.sin(theta)))
+
+
+def _ground_hit(position, look_at) -> np.ndarray:
+    """Where the camera's axis (the ray through the canvas centre) meets the ground z = 0."""
+    o, a = np.asarray(position, dtype=float), np.asarray(look_at, dtype=float)
+    return (o + (-o[2] / (a[2] - o[2])) * (a - o))[:2]
+
+
+def test_clicking_the_ground_adds_the_waypoint_under_the_pointer(lab_page, ui):
+    page = lab_page
+    ui.open_tab(page, "Mobile")
+    ui.choose(page, "Reference", "waypoints")
+    ui.type_into(page, "Waypoints", "")
+    ui.row(page, "Click the ground").get_by_role("checkbox").click()
+    ui.wait_until(lambda: page.session.mobile_view.click_callback is not None, "the click mode")
+    ui.rendered_canvas(page)
+    camera = page.session.client.camera
+    expected = _ground_hit(camera.position, camera.look_at)
+    box = page.locator("canvas[data-engine]").first.bounding_box()     # the three.js view, the whole window
+    page.mouse.click(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    box_text = ui.row(page, "Waypoints").get_by_role("textbox")
+    ui.wait_until(lambda: box_text.input_value().strip() != "", "the clicked waypoint in the list")
+    point = np.array([float(v) for v in box_text.input_value().split(",")])
+    np.testing.assert_allclose(point, expected, atol=0.03)    # the list keeps 2 decimals (m)

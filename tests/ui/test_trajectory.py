@@ -7,6 +7,7 @@ import time
 import numpy as np
 from PIL import Image
 
+from server.models.geometric import tool_transform
 from server.models.trajectory_joint import joint_trajectory
 from web.panels.trajectory import AXIS_COLORS
 
@@ -72,3 +73,9 @@ def test_pressing_play_moves_the_robot(lab_page, ui):
     assert float(slider.input_value()) > 0
     page.wait_for_timeout(500)
     assert ui.png_difference(before, ui.canvas_png(page)) > 0.05   # the 3D view changed
+    # halfway through: the robot on the law at t, the marker at its tool point
+    tf = float(session.trajectory_view["result"]["traj"].tf)
+    ui.type_into(page, "t (s)", f"{tf / 2:.4f}")
+    ui.wait_until(lambda: not np.allclose(session.q, qf), "the robot halfway")
+    tool = np.array(session.trajectory_view["tool"].position)
+    np.testing.assert_allclose(tool, tool_transform(session.robot, session.q)[:3, 3], atol=1e-6)

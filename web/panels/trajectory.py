@@ -69,6 +69,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     source_labels = {t(session, f"trajectory.src_{s}"): s for s in SOURCES}
     state: dict = {"stored": [], "plots": [], "result": None, "playing": False, "gen": 0,
                    "path": None, "tool": None}
+    session.trajectory_view = state                # what the panel shows (the UI tests read it)
 
     with tab:
         mode = gui.add_dropdown(t(session, "trajectory.mode"),
@@ -228,11 +229,16 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         result = state["result"]
         if result is None:
             return
-        k = min(int(np.searchsorted(result["t"], t_now)), len(result["t"]) - 1)
-        # joint space: the law itself at t; task space: the sample at (or just after) t
-        q = result["traj"].evaluate([t_now])[0][0] if result["kind"] == "joint" else result["q"][k]
+        # joint space: the law itself at t, the marker at its tool point; task space: the sample at (or
+        # just after) t, the marker at its point of the planned path
+        if result["kind"] == "joint":
+            q = result["traj"].evaluate([t_now])[0][0]
+            point = tool_transform(session.robot, q)[:3, 3]
+        else:
+            k = min(int(np.searchsorted(result["t"], t_now)), len(result["t"]) - 1)
+            q, point = result["q"][k], result["points"][k]
         if state["tool"] is not None:
-            state["tool"].position = tuple(result["points"][k])
+            state["tool"].position = tuple(point)
         if q.shape == session.q.shape:
             session.set_q(q)
 
