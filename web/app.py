@@ -15,8 +15,10 @@ import viser
 
 from server.models import geometric
 from server.models.robot import list_presets, load_robot
+from web.display import note_html
 from web.i18n import t
 from web.panels import PANELS
+from web.presenter import Stage
 from web.scene import RobotDrawing, characteristic_length, frame_camera
 from web.session import LabSession
 
@@ -32,11 +34,17 @@ _PRESENTATION_CSS = (
 )
 
 _sessions: weakref.WeakKeyDictionary[viser.ViserServer, dict[int, LabSession]] = weakref.WeakKeyDictionary()
+_stages: weakref.WeakKeyDictionary[viser.ViserServer, Stage] = weakref.WeakKeyDictionary()
 
 
 def sessions(server: viser.ViserServer) -> dict[int, LabSession]:
     """The live sessions of a lab server, by viser client id (tests read them)."""
     return _sessions.setdefault(server, {})
+
+
+def stage(server: viser.ViserServer) -> Stage:
+    """Who presents and who follows on a lab server (presenter mode)."""
+    return _stages.setdefault(server, Stage())
 
 
 def create_lab(host: str = "127.0.0.1", port: int = 8080) -> viser.ViserServer:
@@ -46,18 +54,23 @@ def create_lab(host: str = "127.0.0.1", port: int = 8080) -> viser.ViserServer:
     list_presets()  # load (and check) every preset now, so the first browser tab opens at once
     live = sessions(server)
     lock = threading.Lock()
+    presenting = stage(server)
 
     @server.on_client_connect
     def _connect(client: viser.ClientHandle) -> None:
         session = LabSession(client, load_robot(_default_preset()))
+        session.stage = presenting
         with lock:
             live[client.client_id] = session
         build_gui(session)
+        client.camera.on_update(lambda _: presenting.copy_camera(session))
 
     @server.on_client_disconnect
     def _disconnect(client: viser.ClientHandle) -> None:
         with lock:
-            live.pop(client.client_id, None)
+            session = live.pop(client.client_id, None)
+        if session is not None:
+            presenting.leave(session)
 
     return server
 
@@ -110,11 +123,52 @@ def build_gui(session: LabSession) -> None:
 
         frames.on_update(_frames_or_labels)
         labels.on_update(_frames_or_labels)
+        if session.stage is not None:
+            _presenter_controls(session, session.stage)
 
         _attach_drawing(session)
         tabs = client.gui.add_tab_group()
         for key, build in PANELS:
             build(session, tabs.add_tab(t(session, f"tab.{key}")))
+
+
+def _presenter_controls(session: LabSession, st: Stage) -> None:
+    """The "present" and "follow" switches of a tab, and a line saying who presents."""
+    client = session.client
+    present = client.gui.add_checkbox(t(session, "app.present"), st.presenter is session)
+    follow = client.gui.add_checkbox(t(session, "app.follow"), session in st.followers)
+    status = client.gui.add_html("")
+
+    def refresh() -> None:
+        """Show the tab's role (called whenever a tab starts or stops presenting or following)."""
+        presenting, following = st.presenter is session, session in st.followers
+        present.value, follow.value = presenting, following  # their callbacks see no change: no loop
+        if presenting:
+            text = t(session, "app.presenting", n=len(st.followers))
+        elif following:
+            text = t(session, "app.following") if st.presenter is not None else t(session, "app.no_presenter")
+        else:
+            text = ""
+        status.content = note_html(text, testid="presenter-status") if text else ""
+
+    @present.on_update
+    def _present(_: viser.GuiEvent) -> None:
+        if present.value and st.presenter is not session:
+            st.present(session)
+        elif not present.value and st.presenter is session:
+            st.stop_presenting(session)
+
+    @follow.on_update
+    def _follow(_: viser.GuiEvent) -> None:
+        if follow.value and session not in st.followers:
+            st.follow(session)
+        elif not follow.value and session in st.followers:
+            st.unfollow(session)
+
+    st.on_presenter_change(session, refresh)
+    session.on_robot_change(st.copy_robot)
+    session.on_q_change(st.copy_q)
+    refresh()
 
 
 def redraw_robot(session: LabSession) -> None:

@@ -19,6 +19,12 @@ LABELS: dict[str, tuple[str, str]] = {
     "app.presentation": ("Presentation (large text)", "Présentation (grand texte)"),
     "app.frames": ("Frames R_i", "Repères R_i"),
     "app.labels": ("Frame labels", "Noms des repères"),
+    "app.present": ("Present this tab", "Présenter cet onglet"),
+    "app.follow": ("Follow the presenter", "Suivre le présentateur"),
+    "app.presenting": ("Presenting: {n} tab(s) follow this one", "En présentation : {n} onglet(s) suivent celui-ci"),
+    "app.following": ("Following the presenter's robot, joints and view",
+                      "Suit le robot, les articulations et la vue du présentateur"),
+    "app.no_presenter": ("No tab is presenting yet", "Aucun onglet ne présente pour l'instant"),
     # tabs
     "tab.robot": ("Robot", "Robot"),
     "tab.geometric": ("Geometric", "Géométrique"),

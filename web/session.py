@@ -14,6 +14,7 @@ What a session holds
     ``show_frames``, ``show_labels``  whether the frames R_i and their labels are drawn.
     ``drawing``   the app's ``web.scene.RobotDrawing`` of the robot at q (read its ``size`` and
                   ``axes_length`` to scale your own glyphs; do not move it yourself).
+    ``stage``     the lab's ``web.presenter.Stage`` (presenter mode), None outside a lab server.
 
 How panels talk to each other
     A panel never calls another panel. It changes the shared state with ``set_robot(robot)`` or
@@ -49,6 +50,7 @@ if TYPE_CHECKING:
     import viser
 
     from server.models.robot import Robot
+    from web.presenter import Stage
     from web.scene import RobotDrawing
 
 Language = Literal["en", "fr"]
@@ -69,6 +71,7 @@ class LabSession:
         self.show_frames = True
         self.show_labels = True
         self.drawing: RobotDrawing | None = None
+        self.stage: Stage | None = None
         self.lock = threading.RLock()
         self._robot_callbacks: list[SessionCallback] = []
         self._q_callbacks: list[SessionCallback] = []

@@ -104,16 +104,30 @@ def lab_context(browser, browser_context_args: dict):
     context.close()
 
 
-@pytest.fixture
-def lab_page(lab: Lab, lab_context):
-    """A new browser tab on the lab, with its GUI shown; ``lab_page.session`` is its own LabSession."""
-    page = lab_context.new_page()
+def _open_lab_page(lab: Lab, context):
+    """A new browser tab on the lab, returned once its GUI is shown, with ``.session`` its LabSession."""
+    page = context.new_page()
     before = set(lab.sessions())
     page.goto(lab.url)
     new_ids = _wait_for(lambda: set(lab.sessions()) - before, CONNECT_TIMEOUT_S, "the lab session")
     page.session = lab.sessions()[max(new_ids)]
     page.locator("canvas").first.wait_for(state="visible")
     page.get_by_role("tab").first.wait_for(state="visible")
+    return page
+
+
+@pytest.fixture
+def lab_page(lab: Lab, lab_context):
+    """A new browser tab on the lab, with its GUI shown; ``lab_page.session`` is its own LabSession."""
+    page = _open_lab_page(lab, lab_context)
+    yield page
+    page.close()
+
+
+@pytest.fixture
+def second_lab_page(lab: Lab, lab_context, lab_page):
+    """A second tab on the same lab (opened after ``lab_page``), e.g. a student following the presenter."""
+    page = _open_lab_page(lab, lab_context)
     yield page
     page.close()
 

@@ -1,0 +1,44 @@
+"""Presenter mode in headless Chromium: a tab presents, a second tab follows its robot, joints and view."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.ui
+
+
+def test_a_following_tab_shows_the_presenters_robot_joints_and_camera(lab_page, second_lab_page, ui):
+    teacher, student = lab_page, second_lab_page
+    ui.row(teacher, "Present this tab").get_by_role("checkbox").click()
+    ui.wait_until(lambda: teacher.session.stage.presenter is teacher.session, "the teacher to present")
+    ui.row(student, "Follow the presenter").get_by_role("checkbox").click()
+    ui.wait_until(lambda: "Following" in student.locator("[data-testid='presenter-status']").inner_text(),
+                  "the student's tab to say it follows")
+    ui.wait_until(lambda: "1 tab(s) follow" in teacher.locator("[data-testid='presenter-status']").inner_text(),
+                  "the teacher's tab to count its follower")
+
+    # the teacher loads another robot and moves a joint with its slider: the student's tab follows
+    ui.open_tab(teacher, "Robot")
+    ui.choose(teacher, "Preset", "Planar 2R (RR)")
+    ui.wait_until(lambda: student.session.robot.id == "planar_2r", "the student's tab to load the planar 2R")
+    ui.open_tab(teacher, "Geometric")
+    ui.type_into(teacher, "q1 (°)", "90")
+    ui.wait_until(lambda: np.allclose(student.session.q, [np.pi / 2, 0.0]), "the student's q to follow")
+    ui.open_tab(student, "Geometric")
+    ui.wait_until(lambda: np.allclose(ui.numbers(student, "geometric-position"), [0.0, 0.7, 0.0], atol=1e-4),
+                  "the student's Geometric panel to show the tool point at y = l1 + l2")
+
+    # the teacher's camera moves: the student's view follows it
+    camera = teacher.session.client.camera
+    camera.position = np.array(camera.look_at) + np.array([0.0, -2.0, 1.5])
+    ui.wait_until(lambda: np.allclose(student.session.client.camera.position, teacher.session.client.camera.position,
+                                      atol=1e-3), "the student's camera to follow")
+
+    # a student who stops following keeps its own joints
+    ui.row(student, "Follow the presenter").get_by_role("checkbox").click()
+    ui.wait_until(lambda: student.session not in teacher.session.stage.followers, "the student to stop following")
+    teacher.session.set_q(np.array([0.0, 0.5]))
+    teacher.wait_for_timeout(300)
+    assert np.allclose(student.session.q, [np.pi / 2, 0.0])
+    ui.row(teacher, "Present this tab").get_by_role("checkbox").click()
+    ui.wait_until(lambda: teacher.session.stage.presenter is None, "the teacher to stop presenting")
