@@ -33,6 +33,27 @@ def frame_name(i: int) -> str:
     return "R" + str(i).translate(SUBSCRIPTS)
 
 
+def frame_labels(robot: Robot) -> list[str | None]:
+    """The label of each frame R_0 … R_{n+1}: frames whose origins coincide at every q share one label
+    ("R₀, R₁, R₂", on the first of them; None on the others), so that labels never overlap. O_i stays at
+    O_{i-1} for every q_i when a_{i-1} = 0, r_i = 0 and joint i is revolute; O_{n+1} stays at O_n when the
+    tool transform has no translation."""
+    n = robot.dof
+    same = [robot.joints[i].sigma == 0 and abs(robot.joints[i].a) < 1e-12 and abs(robot.joints[i].r) < 1e-12
+            for i in range(n)]                       # same[i]: R_{i+1} at the origin of R_i
+    same.append(bool(np.abs(robot.tool[:3, 3]).max() < 1e-12))
+    labels: list[str | None] = [frame_name(0)]
+    first = 0                                        # the frame that carries the current group's label
+    for i in range(1, n + 2):
+        if same[i - 1]:
+            labels[first] += ", " + frame_name(i)
+            labels.append(None)
+        else:
+            first = i
+            labels.append(frame_name(i))
+    return labels
+
+
 def pose(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """viser's (wxyz, position) of a homogeneous transform T (4,4)."""
     return matrix_to_quaternion(T[:3, :3]).value, np.asarray(T[:3, 3], dtype=float)
@@ -157,8 +178,9 @@ class RobotDrawing:
             self._joints.append(glyph)
         if self.show_frames:
             frames = [self.robot.base, *model.frames, model.T]
+            labels = frame_labels(self.robot)
             for i, T in enumerate(frames):
-                label = frame_name(i) if self.show_labels else None
+                label = labels[i] if self.show_labels else None
                 self._frames.append(
                     add_frame_glyph(self.scene, f"{self.prefix}/R{i}", T, self.axes_length, label, self.label_scale)
                 )

@@ -142,3 +142,14 @@ def test_urdf_export_then_upload_gives_the_same_forward_model(lab_page, ui, tmp_
     status = lab_page.locator("[data-testid='robot-status']")
     ui.wait_until(lambda: status.count() and "bytes" in status.text_content(), "the size refusal")
     assert lab_page.session.robot is robot
+
+
+def test_coincident_frames_share_one_label():
+    from server.models.robot import load_robot
+    from web.scene import frame_labels
+
+    # Puma 560: O_0 = O_1 = O_2 (a_0 = r_1 = a_1 = r_2 = 0), then O_3, then the wrist centre O_4 = O_5 = O_6 = O_7
+    assert frame_labels(load_robot("puma560")) == ["R₀, R₁, R₂", None, None, "R₃", "R₄, R₅, R₆, R₇", None, None, None]
+    # RRPRRR: the prismatic joint 3 moves O_3 away from O_2 (r_3 varies), so they never share a label
+    labels = frame_labels(load_robot("rrprrr"))
+    assert labels[2] == "R₂" and labels[3].startswith("R₃")
