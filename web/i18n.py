@@ -41,6 +41,17 @@ LABELS: dict[str, tuple[str, str]] = {
         "Butées : degrés (R) ou m (P).",
     ),
     "robot.joint": ("Joint {i}", "Articulation {i}"),
+    "robot.typed": ("Type or paste the table", "Saisir ou coller la table"),
+    "robot.typed_help": ("One joint per line: σ a_{i-1} (m) α_{i-1} (°) r_i (m) θ_i (°). Limits and inertias of "
+                         "a joint whose σ is kept stay as they are.",
+                         "Une articulation par ligne : σ a_{i-1} (m) α_{i-1} (°) r_i (m) θ_i (°). Les limites et "
+                         "inerties d'une articulation dont σ ne change pas sont conservées."),
+    "robot.typed_table": ("DHM rows", "Lignes DHM"),
+    "robot.apply_table": ("Apply the table", "Appliquer la table"),
+    "robot.save": ("Save for the REST API", "Enregistrer pour l'API REST"),
+    "robot.saved": ("Saved as “{id}”: send \"robot\": \"{id}\" in any REST request (kept until the server restarts).",
+                    "Enregistré sous « {id} » : envoyer \"robot\": \"{id}\" dans toute requête REST (conservé "
+                    "jusqu'au redémarrage du serveur)."),
     "robot.add_joint": ("Add a joint", "Ajouter une articulation"),
     "robot.remove_joint": ("Remove the last joint", "Retirer la dernière articulation"),
     "robot.tool": ("Tool frame R_{n+1}", "Repère outil R_{n+1}"),

@@ -1,13 +1,16 @@
-"""Numbers typed into the GUI's text fields: "1, 2, 3" and points "x, y; x, y; …".
+"""Numbers typed into the GUI's text fields: "1, 2, 3", points "x, y; x, y; …" and DHM tables.
 
 Every panel parses its text fields here; a malformed text raises ``ModelInputError`` naming the field, which
 the panel shows like any refused input. Units are the field's own (the panel converts degrees, if any).
 """
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from server.models.errors import ModelInputError
+from server.models.limits import MAX_JOINTS
 
 
 def numbers(text: str, count: int | tuple[int, ...], field: str, *, fill: bool = False) -> np.ndarray:
@@ -31,3 +34,23 @@ def points(text: str, dim: int, field: str) -> np.ndarray:
     if not rows:
         return np.zeros((0, dim))
     return np.array([numbers(row, dim, field) for row in rows])
+
+
+def dhm_rows(text: str, field: str) -> np.ndarray:
+    """A DHM table typed one joint per line (or ";" between joints): "σ a α r θ", the numbers separated by
+    spaces, tabs or commas → (n, 5), 1 ≤ n ≤ MAX_JOINTS, σ ∈ {0, 1} (units are the panel's)."""
+    lines = [line for line in re.split(r"[;\n]", text) if line.strip()]
+    if not 1 <= len(lines) <= MAX_JOINTS:
+        raise ModelInputError(field, f"type 1 to {MAX_JOINTS} rows, one joint per line: σ a α r θ")
+    rows = []
+    for k, line in enumerate(lines, start=1):
+        try:
+            row = [float(x) for x in re.split(r"[\s,]+", line.strip())]
+        except ValueError:
+            raise ModelInputError(field, f"row {k}: type numbers only (σ a α r θ)") from None
+        if len(row) != 5 or not all(np.isfinite(row)):
+            raise ModelInputError(field, f"row {k}: expected 5 finite numbers (σ a α r θ), got {len(row)}")
+        if row[0] not in (0.0, 1.0):
+            raise ModelInputError(field, f"row {k}: σ is 0 (revolute) or 1 (prismatic)")
+        rows.append(row)
+    return np.array(rows)

@@ -153,3 +153,35 @@ def test_coincident_frames_share_one_label():
     # RRPRRR: the prismatic joint 3 moves O_3 away from O_2 (r_3 varies), so they never share a label
     labels = frame_labels(load_robot("rrprrr"))
     assert labels[2] == "R₂" and labels[3].startswith("R₃")
+
+
+def test_a_typed_table_builds_the_robot_and_save_gives_a_rest_id(lab_page, ui):
+    from fastapi.testclient import TestClient
+
+    from server.api.app import create_app
+    from server.models.geometric import tool_transform
+
+    page = lab_page
+    ui.open_tab(page, "Robot")
+    page.get_by_text("Type or paste the table").click()
+    box = ui.row(page, "DHM rows").get_by_role("textbox")
+    box.fill("1 0 0 0 0\n0 0.2 90 0 0")                     # σ a α r θ: a prismatic then a revolute joint
+    page.get_by_role("button", name="Apply the table").click()
+    ui.wait_until(lambda: page.session.robot.structure == "PR", "the typed PR robot")
+    robot = page.session.robot
+    assert robot.joints[1].a == 0.2 and abs(robot.joints[1].alpha - np.pi / 2) < 1e-12
+
+    box.fill("0 0 0 0\n0 0.2 90 0 0")                       # 4 numbers in row 1: refused, nothing changes
+    page.get_by_role("button", name="Apply the table").click()
+    status = page.locator("[data-testid='robot-status']")
+    ui.wait_until(lambda: "row 1" in status.text_content(), "the reason of the refusal")
+    assert page.session.robot is robot
+
+    page.get_by_role("button", name="Save for the REST API").click()
+    ui.wait_until(lambda: page.session.robot.id is not None, "the saved id")
+    saved = page.session.robot.id
+    ui.wait_until(lambda: saved in status.text_content(), "the status to give the saved id")
+    q = [0.3, 0.7]
+    answer = TestClient(create_app()).post("/v1/fk", json={"robot": saved, "q": q})
+    assert answer.status_code == 200
+    np.testing.assert_allclose(answer.json()["T"], tool_transform(robot, q), atol=1e-12)

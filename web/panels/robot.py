@@ -1,7 +1,8 @@
-"""Panel Robot: preset choice, the DHM table as an editable grid, the tool frame, URDF in and out.
+"""Panel Robot: preset choice, the DHM table as an editable grid or as typed text, the tool frame, URDF in
+and out, and "save" (an id the REST API accepts like a preset's).
 
 One folder per joint i holds its DHM row (σ_i, a_{i-1}, α_{i-1}, r_i, θ_i) and its limits
-[q_min, q_max]. Lengths are shown in metres, angles in degrees (converted to radians for the
+[q_min, q_max]; the whole table can also be typed or pasted, one joint per line. Lengths are shown in metres, angles in degrees (converted to radians for the
 model). Every edit goes through ``server.models.robot.robot_from_dict``: a refused edit shows the
 model's reason, restores the cell, and leaves the robot unchanged.
 """
@@ -19,6 +20,7 @@ from server.models.errors import ModelInputError
 from server.models.urdf import robot_from_urdf, robot_to_urdf
 from web.display import from_display, matrix_html, note_html, to_display
 from web.i18n import t
+from web.inputs import dhm_rows
 
 if TYPE_CHECKING:
     from server.models.robot import Robot
@@ -67,6 +69,11 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         table = gui.add_html("", order=_ORDER_TABLE)
         add_joint = gui.add_button(t(session, "robot.add_joint"), icon=viser.Icon.PLUS, order=_ORDER_EDIT)
         remove_joint = gui.add_button(t(session, "robot.remove_joint"), icon=viser.Icon.MINUS, order=_ORDER_EDIT + 0.1)
+        with gui.add_folder(t(session, "robot.typed"), order=_ORDER_EDIT + 0.2, expand_by_default=False):
+            gui.add_markdown(t(session, "robot.typed_help"))
+            typed = gui.add_text(t(session, "robot.typed_table"), "", multiline=True)
+            apply_table = gui.add_button(t(session, "robot.apply_table"))
+        save = gui.add_button(t(session, "robot.save"), icon=viser.Icon.DEVICE_FLOPPY, order=_ORDER_EDIT + 0.3)
         with gui.add_folder(t(session, "robot.tool"), order=_ORDER_TOOL, expand_by_default=False):
             tool_xyz = gui.add_vector3(t(session, "robot.tool_xyz"), (0.0, 0.0, 0.0), step=0.001)
             tool_rpy = gui.add_vector3(t(session, "robot.tool_rpy"), (0.0, 0.0, 0.0), step=0.1)
@@ -196,6 +203,31 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     def _remove_joint(_: viser.GuiEvent) -> None:
         apply(lambda d: d["joints"].pop())
 
+    @apply_table.on_click
+    def _apply_table(_: viser.GuiEvent) -> None:
+        try:
+            rows = dhm_rows(typed.value, t(session, "robot.typed_table"))
+        except ModelInputError as error:
+            refuse(error)
+            return
+
+        def edit(d: dict[str, Any]) -> None:
+            joints = []
+            for k, (sigma, a, alpha, r, theta) in enumerate(rows.tolist()):
+                kept = d["joints"][k] if k < len(d["joints"]) and d["joints"][k]["sigma"] == sigma else {}
+                joints.append({**kept, "sigma": int(sigma), "a": a, "alpha": from_display(alpha, True), "r": r,
+                               "theta": from_display(theta, True)})
+            d["joints"] = joints
+
+        apply(edit)
+
+    @save.on_click
+    def _save(_: viser.GuiEvent) -> None:
+        with session.lock:
+            saved = robot_model.save_robot(session.robot)
+            session.set_robot(saved, q=session.q)
+            show_status(t(session, "robot.saved", id=saved.id))
+
     # --- presets and URDF -------------------------------------------------------------------
 
     @preset.on_update
@@ -250,6 +282,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         state["syncing"] = True
         try:
             preset.value = dropdown_value(robot)
+            typed.value = "\n".join(" ".join(f"{v:.6g}" for v in row) for row in rows.tolist())
         finally:
             state["syncing"] = False
         if robot.structure != state["structure"]:
