@@ -25,7 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from server.models import kernels
-from server.models.errors import ModelInputError
+from server.models.errors import ModelInputError, require_positive
 from server.models.geometric import ForwardModel, check_configuration, forward
 from server.models.pinocchio_model import engine
 from server.models.robot import Robot
@@ -494,8 +494,7 @@ def mdi_from_jacobian(J: np.ndarray, xdot, method: str = "pinv", weights=None, d
         K = weighted_pseudo_inverse(J, _weights_matrix(np.ones(n) if weights is None else weights, n))
         _finite(K, "weights", "W is too ill-conditioned: J_W⁺ is not finite")
     elif method == "dls":
-        if not (math.isfinite(damping) and damping > 0):
-            raise ModelInputError("damping", "μ must be a positive number")
+        require_positive(damping, "damping", "μ")
         K = damped_inverse(J, damping)
     else:
         raise ModelInputError("method", f"unknown method {method!r}; known: " + ", ".join(MDI_METHODS))

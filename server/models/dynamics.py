@@ -36,7 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 from server.models.differential import point_jacobian, statics
-from server.models.errors import ModelInputError
+from server.models.errors import ModelInputError, require_positive
 from server.models.geometric import check_configuration, forward
 from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
 from server.models.pinocchio_model import build_model, engine
@@ -436,8 +436,7 @@ def simulate(robot: Robot, q0, qd0, duration: float, dt: float, control: Control
     q = check_configuration(robot, q0, "q0").copy()
     v = check_configuration(robot, qd0, "qd0").copy()
     g0 = gravity_vector3(gravity)
-    if not (math.isfinite(duration) and duration > 0):
-        raise ModelInputError("duration", "the duration must be a finite number > 0 s")
+    require_positive(duration, "duration", "the duration", "s")
     if integrator not in INTEGRATORS:
         raise ModelInputError("integrator",
                               f"unknown integrator {integrator!r}; choose one of {', '.join(INTEGRATORS)}")

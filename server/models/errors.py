@@ -7,6 +7,8 @@ error: the model answers it with a stated fact (``converged=False``, ``reachable
 """
 from __future__ import annotations
 
+import math
+
 
 class ModelInputError(ValueError):
     """Input the models refuse: ``field`` is a dotted path, ``reason`` a sentence for a human."""
@@ -15,3 +17,12 @@ class ModelInputError(ValueError):
         super().__init__(f"{field}: {reason}" if field else reason)
         self.field = field
         self.reason = reason
+
+
+def require_positive(value: float, field: str, what: str = "the value", unit: str = "") -> float:
+    """``value`` as a float if it is a finite number > 0, else ModelInputError(field, ...) saying so
+    (``what`` names the quantity, ``unit`` its SI unit, e.g. "s")."""
+    value = float(value)
+    if not (math.isfinite(value) and value > 0.0):
+        raise ModelInputError(field, f"{what} must be a finite number > 0{' ' + unit if unit else ''}, got {value:g}")
+    return value

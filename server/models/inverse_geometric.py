@@ -36,7 +36,7 @@ import pinocchio as pin
 from server.models import inverse_closed_form as closed
 from server.models import kernels
 from server.models.differential import RANK_TOL, TASKS, default_task, task_rows
-from server.models.errors import ModelInputError
+from server.models.errors import ModelInputError, require_positive
 from server.models.geometric import check_configuration, tool_transform
 from server.models.limits import MAX_ITERATIONS, MAX_MAGNITUDE, MAX_RESTARTS
 from server.models.robot import Robot
@@ -248,8 +248,7 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
         method = "analytic" if has_closed_form(robot, task) else DEFAULT_NUMERIC
     if method not in METHODS:
         raise ModelInputError("method", f"unknown method {method!r}; known: " + ", ".join(METHODS))
-    if not (math.isfinite(tolerance) and tolerance > 0):
-        raise ModelInputError("tolerance", "the tolerance is a positive number")
+    require_positive(tolerance, "tolerance", "the tolerance")
     if not 0 <= restarts <= MAX_RESTARTS:
         raise ModelInputError("restarts", f"restarts is in 0..{MAX_RESTARTS}")
     if method == "analytic":

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from server.models.differential import analyze, default_task, task_rows, tool_pose_and_jacobian
-from server.models.errors import ModelInputError
+from server.models.errors import ModelInputError, require_positive
 from server.models.geometric import check_configuration, tool_transform
 from server.models.inverse_geometric import solve_ik, target_from_matrix, target_from_pose
 from server.models.limits import MAX_IK_SAMPLES
@@ -132,11 +132,10 @@ def point_path(corners, vmax: float, amax: float, blend_distance: float | None =
         raise ModelInputError("via", "points must be finite [x, y, z] triples")
     if pts.shape[0] > MAX_VIA_POINTS + 2:
         raise ModelInputError("via", f"at most {MAX_VIA_POINTS} via points")
-    for name, value in (("vmax", vmax), ("amax", amax)):
-        if not (math.isfinite(value) and value > 0):
-            raise ModelInputError(name, "must be a finite number > 0")
-    if blend_distance is not None and not (math.isfinite(blend_distance) and blend_distance > 0):
-        raise ModelInputError("blend_distance", "must be a finite number > 0 m")
+    require_positive(vmax, "vmax", "the speed bound", "m/s")
+    require_positive(amax, "amax", "the acceleration bound", "m/s²")
+    if blend_distance is not None:
+        require_positive(blend_distance, "blend_distance", "the blend distance", "m")
     with np.errstate(over="ignore", invalid="ignore"):
         seg = np.diff(pts, axis=0)
         lengths = np.linalg.norm(seg, axis=1)
@@ -223,9 +222,8 @@ def orientation_law(R_i, R_f, wmax: float, wdmax: float, tf: float | None = None
     """The axis-angle interpolation R_i → R_f; minimum time under ω_M, ω̇_M, or stretched to a longer t_f."""
     R_i = check_rotation(np.asarray(R_i, dtype=float), "start.orientation")
     R_f = check_rotation(np.asarray(R_f, dtype=float), "goal.orientation")
-    for name, value in (("wmax", wmax), ("wdmax", wdmax)):
-        if not (math.isfinite(value) and value > 0):
-            raise ModelInputError(name, "must be a finite number > 0")
+    require_positive(wmax, "wmax", "the angular speed bound", "rad/s")
+    require_positive(wdmax, "wdmax", "the angular acceleration bound", "rad/s²")
     aa = matrix_to("axis_angle", R_i.T @ R_f).value
     axis, angle = aa[:3], float(aa[3])
     if angle == 0.0:

@@ -35,7 +35,7 @@ from typing import Literal
 
 import numpy as np
 
-from server.models.errors import ModelInputError
+from server.models.errors import ModelInputError, require_positive
 from server.models.limits import MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 
 Profile = Literal["cubic", "quintic", "trapezoid"]
@@ -173,8 +173,7 @@ def sample_count(tf: float, dt: float, field_name: str = "dt", limit: int = MAX_
     """Number of samples of [0, t_f] at step dt (the end point t_f always included); refuses dt ≤ 0 and a
     count over :func:`sample_limit` (``limit`` samples, MAX_TRAJECTORY_VALUES values of ``columns`` per
     sample) with ModelInputError(field_name, ...) naming the step that would fit."""
-    if not (math.isfinite(dt) and dt > 0):
-        raise ModelInputError(field_name, "the time step must be a finite number > 0 s")
+    require_positive(dt, field_name, "the time step", "s")
     if not (math.isfinite(tf) and tf >= 0):
         raise ModelInputError(field_name, f"t_f = {tf:g} s cannot be sampled (a finite duration ≥ 0 s is needed)")
     bound = sample_limit(columns, limit)

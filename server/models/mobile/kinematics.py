@@ -26,7 +26,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from server.models.errors import ModelInputError
+from server.models.errors import ModelInputError, require_positive
 from server.models.limits import MAX_MAGNITUDE
 
 #: Below this speed (m/s) a wheel of the steerable robot is taken as standing at the instantaneous centre.
@@ -50,9 +50,7 @@ def wrap_angle(angle: float) -> float:
 def check_positive(value: float, field: str, what: str = "the value", low: float = 0.0,
                    high: float = math.inf) -> float:
     """value as a float, or ModelInputError(field) unless finite, > 0 and within [low, high]."""
-    value = float(value)
-    if not math.isfinite(value) or value <= 0.0:
-        raise ModelInputError(field, f"{what} must be a finite number > 0, got {value}")
+    value = require_positive(value, field, what)
     if value < low:
         raise ModelInputError(field, f"{what} must be at least {low:g}, got {value:g} (degenerate)")
     if value > high:

@@ -13,7 +13,7 @@ from typing import Sequence
 
 import numpy as np
 
-from server.models.errors import ModelInputError
+from server.models.errors import ModelInputError, require_positive
 from server.models.limits import MAX_SIMULATION_STEPS
 from server.models.mobile.control import Controller, car_input, make_controller, reference_drawing
 from server.models.mobile.kinematics import (MAX_GAIN, Car, Unicycle, Vehicle, car_fields, check_positive, check_state,
@@ -44,10 +44,8 @@ class Simulation:
 
 def step_count(dt: float, duration: float) -> int:
     """n = ⌈duration / dt⌉ steps (ModelInputError if not finite, not positive, or over MAX_SIMULATION_STEPS)."""
-    if not (math.isfinite(dt) and dt > 0.0):
-        raise ModelInputError("dt", f"dt must be a finite number > 0 (s), got {dt}")
-    if not (math.isfinite(duration) and duration > 0.0):
-        raise ModelInputError("duration", f"duration must be a finite number > 0 (s), got {duration}")
+    require_positive(dt, "dt", "dt", "s")
+    require_positive(duration, "duration", "the duration", "s")
     ratio = duration / dt
     if ratio > MAX_SIMULATION_STEPS:
         raise ModelInputError("duration", f"duration / dt = {ratio:.0f} steps exceeds {MAX_SIMULATION_STEPS}")

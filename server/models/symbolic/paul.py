@@ -83,7 +83,6 @@ class PaulDerivation:
 
     def to_dict(self) -> dict:
         """The REST answer of POST /v1/symbolic/paul."""
-        n = len(self.table.transforms)
         return {
             "p": self.p,
             "matrix_equation": self.matrix_equation(),
