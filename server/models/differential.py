@@ -53,18 +53,12 @@ GRADIENT_STEP = 1e-6
 
 def jacobian_from_frames(sigma: np.ndarray, frames: np.ndarray, point: np.ndarray, body: int) -> np.ndarray:
     """[J_P; J_O] (6, n) of the world point ``point`` fixed to body ``body`` (1..n), from the frames
-    world→R_i of the forward model (``frames[i-1]`` is R_i) and σ (n,) (0 revolute, 1 prismatic)."""
-    n = frames.shape[0]
-    J = np.zeros((6, n))
-    z = frames[:body, :3, 2]                    # (k, 3) axes z_j in the world frame
-    d = point - frames[:body, :3, 3]            # (k, 3) O_j → P
-    rev = sigma[:body] == 0
-    cross = np.empty_like(z)
-    cross[:, 0] = z[:, 1] * d[:, 2] - z[:, 2] * d[:, 1]
-    cross[:, 1] = z[:, 2] * d[:, 0] - z[:, 0] * d[:, 2]
-    cross[:, 2] = z[:, 0] * d[:, 1] - z[:, 1] * d[:, 0]
-    J[:3, :body] = np.where(rev[:, None], cross, z).T
-    J[3:, :body] = (z * rev[:, None]).T
+    world→R_i of the forward model (``frames[i-1]`` is R_i) and σ (n,) (0 revolute, 1 prismatic): the
+    column formula above, ``kernels.jacobian_columns``."""
+    J = np.empty((6, frames.shape[0]))
+    kernels.jacobian_columns(np.asarray(sigma, dtype=float), np.ascontiguousarray(frames[:, :3, 2]),
+                             np.ascontiguousarray(frames[:, :3, 3]), float(point[0]), float(point[1]),
+                             float(point[2]), int(body), J)
     return J
 
 
@@ -392,10 +386,7 @@ class MDIResult:
 
 def pseudo_inverse(J: np.ndarray) -> np.ndarray:
     """J⁺ = V·Σ⁺·Uᵀ (SVD; singular values under the rank tolerance are dropped)."""
-    U, s, Vt = np.linalg.svd(J, full_matrices=False)
-    tol = RANK_TOL * max(1.0, float(s[0]) if s.size else 1.0)
-    inv = np.where(s > tol, 1.0 / np.where(s > tol, s, 1.0), 0.0)
-    return (Vt.T * inv) @ U.T
+    return kernels.pseudo_inverse(np.ascontiguousarray(J, dtype=float), RANK_TOL)
 
 
 def damped_inverse(J: np.ndarray, damping: float) -> np.ndarray:

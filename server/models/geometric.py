@@ -1,9 +1,9 @@
 """Forward geometric model (MGD, chapter 3): T_{i-1,i}(q_i), T_{0,i}, the tool frame R_{n+1}, X.
 
-The DHM product is written once, in :func:`_append_joint`: right-multiplying a frame by
-``T_{i-1,i} = Rot(x, α_{i-1})·Trans(x, a_{i-1})·Rot(z, θ_i)·Trans(z, r_i)`` only mixes its columns
-(x, y, z axes and origin). The same arithmetic runs on Python floats (one configuration, fast) and on
-numpy arrays (a batch of configurations, vectorised: no Python loop over configurations).
+The DHM product is written once, in ``server.models.kernels.append_joint`` (compiled by numba):
+right-multiplying a frame by ``T_{i-1,i} = Rot(x, α_{i-1})·Trans(x, a_{i-1})·Rot(z, θ_i)·Trans(z, r_i)``
+only mixes its columns (x, y, z axes and origin). This module builds T_{i-1,i}, the frames R_i and the
+batch MGD with it; the single tool pose also runs on pinocchio (the same chain), held equal by the tests.
 
 Frames: "world" is the reference of every result; the robot's base transform places R_0 in it
 (identity for the DHM presets, so world = R_0 there). ``frames[i]`` is world → R_{i+1}.
@@ -17,15 +17,12 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
+from server.models import kernels
 from server.models.errors import ModelInputError
 from server.models.limits import MAX_BATCH, MAX_MAGNITUDE
 from server.models.pinocchio_model import engine
 from server.models.robot import Robot
 from server.models.spatial import Orientation, matrix_to
-
-# A frame as the 12 entries of the top 3×4 block, row-major; each entry a float or an array (batch).
-Frame12 = list
-
 
 @dataclass(frozen=True)
 class ForwardModel:
@@ -72,70 +69,21 @@ def check_configurations(robot: Robot, Q: Sequence[Sequence[float]], field: str 
     return arr
 
 
-# --- the DHM product ----------------------------------------------------------------------------
-
-def _append_joint(F: Frame12, ca: float, sa: float, a: float, ct, st, r) -> Frame12:
-    """F · Rot(x, α)·Trans(x, a)·Rot(z, θ)·Trans(z, r), with ca = cos α, sa = sin α, ct = cos θ, st = sin θ.
-
-    Rot(x, α)Trans(x, a) keeps x, turns (y, z) by α about x and moves the origin by a·x;
-    Rot(z, θ)Trans(z, r) then turns (x, y) by θ about the new z and moves the origin by r·z.
-    """
-    out: Frame12 = []
-    for row in range(3):
-        x, y, z, p = F[4 * row: 4 * row + 4]
-        y1 = ca * y + sa * z
-        z1 = ca * z - sa * y
-        p1 = p + a * x
-        out += [ct * x + st * y1, ct * y1 - st * x, z1, p1 + r * z1]
-    return out
-
-
-def _compose_constant(F: Frame12, M: np.ndarray) -> Frame12:
-    """F · M for a constant 4×4 transform M (the tool transform)."""
-    out: Frame12 = []
-    for row in range(3):
-        x, y, z, p = F[4 * row: 4 * row + 4]
-        out += [x * M[0, c] + y * M[1, c] + z * M[2, c] + (p if c == 3 else 0.0) for c in range(4)]
-    return out
-
-
-def _frame12(T: np.ndarray) -> Frame12:
-    return [float(v) for v in T[:3, :].ravel()]
-
-
-def _to_matrices(F: Frame12, count: int) -> np.ndarray:
-    """12 entries, each a float or an array of ``count`` values → (count, 4, 4)."""
-    out = np.zeros((count, 4, 4))
-    for k, value in enumerate(F):
-        out[:, k // 4, k % 4] = value
-    out[:, 3, 3] = 1.0
-    return out
-
-
-def _joint_terms(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, ...]:
-    """(cos α, sin α, a, cos θ, sin θ, r) per joint, θ = θ_i + (1−σ_i)q_i and r = r_i + σ_i q_i.
-
-    q is (n,) — one value per joint — or (n, m) for m configurations; the results have its shape
-    (the constant parts broadcast)."""
-    a, alpha, r, theta = (v.reshape(-1, *([1] * (q.ndim - 1))) for v in robot.dhm)
-    sigma = robot.sigma.reshape(a.shape)
-    theta = theta + (1 - sigma) * q
-    return np.cos(alpha), np.sin(alpha), a, np.cos(theta), np.sin(theta), r + sigma * q
-
-
-# --- public models ------------------------------------------------------------------------------
+# --- the DHM product (compiled: server.models.kernels.append_joint) ------------------------------
 
 def dhm_transform(a: float, alpha: float, r: float, theta: float) -> np.ndarray:
     """T_{i-1,i} = Rot(x, α_{i-1})·Trans(x, a_{i-1})·Rot(z, θ_i)·Trans(z, r_i), 4×4."""
-    F = _append_joint(_frame12(np.eye(4)), math.cos(alpha), math.sin(alpha), a,
-                      math.cos(theta), math.sin(theta), r)
-    return _to_matrices(F, 1)[0]
+    out = np.empty((1, 4, 4))
+    kernels.joint_transforms(np.array([[math.cos(alpha), math.sin(alpha), a, theta, r, 0.0]]), np.zeros(1), out)
+    return out[0]
 
 
 def joint_transforms(robot: Robot, q: Sequence[float]) -> np.ndarray:
-    """T_{i-1,i}(q_i) for i = 1..n, shape (n, 4, 4) (all joints at once: the terms are arrays over i)."""
+    """T_{i-1,i}(q_i) for i = 1..n, shape (n, 4, 4)."""
     q = check_configuration(robot, q)
-    return _to_matrices(_append_joint(_frame12(np.eye(4)), *_joint_terms(robot, q)), robot.dof)
+    out = np.empty((robot.dof, 4, 4))
+    kernels.joint_transforms(kernels.chain(robot).C, q, out)
+    return out
 
 
 def forward(robot: Robot, q: Sequence[float]) -> ForwardModel:
@@ -164,12 +112,12 @@ def tool_transform(robot: Robot, q: Sequence[float]) -> np.ndarray:
 
 
 def forward_batch(robot: Robot, Q: Sequence[Sequence[float]]) -> np.ndarray:
-    """world → tool frame for each row of Q (m, n) → (m, 4, 4); vectorised over configurations."""
+    """world → tool frame for each row of Q (m, n) → (m, 4, 4) (one compiled loop over the configurations)."""
     Q = check_configurations(robot, Q)
-    F = _frame12(robot.base)
-    for terms in zip(*_joint_terms(robot, Q.T)):  # joint by joint, each term an array over configurations
-        F = _append_joint(F, *terms)
-    return _to_matrices(_compose_constant(F, robot.tool), Q.shape[0])
+    ch = kernels.chain(robot)
+    out = np.empty((Q.shape[0], 4, 4))
+    kernels.tool_poses(ch.C, ch.base, ch.tool, np.ascontiguousarray(Q), out)
+    return out
 
 
 def operational_coordinates(T: np.ndarray, representation: str = "rpy") -> tuple[np.ndarray, Orientation]:

@@ -149,6 +149,7 @@ def _wrist_constants(robot: Robot) -> tuple[np.ndarray, ...]:
 
 
 def _solve_wrist(robot: Robot, T: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """Every candidate q (k, 6) of a spherical-wrist arm for world → tool T (see ``_wrist_candidates``)."""
     return _wrist_candidates(np.ascontiguousarray(T, dtype=float), np.ascontiguousarray(free, dtype=float),
                              *_wrist_constants(robot))
 
@@ -254,9 +255,9 @@ def _wrist_candidates(T, free, table, base_inv, tool_inv, A0_inv):
     return out[:count]
 
 
-def candidates(robot: Robot, form: ClosedForm, T: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
-    """Every closed-form candidate q reaching world → tool ``T`` (unchecked); ``free`` fills the joints a
-    singular case leaves undetermined (and the joints a family does not solve)."""
+def candidates(robot: Robot, form: ClosedForm, T: np.ndarray, free: np.ndarray) -> list[np.ndarray] | np.ndarray:
+    """Every closed-form candidate q reaching world → tool ``T`` (unchecked), as rows (k, n); ``free``
+    fills the joints a singular case leaves undetermined (and the joints a family does not solve)."""
     if form.family == "parallel":
         return _solve_parallel(robot, T, free)
     return _solve_wrist(robot, T, free)

@@ -31,7 +31,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
 from server.models import inverse_closed_form as closed
 from server.models import kernels
@@ -81,9 +80,10 @@ class IKResult:
 
 def pose_error(T: np.ndarray, T_target: np.ndarray) -> np.ndarray:
     """e = [p_d − p; θ·u] (6,), θ·u = log(R_d·Rᵀ) the rotation vector of the remaining rotation, world axes
-    (θ ∈ [0, π]; pinocchio's log3, well conditioned up to θ = π). The compiled iterations use
-    ``kernels.pose_error``, held equal to this one by the tests."""
-    return np.concatenate([T_target[:3, 3] - T[:3, 3], pin.log3(T_target[:3, :3] @ T[:3, :3].T)])
+    (θ ∈ [0, π]; ``kernels.pose_error``, the one the compiled iterations use)."""
+    e = np.empty(6)
+    kernels.pose_error(np.ascontiguousarray(T, dtype=float), np.ascontiguousarray(T_target, dtype=float), e)
+    return e
 
 
 def task_error(T: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np.ndarray:
@@ -106,13 +106,13 @@ def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -
     rows = TASKS[task]
     Q = np.array(closed.candidates(robot, form, T_target, q0), dtype=float).reshape(-1, robot.dof)
     ch = kernels.chain(robot)
-    S, errors, reaching, best = kernels.select_solutions(ch.C, ch.base, ch.tool, ch.lo, ch.hi, Q, T_target,
-                                                         _TASK_ROWS[task], q0, ANALYTIC_CHECK_TOL)
+    S, errors, reaching = kernels.select_solutions(ch.C, ch.base, ch.tool, ch.lo, ch.hi, Q, T_target,
+                                                   _TASK_ROWS[task], q0, ANALYTIC_CHECK_TOL)
     if not len(S):
         reason = ("out of reach: every solution is beyond the joint limits" if reaching
                   else "out of reach: the target is outside the workspace")
-        # the best pose within the limits: q0, or the closest candidate clipped into the limits
-        poses = [q0] + ([np.clip(Q[best], robot.q_lower, robot.q_upper)] if best >= 0 else [])
+        # the best pose within the limits: q0, or a candidate clipped into the limits
+        poses = [q0] + [np.clip(q, robot.q_lower, robot.q_upper) for q in Q if np.isfinite(q).all()]
         errs = [float(np.linalg.norm(task_error(tool_transform(robot, p), T_target, rows))) for p in poses]
         k = int(np.argmin(errs))
         return IKResult(False, poses[k], [], 0, errs[k], reason, [], "analytic", task)

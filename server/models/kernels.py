@@ -5,18 +5,21 @@ here against ~12 µs as a Python loop over pinocchio and numpy calls).
 The chain is packed by :func:`chain` as C (n, 6), one row per joint: (cos α_{i-1}, sin α_{i-1}, a_{i-1},
 θ_i, r_i, σ_i), with the base transform (world → R_0) and the tool transform (R_n → R_{n+1}), 4×4.
 Every pose here is world → frame; J is the geometric Jacobian of the tool point O_{n+1} in world axes.
-The tests hold each kernel equal to ``geometric.forward``, to pinocchio and to finite differences.
+These kernels are the one implementation of what they compute: ``geometric`` (T_{i-1,i}, T_{0,n}, the batch
+MGD), ``differential`` (J columns, J⁺), ``spatial`` (the rotation vector θ·u) and ``inverse_geometric`` call
+them. The tests hold them equal to pinocchio, to finite differences and to hand-derived cases.
 Numba compiles each kernel at its first call and keeps it in ``__pycache__`` (``cache=True``).
 """
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numba
 import numpy as np
 
-from server.models.robot import Robot
+if TYPE_CHECKING:
+    from server.models.robot import Robot
 
 #: Codes of the numeric MGI methods in :func:`iterate` (see ``inverse_geometric`` for the formulas).
 METHOD_CODES = {"newton": 0, "gradient": 1, "pinv": 2, "dls": 3}
@@ -102,15 +105,28 @@ def tool_pose(C, base, tool, q, T):
 
 @_jit
 def tool_poses(C, base, tool, Q, out):
-    """out (m, 3, 4) ← world → R_{n+1} at each row of Q (m, n)."""
+    """out (m, 4, 4) ← world → R_{n+1} at each row of Q (m, n)."""
     for k in range(Q.shape[0]):
         tool_pose(C, base, tool, Q[k], out[k])
+        out[k, 3, 0] = out[k, 3, 1] = out[k, 3, 2] = 0.0
+        out[k, 3, 3] = 1.0
+
+
+@_jit
+def joint_transforms(C, q, out):
+    """out (n, 4, 4) ← T_{i-1,i}(q_i) for each joint i."""
+    for i in range(C.shape[0]):
+        F = out[i]
+        F[:, :] = 0.0
+        F[0, 0] = F[1, 1] = F[2, 2] = F[3, 3] = 1.0
+        ca, sa, a, ct, st, r = _joint(C, i, q[i])
+        append_joint(F, ca, sa, a, ct, st, r)
 
 
 @_jit
 def tool_pose_jacobian(C, base, tool, q, T, J):
-    """T (3, 4) ← world → R_{n+1} at q; J (6, n) ← the tool point's geometric Jacobian, world axes:
-    column i is [z_i × (O_{n+1} − O_i); z_i] for a revolute joint, [z_i; 0] for a prismatic one."""
+    """T (3, 4) ← world → R_{n+1} at q; J (6, n) ← the tool point's geometric Jacobian, world axes
+    (:func:`jacobian_columns` with P = O_{n+1})."""
     n = C.shape[0]
     F = base[:3, :].copy()
     axes = np.empty((n, 3))
@@ -122,13 +138,21 @@ def tool_pose_jacobian(C, base, tool, q, T, J):
             axes[i, k] = F[k, 2]
             origins[i, k] = F[k, 3]
     _append_constant(F, tool, T)
-    for i in range(n):
+    jacobian_columns(C[:, 5], axes, origins, T[0, 3], T[1, 3], T[2, 3], n, J)
+
+
+@_jit
+def jacobian_columns(sigma, axes, origins, px, py, pz, body, J):
+    """J (6, n) ← [J_P; J_O] of the world point P = (px, py, pz) fixed to body ``body`` (1..n): column
+    j < body is [z_j × (P − O_j); z_j] for a revolute joint, [z_j; 0] for a prismatic one (σ_j = 1),
+    with z_j = axes[j], O_j = origins[j] in world coordinates; the columns j ≥ body are zero."""
+    J[:, :] = 0.0
+    for i in range(body):
         zx, zy, zz = axes[i, 0], axes[i, 1], axes[i, 2]
-        if C[i, 5] != 0.0:
+        if sigma[i] != 0.0:
             J[0, i], J[1, i], J[2, i] = zx, zy, zz
-            J[3, i] = J[4, i] = J[5, i] = 0.0
         else:
-            dx, dy, dz = T[0, 3] - origins[i, 0], T[1, 3] - origins[i, 1], T[2, 3] - origins[i, 2]
+            dx, dy, dz = px - origins[i, 0], py - origins[i, 1], pz - origins[i, 2]
             J[0, i] = zy * dz - zz * dy
             J[1, i] = zz * dx - zx * dz
             J[2, i] = zx * dy - zy * dx
@@ -186,15 +210,15 @@ def pose_error(T, T_d, e):
 # --- numeric MGI ----------------------------------------------------------------------------------
 
 @_jit
-def _pinv_step(J, e, rank_tol):
-    """J⁺·e by the SVD, singular values under rank_tol·max(1, σ_1) dropped."""
+def pseudo_inverse(J, rank_tol):
+    """J⁺ = V·Σ⁺·Uᵀ (n, m) by the SVD of J (m, n); singular values under rank_tol·max(1, σ_1) count as 0."""
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
-    tol = rank_tol * max(1.0, s[0])
-    dq = np.zeros(J.shape[1])
+    tol = rank_tol * max(1.0, s[0]) if s.size else rank_tol
+    out = np.zeros((J.shape[1], J.shape[0]))
     for k in range(s.size):
         if s[k] > tol:
-            dq += (U[:, k] @ e / s[k]) * Vt[k]
-    return dq
+            out += np.outer(Vt[k], U[:, k]) / s[k]
+    return out
 
 
 @_jit
@@ -228,7 +252,7 @@ def _solve_spd(A, b):
 
 
 @_jit
-def _dls_step(J, e, lam):
+def _dls_step(J, e, lam, rank_tol):
     """(JᵀJ + λI)⁻¹Jᵀe, by a Cholesky solve of the n×n normal equations (J⁺e if they are not definite)."""
     m, n = J.shape
     A = np.empty((n, n))
@@ -244,35 +268,36 @@ def _dls_step(J, e, lam):
                 s += J[k, i] * J[k, j]
             A[i, j] = s
         A[i, i] += lam
-    return b if _solve_spd(A, b) else _pinv_step(J, e, 0.0)
+    return b if _solve_spd(A, b) else pseudo_inverse(J, rank_tol) @ e
 
 
 @_jit
 def _step(method, J, e, err, gain, damping, rank_tol):
     """The joint step of one iteration (codes of METHOD_CODES)."""
     if method == 3:                                        # dls, λ = gain·‖e‖² + damping
-        return _dls_step(J, e, gain * err * err + damping)
+        return _dls_step(J, e, gain * err * err + damping, rank_tol)
     if method == 0 and J.shape[0] == J.shape[1]:           # newton: J⁻¹e, J⁺e where J is singular
         try:
             return np.linalg.solve(J, e)
         except Exception:
-            return _pinv_step(J, e, rank_tol)
+            return pseudo_inverse(J, rank_tol) @ e
     if method == 1:                                        # gradient: α·Jᵀe, α the best step along Jᵀe
         g = J.T @ e
         Jg = J @ g
         denom = Jg @ Jg
         return g * ((e @ Jg) / denom) if denom > 0.0 else g
-    return _pinv_step(J, e, rank_tol)                      # pinv (and newton on a non-square J)
+    return pseudo_inverse(J, rank_tol) @ e                      # pinv (and newton on a non-square J)
 
 
 @_jit
 def project_limits(q, lo, hi, wraps):
-    """q within the limits, in place: a joint that wraps (revolute, range ≥ 2π) outside [lo, lo + 2π]
-    is brought back by a multiple of 2π, then every joint is clipped to [lo, hi]."""
+    """q within the limits, in place: a joint that wraps (revolute, range ≥ 2π) and is outside [lo, hi]
+    is brought into [lo, lo + 2π[ by a multiple of 2π; then every joint is clipped to [lo, hi]. A q
+    within the limits is left as it is."""
     two_pi = 2.0 * math.pi
     for i in range(q.size):
         v = q[i]
-        if wraps[i] and (v < lo[i] or v > min(hi[i], lo[i] + two_pi)):
+        if wraps[i] and (v < lo[i] or v > hi[i]):
             v = lo[i] + (v - lo[i]) % two_pi
         q[i] = min(max(v, lo[i]), hi[i])
 
@@ -327,8 +352,9 @@ def iterate(C, base, tool, lo, hi, wraps, T_d, rows, method, q0, tolerance, budg
 
 @_jit
 def _within_limits(q, q_ref, C, lo, hi, out):
-    """out ← q with each revolute angle moved by a multiple of 2π into [lo, hi] (the representative
-    closest to q_ref first); False when some joint cannot be brought inside (1e-9 of slack)."""
+    """out ← q with each revolute angle moved by a multiple of 2π into [lo, hi]: the representative
+    closest to q_ref (clipped into the limits) if it is inside, else the next one below, else above;
+    False when some joint cannot be brought inside (1e-9 of slack)."""
     two_pi = 2.0 * math.pi
     for i in range(q.size):
         if C[i, 5] != 0.0:                                 # prismatic: no turn to add
@@ -336,7 +362,8 @@ def _within_limits(q, q_ref, C, lo, hi, out):
             if not lo[i] - 1e-9 <= q[i] <= hi[i] + 1e-9:
                 return False
             continue
-        base = q[i] + two_pi * math.floor((q_ref[i] - q[i]) / two_pi + 0.5)
+        ref = min(max(q_ref[i], lo[i]), hi[i])
+        base = q[i] + two_pi * math.floor((ref - q[i]) / two_pi + 0.5)
         for v in (base, base - two_pi, base + two_pi):
             if lo[i] - 1e-9 <= v <= hi[i] + 1e-9:
                 out[i] = min(max(v, lo[i]), hi[i])
@@ -351,14 +378,14 @@ def select_solutions(C, base, tool, lo, hi, Q, T_d, rows, q_ref, tolerance):
     """The closed-form candidates Q (m, n) that reach T_d (task error ≤ tolerance), brought within the
     limits, without repeats, sorted by their distance to q_ref.
 
-    Returns (S (k, n), errors (k,), reaching, best): ``reaching`` counts the candidates that reach T_d
-    (within the limits or not), ``best`` is the row of Q with the smallest task error (−1: none finite)."""
+    Returns (S (k, n), errors (k,), reaching): ``reaching`` counts the candidates that reach T_d (within
+    the limits or not)."""
     m, n = Q.shape
     T = np.empty((3, 4))
     e = np.empty(6)
     kept = np.empty((m, n))
     errors = np.empty(m)
-    count, reaching, best, best_err = 0, 0, -1, np.inf
+    count, reaching = 0, 0
     q_in = np.empty(n)
     for k in range(m):
         if not np.isfinite(Q[k]).all():                    # a degenerate equation may give no number
@@ -369,8 +396,6 @@ def select_solutions(C, base, tool, lo, hi, Q, T_d, rows, q_ref, tolerance):
         for i in rows:
             s += e[i] * e[i]
         err = math.sqrt(s)
-        if err < best_err:
-            best, best_err = k, err
         if not err <= tolerance:
             continue
         reaching += 1
@@ -385,4 +410,4 @@ def select_solutions(C, base, tool, lo, hi, Q, T_d, rows, q_ref, tolerance):
             errors[count] = err
             count += 1
     order = np.argsort(np.array([np.linalg.norm(kept[j] - q_ref) for j in range(count)]))
-    return kept[order], errors[order], reaching, best
+    return kept[order], errors[order], reaching

@@ -23,6 +23,7 @@ from typing import Sequence
 
 import numpy as np
 
+from server.models import kernels
 from server.models.errors import ModelInputError
 
 #: Representation name → number of values it takes.
@@ -248,24 +249,15 @@ def matrix_to_rpy(R: np.ndarray) -> Orientation:
 
 
 def matrix_to_axis_angle(R: np.ndarray) -> Orientation:
-    """R → [r, θ] with θ ∈ [0, π]. Singular at θ = 0 (any axis; z chosen) and θ = π (r and −r equal)."""
-    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])  # 2 sinθ · r
-    cos_t = float(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))
-    sin_t = float(np.linalg.norm(v)) / 2.0
-    theta = math.atan2(sin_t, cos_t)
+    """R → [r, θ] with θ ∈ [0, π], from the rotation vector θ·r of ``kernels.rotation_log`` (well conditioned
+    at every angle). Singular at θ = 0 (any axis; z chosen) and θ = π (r and −r equal)."""
+    theta_r = np.empty(3)
+    kernels.rotation_log(np.ascontiguousarray(R, dtype=float), theta_r)
+    theta = float(np.linalg.norm(theta_r))
     if theta < SINGULAR_EPS:
         return Orientation("axis_angle", np.array([0.0, 0.0, 1.0, 0.0]), True,
                            "θ = 0: the axis is arbitrary; z chosen")
-    if cos_t > 0.0:
-        r = v / (2.0 * sin_t)
-    else:
-        # Near θ = π, 1/sinθ is ill-conditioned: use r·rᵀ = (sym(R) − cosθ·I) / (1 − cosθ).
-        rrt = ((R + R.T) / 2.0 - cos_t * np.eye(3)) / (1.0 - cos_t)
-        k = int(np.argmax(np.diag(rrt)))
-        r = rrt[:, k] / math.sqrt(max(rrt[k, k], SINGULAR_EPS))
-        if float(r @ v) < 0.0:
-            r = -r
-    r = r / np.linalg.norm(r)
+    r = theta_r / theta
     if math.pi - theta < 1e-7:
         # Canonical sign at θ = π: first non-zero component positive.
         nz = r[np.abs(r) > 1e-12]

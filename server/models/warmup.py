@@ -11,10 +11,11 @@ import time
 
 import numpy as np
 
-from server.models import kernels
-from server.models.geometric import tool_transform
-from server.models.inverse_geometric import METHODS, solve_ik
+from server.models.differential import point_jacobian, pseudo_inverse, tool_pose_and_jacobian
+from server.models.geometric import forward, forward_batch, tool_transform
+from server.models.inverse_geometric import METHODS, pose_error, solve_ik
 from server.models.robot import load_robot
+from server.models.spatial import matrix_to
 
 #: Presets whose solves reach every compiled path: a revolute-elbow wrist, a prismatic-arm wrist and a
 #: parallel-axes chain (closed forms), every numeric method.
@@ -30,6 +31,11 @@ def compile_kernels() -> float:
         target = tool_transform(robot, q)
         for method in METHODS:
             solve_ik(robot, target, method, q0=q, max_iterations=None if method == "analytic" else 2, restarts=0)
-        ch = kernels.chain(robot)
-        kernels.tool_poses(ch.C, ch.base, ch.tool, q[None, :], np.empty((1, 3, 4)))
+        forward_batch(robot, q[None, :])
+        forward(robot, q)
+        point_jacobian(robot, q, robot.dof)
+        tool_pose_and_jacobian(robot, q)
+        pseudo_inverse(np.ones((2, robot.dof)))
+        pose_error(target, target)
+        matrix_to("axis_angle", target[:3, :3])
     return time.perf_counter() - start

@@ -112,6 +112,38 @@ def test_analytic_out_of_reach_is_a_stated_answer():
     assert np.all(np.isfinite(res.q)) and math.isfinite(res.error)
 
 
+def test_solutions_beyond_the_joint_limits_are_counted_and_said():
+    puma = load_robot("puma560")
+    q = np.array([1.2, -0.5, 0.3, 0.4, 0.6, 0.1])
+    T = tool_transform(puma, q)
+    description = puma.to_dict()
+    description["joints"][0] = dict(description["joints"][0], q_min=-0.5, q_max=0.5)   # q1 = 1.2 now out of range
+    narrow = robot_from_dict(description)
+    every = solve_ik(puma, T, "analytic")
+    assert every.converged and all(abs(s[0]) > 0.5 for s in every.solutions)   # no solution has |q1| ≤ 0.5
+    res = solve_ik(narrow, T, "analytic")
+    assert not res.converged and res.solutions == []
+    assert res.reason == "out of reach: every solution is beyond the joint limits"
+    assert np.all(res.q >= narrow.q_lower) and np.all(res.q <= narrow.q_upper)
+
+
+def test_analytic_solutions_do_not_depend_on_a_q0_outside_the_limits():
+    robot = load_robot("puma560")
+    T = tool_transform(robot, np.array([0.3, -0.6, 0.4, 0.2, 0.5, -0.1]))
+    inside = solve_ik(robot, T, "analytic")
+    outside = solve_ik(robot, T, "analytic", q0=np.array([10.0, 0, 0, 0, 0, 0]))
+    assert outside.converged and len(outside.solutions) == len(inside.solutions)
+
+
+def test_a_q0_within_wide_limits_is_kept_as_it_is():
+    # UR5 joints range over ±2π: a q0 that already reaches the target comes back unchanged, not 2π away
+    robot = load_robot("ur5")
+    q0 = np.array([0.3, -1.0, 1.0, 0.2, 0.5, 0.1])
+    res = solve_ik(robot, tool_transform(robot, q0), "dls", q0=q0)
+    assert res.converged and res.iterations == 0
+    np.testing.assert_array_equal(res.q, q0)
+
+
 @pytest.mark.parametrize("method", ["newton", "pinv", "dls"])
 @pytest.mark.parametrize("robot_id", ["puma560", "ur5", "panda", "prrrrp"])
 def test_numeric_ik_converges_on_reachable_targets_within_limits(robot_id, method):

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from server.models import kernels
-from server.models.geometric import forward, forward_batch
+from server.models.geometric import forward, forward_batch, tool_transform
 from server.models.pinocchio_model import build_model
 from server.models.robot import list_presets, load_robot
 from server.models.spatial import axis_angle_to_matrix
@@ -21,14 +21,14 @@ def _configurations(robot, count=5, seed=7):
 
 
 @pytest.mark.parametrize("preset", PRESETS)
-def test_tool_pose_and_jacobian_equal_the_course_product_and_pinocchio(preset):
+def test_tool_pose_and_jacobian_equal_pinocchio(preset):
     robot = load_robot(preset)
     ch = kernels.chain(robot)
     pr = build_model(robot)
     T, J = np.empty((3, 4)), np.empty((6, robot.dof))
     for q in _configurations(robot):
         kernels.tool_pose_jacobian(ch.C, ch.base, ch.tool, q, T, J)
-        np.testing.assert_allclose(T, forward(robot, q).T[:3], atol=1e-12)
+        np.testing.assert_allclose(T, tool_transform(robot, q)[:3], atol=1e-12)   # pinocchio's pose
         J_pin = pin.computeFrameJacobian(pr.model, pr.data, q, pr.tool_frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         np.testing.assert_allclose(J, J_pin.reshape(6, robot.dof), atol=1e-12)
 
@@ -50,13 +50,13 @@ def test_jacobian_columns_are_finite_differences_of_the_pose():
         np.testing.assert_allclose(omega, J[3:, j], atol=1e-7)
 
 
-def test_batch_poses_equal_forward_batch():
-    robot = load_robot("puma560")
-    ch = kernels.chain(robot)
+def test_batch_poses_equal_pinocchio_pose_by_pose():
+    robot = load_robot("prrrrp")                            # prismatic and revolute joints, a tool offset
     Q = np.array(_configurations(robot, 50))
-    out = np.empty((50, 3, 4))
-    kernels.tool_poses(ch.C, ch.base, ch.tool, Q, out)
-    np.testing.assert_allclose(out, forward_batch(robot, Q)[:, :3], atol=1e-12)
+    batch = forward_batch(robot, Q)
+    assert batch.shape == (50, 4, 4)
+    for q, T in zip(Q, batch):
+        np.testing.assert_allclose(T, tool_transform(robot, q), atol=1e-12)
 
 
 @pytest.mark.parametrize("theta", [0.0, 1e-12, 1e-7, 0.3, 2.0, 2.7, math.pi - 1e-4, math.pi - 1e-9, math.pi])
