@@ -138,11 +138,16 @@ def _presenter_controls(session: LabSession, st: Stage) -> None:
     present = client.gui.add_checkbox(t(session, "app.present"), st.presenter is session)
     follow = client.gui.add_checkbox(t(session, "app.follow"), session in st.followers)
     status = client.gui.add_html("")
+    syncing = {"on": False}
 
     def refresh() -> None:
-        """Show the tab's role (called whenever a tab starts or stops presenting or following)."""
+        """Show the tab's role (the stage calls it whenever a tab starts or stops presenting or following)."""
         presenting, following = st.presenter is session, session in st.followers
-        present.value, follow.value = presenting, following  # their callbacks see no change: no loop
+        syncing["on"] = True                       # the switches' callbacks run now: not a user's click
+        try:
+            present.value, follow.value = presenting, following
+        finally:
+            syncing["on"] = False
         if presenting:
             text = t(session, "app.presenting", n=len(st.followers))
         elif following:
@@ -153,16 +158,20 @@ def _presenter_controls(session: LabSession, st: Stage) -> None:
 
     @present.on_update
     def _present(_: viser.GuiEvent) -> None:
-        if present.value and st.presenter is not session:
+        if syncing["on"]:
+            return
+        if present.value:
             st.present(session)
-        elif not present.value and st.presenter is session:
+        else:
             st.stop_presenting(session)
 
     @follow.on_update
     def _follow(_: viser.GuiEvent) -> None:
-        if follow.value and session not in st.followers:
+        if syncing["on"]:
+            return
+        if follow.value:
             st.follow(session)
-        elif not follow.value and session in st.followers:
+        else:
             st.unfollow(session)
 
     st.on_presenter_change(session, refresh)

@@ -4,19 +4,26 @@ and its camera (an instructor's projector tab followed on the students' screens)
 One :class:`Stage` exists per lab server. ``present(session)`` makes a tab the presenter (the previous
 presenter, if any, stops); ``follow(session)`` makes a tab copy the presenter now and at each change of
 its robot, q or camera. A follower stays free to move its own joints between two changes of the
-presenter. Every change runs in the presenter's thread; a follower's own lock is taken by its
-``set_robot`` / ``set_q``, never the other way round, so two tabs cannot wait on each other.
+presenter; at the next one it takes the presenter's robot and q again.
+
+Threads: the presenter's callbacks only record its latest state (robot and q, camera) and return. One
+worker thread per stage applies the latest state to the followers, each through its own
+``set_robot`` / ``set_q`` (its own lock), holding no other tab's lock: a class of followers never slows
+the presenter's thread, and two tabs never wait on each other. Intermediate states that a newer one
+replaced before the worker got to them are skipped (the followers see the presenter's latest pose).
 """
 from __future__ import annotations
 
+import logging
 import threading
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
 from web.session import LabSession
 
 Listener = Callable[[], None]
+_log = logging.getLogger(__name__)
 
 
 class Stage:
@@ -26,7 +33,11 @@ class Stage:
         self.presenter: LabSession | None = None
         self.followers: set[LabSession] = set()
         self._listeners: dict[LabSession, Listener] = {}
-        self._lock = threading.Lock()
+        self._lock = threading.Condition()
+        self._pending: dict[str, Any] = {}          # what the worker has still to apply (latest wins)
+        self._busy = False
+        self._worker: threading.Thread | None = None
+        self._camera_stamp = -1.0                   # viser timestamp of the newest presenter camera seen
 
     # --- roles -----------------------------------------------------------------------------------
 
@@ -35,35 +46,30 @@ class Stage:
         with self._lock:
             self.followers.discard(session)
             self.presenter = session
-        self._announce()
-        self.copy_robot(session)
-        self.copy_camera(session)
+            self._camera_stamp = -1.0
+        self._post(announce=True, join=True)
 
     def stop_presenting(self, session: LabSession) -> None:
         with self._lock:
             if self.presenter is not session:
                 return
             self.presenter = None
-        self._announce()
+        self._post(announce=True)
 
     def follow(self, session: LabSession) -> None:
-        """Make ``session`` a follower (a presenter cannot follow itself) and copy the presenter now."""
+        """Make ``session`` a follower and copy the presenter now (a presenter cannot follow itself: its
+        "follow" switch is set back)."""
         with self._lock:
-            if self.presenter is session:
-                return
-            self.followers.add(session)
-            presenter = self.presenter
-        if presenter is not None:
-            _copy_robot(presenter, session)
-            _copy_camera(presenter, session)
-        self._announce()
+            if self.presenter is not session:
+                self.followers.add(session)
+        self._post(announce=True, join=True)
 
     def unfollow(self, session: LabSession) -> None:
         with self._lock:
             if session not in self.followers:
                 return
             self.followers.discard(session)
-        self._announce()
+        self._post(announce=True)
 
     def leave(self, session: LabSession) -> None:
         """The tab closed: it neither presents nor follows any more."""
@@ -73,61 +79,101 @@ class Stage:
         self.stop_presenting(session)
 
     def on_presenter_change(self, session: LabSession, listener: Listener) -> None:
-        """Call ``listener()`` whenever a tab starts or stops presenting or following (one listener per
-        session: a GUI rebuild replaces it)."""
+        """Call ``listener()`` (in the stage's worker thread) whenever a tab starts or stops presenting or
+        following (one listener per session: a GUI rebuild replaces it)."""
         with self._lock:
             self._listeners[session] = listener
 
-    # --- copies ----------------------------------------------------------------------------------
+    # --- what the presenter does (called in its own callbacks: record and return) -----------------
 
     def copy_robot(self, source: LabSession) -> None:
-        """``source`` changed its robot: its followers take the same robot and q."""
-        for follower in self._followers_of(source):
-            _copy_robot(source, follower)
+        """``source`` changed its robot or q (called under its lock): its followers will take both."""
+        if source is self.presenter:
+            self._post(state=(source.robot, source.q.copy()))
 
-    def copy_q(self, source: LabSession) -> None:
-        """``source`` moved: its followers take its q."""
-        for follower in self._followers_of(source):
-            if follower.robot is source.robot:
-                follower.set_q(source.q)
-            else:                                   # the follower changed robot meanwhile: take it back
-                _copy_robot(source, follower)
+    copy_q = copy_robot
 
     def copy_camera(self, source: LabSession) -> None:
-        """``source``'s camera moved: its followers look from the same place."""
-        for follower in self._followers_of(source):
-            _copy_camera(source, follower)
-
-    def _followers_of(self, source: LabSession) -> list[LabSession]:
+        """``source``'s camera moved: its followers will look from the same place."""
+        if source is not self.presenter:
+            return
+        view = _camera_view(source)
+        if view is None:
+            return
         with self._lock:
-            return list(self.followers) if source is self.presenter else []
+            if view[0] <= self._camera_stamp:        # an older message handled late: the newer one won
+                return
+            self._camera_stamp = view[0]
+        self._post(camera=view)
 
-    def _announce(self) -> None:
+    def flush(self, timeout: float = 5.0) -> bool:
+        """Wait until every copy asked for so far is applied; False if that took more than ``timeout`` s."""
         with self._lock:
-            listeners = list(self._listeners.values())
-        for listener in listeners:
-            listener()
+            return self._lock.wait_for(lambda: not self._pending and not self._busy, timeout)
+
+    # --- the worker --------------------------------------------------------------------------------
+
+    def _post(self, **items: Any) -> None:
+        with self._lock:
+            self._pending.update(items)
+            if self._worker is None:
+                self._worker = threading.Thread(target=self._run, name="presenter-stage", daemon=True)
+                self._worker.start()
+            self._lock.notify_all()
+
+    def _run(self) -> None:
+        while True:
+            with self._lock:
+                self._busy = False
+                self._lock.notify_all()
+                self._lock.wait_for(lambda: bool(self._pending))
+                pending, self._pending, self._busy = self._pending, {}, True
+                presenter, followers = self.presenter, list(self.followers)
+                listeners = list(self._listeners.values()) if pending.get("announce") else []
+            if presenter is not None and pending.get("join"):      # new roles: a full copy
+                with presenter.lock:
+                    pending["state"] = (presenter.robot, presenter.q.copy())
+                pending["camera"] = _camera_view(presenter) or pending.get("camera")
+            for follower in followers:
+                _apply(follower, pending.get("state"), pending.get("camera"))
+            for listener in listeners:
+                _guarded(listener)
 
 
-def _copy_robot(source: LabSession, follower: LabSession) -> None:
-    if follower.robot is source.robot:
-        follower.set_q(source.q)
-    else:
-        follower.set_robot(source.robot, source.q.copy())
+def _apply(follower: LabSession, state: tuple | None, camera: tuple | None) -> None:
+    """Give ``follower`` the presenter's robot and q, and its camera (each when given)."""
+    if state is not None:
+        robot, q = state
+        _guarded(lambda: follower.set_q(q) if follower.robot is robot else follower.set_robot(robot, q))
+    if camera is not None:
+        _guarded(lambda: _set_camera(follower, camera))
 
 
-def _copy_camera(source: LabSession, follower: LabSession) -> None:
-    """Place the follower's camera where the presenter's is (nothing before both clients reported one)."""
+def _guarded(action: Callable[[], object]) -> None:
+    """Run one follower's update; a tab that went away meanwhile must not stop the others."""
     try:
-        camera = source.client.camera
-        position, look_at, up = np.array(camera.position), np.array(camera.look_at), np.array(camera.up_direction)
+        action()
+    except Exception:                               # noqa: BLE001 - logged, the stage goes on
+        _log.warning("presenter mode: a follower update failed", exc_info=True)
+
+
+def _camera_view(session: LabSession) -> tuple | None:
+    """(timestamp, position, look_at, up) of the tab's camera; None before the client reported one."""
+    camera = session.client.camera
+    try:
+        return (float(camera.update_timestamp), np.array(camera.position), np.array(camera.look_at),
+                np.array(camera.up_direction))
     except AssertionError:                          # viser: no camera state received yet
-        return
-    target = follower.client.camera
+        return None
+
+
+def _set_camera(follower: LabSession, view: tuple) -> None:
+    _, position, look_at, up = view
+    camera = follower.client.camera
     try:
         with follower.client.atomic():
-            target.position = position            # moves look_at along: set it after
-            target.look_at = look_at
-            target.up_direction = up
-    except (AssertionError, ValueError):
+            camera.position = position              # moves look_at along: set it after
+            camera.look_at = look_at
+            camera.up_direction = up
+    except (AssertionError, ValueError):            # the follower has not reported its camera yet
         pass

@@ -153,6 +153,20 @@ def test_coincident_frames_share_one_label():
     # RRPRRR: the prismatic joint 3 moves O_3 away from O_2 (r_3 varies), so they never share a label
     labels = frame_labels(load_robot("rrprrr"))
     assert labels[2] == "R₂" and labels[3].startswith("R₃")
+    # grouped frames coincide at any q (and frames labelled apart do not, in general)
+    from server.models.geometric import forward
+    for robot_id in ("puma560", "rrprrr", "scara", "ur5", "prrrrp"):
+        robot = load_robot(robot_id)
+        q = np.random.default_rng(5).uniform(robot.q_lower, robot.q_upper)
+        fm = forward(robot, q)
+        origins = np.vstack([robot.base[:3, 3], fm.frames[:, :3, 3], fm.T[:3, 3]])
+        labels = frame_labels(robot)
+        owner = 0
+        for i, label in enumerate(labels):
+            if label is None:
+                np.testing.assert_allclose(origins[i], origins[owner], atol=1e-12)
+            else:
+                owner = i
 
 
 def test_a_typed_table_builds_the_robot_and_save_gives_a_rest_id(lab_page, ui):

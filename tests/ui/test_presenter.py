@@ -34,11 +34,17 @@ def test_a_following_tab_shows_the_presenters_robot_joints_and_camera(lab_page, 
     ui.wait_until(lambda: np.allclose(student.session.client.camera.position, teacher.session.client.camera.position,
                                       atol=1e-3), "the student's camera to follow")
 
-    # a student who stops following keeps its own joints
+    # a student who stops following keeps its own joints (flush: every copy asked for is applied)
     ui.row(student, "Follow the presenter").get_by_role("checkbox").click()
     ui.wait_until(lambda: student.session not in teacher.session.stage.followers, "the student to stop following")
     teacher.session.set_q(np.array([0.0, 0.5]))
-    teacher.wait_for_timeout(300)
+    assert teacher.session.stage.flush()
     assert np.allclose(student.session.q, [np.pi / 2, 0.0])
+    # the presenter's own "follow" switch does not make it follow itself
+    ui.row(teacher, "Follow the presenter").get_by_role("checkbox").click()
+    assert teacher.session.stage.flush()
+    assert teacher.session not in teacher.session.stage.followers
+    ui.wait_until(lambda: not ui.row(teacher, "Follow the presenter").get_by_role("checkbox").is_checked(),
+                  "the teacher's follow switch to be set back")
     ui.row(teacher, "Present this tab").get_by_role("checkbox").click()
     ui.wait_until(lambda: teacher.session.stage.presenter is None, "the teacher to stop presenting")

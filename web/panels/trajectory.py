@@ -68,7 +68,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     gui = session.client.gui
     source_labels = {t(session, f"trajectory.src_{s}"): s for s in SOURCES}
     state: dict = {"stored": [], "plots": [], "result": None, "playing": False, "gen": 0,
-                   "path": None, "tool": None}
+                   "path": None, "tool": None, "t": 0.0}
     session.trajectory_view = state                # what the panel shows (the UI tests read it)
 
     with tab:
@@ -239,6 +239,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             q, point = result["q"][k], result["points"][k]
         if state["tool"] is not None:
             state["tool"].position = tuple(point)
+        state["t"] = t_now
         if q.shape == session.q.shape:
             session.set_q(q)
 
