@@ -365,7 +365,9 @@ def statics(robot: Robot, q, wrench) -> np.ndarray:
     F = np.asarray(wrench, dtype=float).reshape(-1)
     if F.shape != (6,) or not np.all(np.isfinite(F)):
         raise ModelInputError("wrench", "a wrench is 6 finite numbers [f_x, f_y, f_z, m_x, m_y, m_z]")
-    return geometric_jacobian(robot, q).T @ F
+    with np.errstate(over="ignore", invalid="ignore"):
+        tau = geometric_jacobian(robot, q).T @ F
+    return _finite(tau, "wrench", "τ = JᵀF overflows double precision: the wrench is too large for this robot")
 
 
 # --- inverse differential model -------------------------------------------------------------
@@ -484,6 +486,11 @@ def mdi_from_jacobian(J: np.ndarray, xdot, method: str = "pinv", weights=None, d
     elif method == "weighted":
         K = weighted_pseudo_inverse(J, _weights_matrix(np.ones(n) if weights is None else weights, n))
         _finite(K, "weights", "W is too ill-conditioned: J_W⁺ is not finite")
+        # any generalised inverse satisfies J·K·J = J; a W so ill-conditioned that the SVD dropped a direction
+        # of J does not (its q̇ would silently miss part of ẋ)
+        if np.abs(J @ K @ J - J).max() > 1e-8 * max(1.0, float(np.abs(J).max())):
+            raise ModelInputError("weights", "W is too ill-conditioned: J_W⁺ loses a direction of J "
+                                             "(use weights within a ratio of about 1e12 of each other)")
     elif method == "dls":
         require_positive(damping, "damping", "μ")
         K = damped_inverse(J, damping)

@@ -22,7 +22,10 @@ class ModelInputError(ValueError):
 def require_positive(value: float, field: str, what: str = "the value", unit: str = "") -> float:
     """``value`` as a float if it is a finite number > 0, else ModelInputError(field, ...) saying so
     (``what`` names the quantity, ``unit`` its SI unit, e.g. "s")."""
-    value = float(value)
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ModelInputError(field, f"{what} must be a number{' in ' + unit if unit else ''}") from None
     if not (math.isfinite(value) and value > 0.0):
         raise ModelInputError(field, f"{what} must be a finite number > 0{' ' + unit if unit else ''}, got {value:g}")
     return value

@@ -38,9 +38,13 @@ _FLOAT64 = np.dtype(np.float64)
 
 def check_configuration(robot: Robot, q: Sequence[float], field: str = "q") -> np.ndarray:
     """q as a float array of the robot's dof, finite; raises ModelInputError otherwise."""
-    arr = q if type(q) is np.ndarray and q.dtype is _FLOAT64 else np.asarray(q, dtype=float)
+    try:
+        arr = q if type(q) is np.ndarray and q.dtype is _FLOAT64 else np.asarray(q, dtype=float)
+    except (TypeError, ValueError):                   # text, ragged lists, None
+        raise ModelInputError(field, f"{robot.name} has {robot.dof} joints: give {robot.dof} numbers") from None
     if arr.shape != (robot.dof,):
-        raise ModelInputError(field, f"{robot.name} has {robot.dof} joints, got {arr.size} joint values")
+        got = f"{arr.size} joint values" if arr.ndim == 1 else f"an array of shape {list(arr.shape)}"
+        raise ModelInputError(field, f"{robot.name} has {robot.dof} joints, got {got}")
     if not arr.dot(arr) <= MAX_MAGNITUDE ** 2:  # cheap and sufficient (False for NaN); else look closer
         _check_values(arr, field)
     return arr

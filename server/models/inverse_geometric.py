@@ -236,6 +236,18 @@ def _finite_answer(result: IKResult) -> IKResult:
     return result
 
 
+def _count(value, field: str, low: int, high: int) -> int:
+    """``value`` as a whole number in low..high, else ModelInputError(field)."""
+    try:
+        count = int(value)
+        whole = count == value
+    except (TypeError, ValueError, OverflowError):
+        whole = False
+    if not whole or not low <= count <= high:
+        raise ModelInputError(field, f"{field} is a whole number in {low}..{high}")
+    return count
+
+
 def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = None, q0=None,
              tolerance: float = 1e-9, max_iterations: int | None = None, restarts: int = 40,
              task: str | None = None, seed: int = 0) -> IKResult:
@@ -249,8 +261,7 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
     if method not in METHODS:
         raise ModelInputError("method", f"unknown method {method!r}; known: " + ", ".join(METHODS))
     require_positive(tolerance, "tolerance", "the tolerance")
-    if not 0 <= restarts <= MAX_RESTARTS:
-        raise ModelInputError("restarts", f"restarts is in 0..{MAX_RESTARTS}")
+    restarts = _count(restarts, "restarts", 0, MAX_RESTARTS)
     if method == "analytic":
         result = analytic_ik(robot, T, q0, task)
         if result is None:
@@ -258,7 +269,6 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
             result = IKResult(False, q0, [], 0, e, f"no closed-form MGI for {robot.structure} and task {task!r}: "
                               "use a numeric method (newton, gradient, pinv, dls)", [], "analytic", task)
         return _finite_answer(result)
-    iterations = DEFAULT_ITERATIONS[method] if max_iterations is None else int(max_iterations)
-    if not 1 <= iterations <= MAX_ITERATIONS:
-        raise ModelInputError("max_iterations", f"max_iterations is in 1..{MAX_ITERATIONS}")
+    iterations = DEFAULT_ITERATIONS[method] if max_iterations is None else \
+        _count(max_iterations, "max_iterations", 1, MAX_ITERATIONS)
     return _finite_answer(numeric_ik(robot, T, method, q0, task, tolerance, iterations, restarts, seed))

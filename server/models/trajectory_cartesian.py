@@ -31,8 +31,9 @@ import numpy as np
 from server.models.differential import analyze, default_task, task_rows, tool_pose_and_jacobian
 from server.models.errors import ModelInputError, require_positive
 from server.models.geometric import check_configuration, tool_transform
-from server.models.inverse_geometric import solve_ik, target_from_matrix, target_from_pose
-from server.models.limits import MAX_IK_SAMPLES
+from server.models.inverse_geometric import (DEFAULT_ITERATIONS, DEFAULT_NUMERIC, has_closed_form, solve_ik,
+                                             target_from_matrix, target_from_pose)
+from server.models.limits import MAX_DURATION, MAX_IK_SAMPLES, MAX_PATH_ITERATIONS
 from server.models.robot import Robot
 from server.models.spatial import axis_angle_to_matrix, check_rotation, homogeneous, matrix_to
 from server.models.trajectory_joint import sample_times, trapezoid_for_duration, trapezoid_law, trapezoid_times
@@ -151,8 +152,10 @@ def point_path(corners, vmax: float, amax: float, blend_distance: float | None =
         k = int(np.argmax(lengths < 1e-12))
         raise ModelInputError("via", f"points {k} and {k + 1} of the path (start, via…, goal) coincide")
     dirs = seg / lengths[:, None]
+    # no segment can reach a speed above √(A_M·L): clamping V_M there changes nothing and keeps V² finite
+    reachable_speed = math.sqrt(amax * float(lengths.max())) if math.isfinite(amax * lengths.max()) else math.inf
     if speeds is None:
-        speeds = np.full(len(lengths), float(vmax))
+        speeds = np.full(len(lengths), min(float(vmax), reachable_speed))
     else:
         speeds = np.asarray(speeds, dtype=float).reshape(-1)
         if speeds.shape != lengths.shape or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
@@ -188,9 +191,9 @@ def point_path(corners, vmax: float, amax: float, blend_distance: float | None =
         if k < len(dirs):
             t0.append(t), p0.append(end), v0.append(v_out[k]), acc.append(np.zeros(3))
             t += cruise[k]
-    if not math.isfinite(t):
-        field = "amax" if not np.all(np.isfinite(dT)) else "vmax"
-        raise ModelInputError(field, f"the path takes longer than double precision can hold (t_f = {t:g} s): "
+    if not t <= MAX_DURATION:
+        field = "amax" if not np.all(np.isfinite(dT)) or dT.sum() >= cruise.sum() else "vmax"
+        raise ModelInputError(field, f"the path would last {t:.3g} s, more than {MAX_DURATION:g} s: "
                                      f"{'A_M' if field == 'amax' else 'V_M'} is too small for its length")
     return PointPath(pts, speeds, tuple(blends), np.array(t0), np.array(p0), np.array(v0), np.array(acc), t)
 
@@ -229,10 +232,10 @@ def orientation_law(R_i, R_f, wmax: float, wdmax: float, tf: float | None = None
     if angle == 0.0:
         return OrientationLaw(R_i, axis, 0.0, 0.0, 0.0, 0.0, 0.0)
     tau, t_min, w, _ = trapezoid_times(angle, wmax, wdmax)
-    if not math.isfinite(t_min):
-        field = "wmax" if not math.isfinite(angle / wmax) else "wdmax"
-        raise ModelInputError(field, f"the rotation of {angle:.3g} rad takes longer than double precision can hold: "
-                                     f"{'ω_M' if field == 'wmax' else 'ω̇_M'} is too small")
+    if not t_min <= MAX_DURATION:
+        field = "wmax" if not math.isfinite(angle / wmax) or angle / wmax >= wmax / wdmax else "wdmax"
+        raise ModelInputError(field, f"the rotation of {angle:.3g} rad would last {t_min:.3g} s, more than "
+                                     f"{MAX_DURATION:g} s: {'ω_M' if field == 'wmax' else 'ω̇_M'} is too small")
     if tf is not None and tf > t_min:
         tau, w = trapezoid_for_duration(angle, wdmax, tf)
         t_min = tf
@@ -362,7 +365,9 @@ def sample_joint_path(robot: Robot, trajectory: TaskTrajectory, dt: float, q0=No
     reach, against a joint limit, near a singularity (κ > NEAR_SINGULAR_KAPPA) or whose joint speed
     |Δq|/dt exceeds K_v (a jump of solution branch or the approach of a singularity). A sample that is not
     reached keeps the previous sample's q (the IK's best effort for the first one). At most MAX_IK_SAMPLES
-    samples (inverse-model solves) and MAX_TRAJECTORY_VALUES values per array, refused before any solve."""
+    samples (inverse-model solves) and MAX_TRAJECTORY_VALUES values per array, refused before any solve; at
+    most MAX_PATH_ITERATIONS numeric iterations for all the samples together (the samples left when they are
+    spent are not solved, and reported so)."""
     columns = max(robot.dof, 9)   # widest array per sample: q (n joints) or the rotation matrices (9 values)
     t = sample_times(trajectory.tf, dt, "dt", MAX_IK_SAMPLES, columns)
     task = task or default_task(robot)
@@ -374,8 +379,18 @@ def sample_joint_path(robot: Robot, trajectory: TaskTrajectory, dt: float, q0=No
     Q = np.empty((len(t), robot.dof))
     ok = np.zeros(len(t), dtype=bool)
     events: list[tuple[int, str, str]] = []
+    resolved = method or ("analytic" if has_closed_form(robot, task) else DEFAULT_NUMERIC)
+    budget = MAX_PATH_ITERATIONS
     for k in range(len(t)):
-        res = solve_ik(robot, homogeneous(R[k], P[k]), method=method, q0=q_prev, task=task, restarts=10 if k == 0 else 0)
+        if budget <= 0:                    # the solves so far spent the path's iterations: stop solving
+            events.extend((j, "iteration budget", f"not solved: the samples before spent the path's "
+                           f"{MAX_PATH_ITERATIONS} iterations") for j in range(k, len(t)))
+            Q[k:] = Q[k - 1]
+            break
+        res = solve_ik(robot, homogeneous(R[k], P[k]), method=method, q0=q_prev, task=task,
+                       restarts=10 if k == 0 else 0,
+                       max_iterations=None if resolved == "analytic" else min(DEFAULT_ITERATIONS[resolved], budget))
+        budget -= res.iterations
         q = np.asarray(res.q, dtype=float)
         at_limit = (q <= lo + LIMIT_MARGIN) | (q >= hi - LIMIT_MARGIN)
         if res.converged:
@@ -402,5 +417,5 @@ def sample_joint_path(robot: Robot, trajectory: TaskTrajectory, dt: float, q0=No
         Q[k] = q
         q_prev = q
     issues = _merge(events, t)
-    reachable = not any(i.kind in ("out of reach", "joint limit") for i in issues)
+    reachable = not any(i.kind in ("out of reach", "joint limit", "iteration budget") for i in issues)
     return CartesianSamples(trajectory, t, P, V, R, W, Q, ok, reachable, issues)

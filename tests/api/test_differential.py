@@ -169,3 +169,16 @@ def test_jacobian_and_mdi_answers_come_from_the_model_functions():
     assert r.status_code == 422 and _loc(r) == ["body", "xdot"]
     r = client.post("/v1/jacobian", json={"robot": "panda", "q": q, "frame": 9})
     assert r.status_code == 422 and _loc(r) == ["body", "frame"]
+
+
+def test_statics_overflow_is_a_422_naming_the_wrench():
+    r = client.post("/v1/statics", json={"robot": "planar_3r", "q": [0, 0, 0], "wrench": [1e308] * 6})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "wrench"]   # used to answer null
+
+
+def test_weights_too_ill_conditioned_for_the_weighted_inverse_are_refused():
+    body = {"robot": "planar_2r", "q": [0.3, 0.8], "xdot": [0.1, 0.1], "method": "weighted"}
+    r = client.post("/v1/mdi", json={**body, "weights": [1e-17, 1]})     # used to miss ẋ, "compatible"
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "weights"]
+    r = client.post("/v1/mdi", json={**body, "weights": [1e-12, 1]})     # ill-conditioned but exact
+    assert r.status_code == 200 and np.abs(r.json()["residual"]).max() < 1e-12

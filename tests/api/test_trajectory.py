@@ -229,3 +229,32 @@ def test_cartesian_bad_T_is_named_T(client):
     r = _cart(client, robot="planar_2r", start={"q": [0.3, 0.8]}, goal={"T": T}, vmax=0.5, amax=1.0)
     assert r.status_code == 422, r.text
     assert r.json()["detail"][0]["loc"] == ["body", "goal", "T"]
+
+
+@pytest.mark.parametrize("extra, field", [
+    ({"vmax": 1e-300}, "vmax"),          # the orientation law stretched to t_f = 1e300 s used to raise (a 500)
+    ({"vmax": 1e-50}, "vmax"),           # ... or blamed a field "target.T" the endpoint does not have
+    ({"amax": 1e-310}, "amax"),          # a denormal A_M used to be blamed on V_M
+])
+def test_cartesian_motion_longer_than_the_bound_names_the_bound_to_raise(client, extra, field):
+    body = {"robot": "puma560", "start": {"q": [0.1] * 6}, "goal": {"q": [0.3] * 6}, "vmax": 1.0, "amax": 1.0, **extra}
+    r = _cart(client, **body)
+    assert r.status_code == 422, r.text
+    detail = r.json()["detail"][0]
+    assert detail["loc"] == ["body", field] and "more than 1e+06 s" in detail["msg"]
+
+
+def test_cartesian_huge_vmax_is_a_triangular_profile(client):
+    r = _cart(client, robot="puma560", start={"q": [0.1] * 6}, goal={"q": [0.3] * 6}, vmax=1e300, amax=1.0)
+    assert r.status_code == 200, r.text             # used to say "V_M is too small"
+    assert 0 < r.json()["tf"] < 10
+
+
+def test_cartesian_solves_share_one_iteration_budget(client):
+    # an unreachable goal with the slow gradient method: 2000 iterations per sample would take ~10 s
+    r = _cart(client, robot="puma560", start={"q": [0.1] * 6}, goal={"position": [50, 0, 0]}, vmax=10, amax=10,
+              dt=0.0012, method="gradient")
+    assert r.status_code == 200, r.text
+    body = r.json()
+    kinds = {issue["kind"] for issue in body["issues"]}
+    assert "iteration budget" in kinds and not body["reachable"]

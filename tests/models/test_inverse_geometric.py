@@ -224,3 +224,17 @@ def test_target_from_pose_names_the_orientation_fields():
     np.testing.assert_allclose(target.T[:3, 2], [0, 0, -1], atol=1e-15)
     res = solve_ik(robot, target)
     np.testing.assert_allclose(tool_transform(robot, res.q), target.T, atol=1e-9)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"q0": ["a"] * 6}, "q0"), ({"q0": [[0.0] * 3, [0.0] * 2]}, "q0"), ({"q0": [[0.0] * 6]}, "q0"),
+    ({"tolerance": "x"}, "tolerance"), ({"tolerance": None}, "tolerance"),
+    ({"restarts": 1.5}, "restarts"), ({"restarts": None}, "restarts"), ({"max_iterations": "3", "method": "dls"}, "max_iterations"),
+])
+def test_direct_calls_with_wrong_types_name_their_field(kwargs, field):
+    from server.models.errors import ModelInputError
+
+    robot = load_robot("puma560")
+    with pytest.raises(ModelInputError) as err:
+        solve_ik(robot, tool_transform(robot, robot.q_home()), **kwargs)
+    assert err.value.field == field

@@ -87,7 +87,8 @@ class IKRequest(BaseModel):
     method: Literal["analytic", "newton", "gradient", "pinv", "dls"] | None = Field(
         None, description="analytic | newton | gradient | pinv | dls (default: analytic where it exists, else dls)")
     q0: Vector | None = Field(None, description="initial guess / preferred configuration")
-    tolerance: FiniteFloat = Field(1e-9, gt=0, description="accepted ‖e‖ (m and rad)")
+    tolerance: FiniteFloat = Field(1e-9, gt=0, description="accepted ‖e‖ (m and rad) of a numeric method; "
+                                   "closed-form solutions are exact and checked by the forward model at 1e-7")
     max_iterations: int | None = Field(None, ge=1, le=MAX_ITERATIONS, description="per attempt")
     restarts: int = Field(40, ge=0, le=MAX_RESTARTS, description="random restarts within the joint limits")
     task: Task | None = Field(None, description="coordinates to match (default: the robot's own task)")

@@ -179,7 +179,7 @@ class CartesianTrajectoryIn(BaseModel):
 class IssueOut(BaseModel):
     t: float = Field(description="first sample with the problem, s")
     t_end: float = Field(description="last consecutive sample with the problem, s")
-    kind: Literal["out of reach", "joint limit", "near singularity", "joint speed"]
+    kind: Literal["out of reach", "joint limit", "near singularity", "joint speed", "iteration budget"]
     detail: str
     samples: int
 
