@@ -23,7 +23,7 @@ from server.models.pinocchio_model import build_model
 from server.models.robot import load_robot
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import load_average, median_seconds, write_section  # noqa: E402
+from common import interleaved_medians, load_average, median_seconds, write_section  # noqa: E402
 
 ROBOT_ID = "puma560"
 CALLS = 20_000
@@ -50,19 +50,20 @@ def main() -> None:
     assert np.allclose(engine.inertia(q), pin.crba(model, data, q), atol=1e-12)
 
     rows = []
-    rnea = per_call(lambda: pin.rnea(model, data, q, qd, qdd))
-    crba = per_call(lambda: pin.crba(model, data, q))
-    for name, fn, base, base_name in [
-        ("τ: `DynamicEngine.inverse` (RNEA + friction)", lambda: engine.inverse(q, qd, qdd, g0), rnea, "rnea"),
-        ("τ: `inverse_dynamics` (validated)", lambda: dynamics.inverse_dynamics(robot, q, qd, qdd), rnea, "rnea"),
-        ("A(q): `DynamicEngine.inertia` (CRBA)", lambda: engine.inertia(q), crba, "crba"),
-        ("A(q): `inertia_matrix` (validated)", lambda: dynamics.inertia_matrix(robot, q), crba, "crba"),
+    baselines = {"rnea": lambda: pin.rnea(model, data, q, qd, qdd), "crba": lambda: pin.crba(model, data, q)}
+    for name, fn, base_name in [
+        ("τ: `DynamicEngine.inverse` (RNEA + friction)", lambda: engine.inverse(q, qd, qdd, g0), "rnea"),
+        ("τ: `inverse_dynamics` (validated)", lambda: dynamics.inverse_dynamics(robot, q, qd, qdd), "rnea"),
+        ("A(q): `DynamicEngine.inertia` (CRBA)", lambda: engine.inertia(q), "crba"),
+        ("A(q): `inertia_matrix` (validated)", lambda: dynamics.inertia_matrix(robot, q), "crba"),
     ]:
-        ours = per_call(fn)
+        # ours and its baseline timed interleaved: the machine's load weighs on both alike
+        ours, base = (1e6 * t for t in interleaved_medians([fn, baselines[base_name]], CALLS, 3 * REPEAT))
         ratio = ours / base
         rows.append(f"| {name} | {ours:.2f} µs | pinocchio {base_name} {base:.2f} µs | ×{ratio:.2f} | within 3× | "
                     f"{'met' if ratio <= 3 else 'missed'} |")
     lesson = per_call(lambda: dynamics.inertia_matrix_lesson(robot, q), calls=2000)
+    crba = per_call(baselines["crba"])
     rows.append(f"| A(q): `inertia_matrix_lesson` (the course's sum, for teaching) | {lesson:.1f} µs | "
                 f"pinocchio crba {crba:.2f} µs | ×{lesson / crba:.0f} | (none) | |")
     christoffel = per_call(lambda: dynamics.christoffel(robot, q), calls=2000)
@@ -94,13 +95,19 @@ def main() -> None:
     section = "\n".join([
         "## Dynamic model (`bench/bench_dynamics.py`)",
         "",
-        f"{robot.name} preset ({n} joints), random state (seed 0); medians of {REPEAT} × {CALLS} calls (simulations: "
+        f"{robot.name} preset ({n} joints), random state (seed 0); medians of {3 * REPEAT} × {CALLS} calls, each "
+        f"function interleaved with its pinocchio baseline (simulations: "
         f"{SIM_REPEAT} runs); Python {platform.python_version()}, pinocchio {pin.__version__}, 2 cores, load average "
         f"{load:.1f} during the run (other jobs shared the machine: compare the ratios, not the absolute times).",
         "",
         "| measure | ours | baseline (same run) | ratio | target | verdict |",
         "|---|---|---|---|---|---|",
         *rows,
+        "",
+        "Notes. The engine rows are the models' own calls (pinocchio behind the lock and g₀). The validated rows add",
+        "the input checks of the public functions: each of q, q̇, q̈ checked for its size, finiteness and magnitude",
+        "and τ for overflow, ~0.5–1 µs of Python each — for `inverse_dynamics` more than the RNEA itself, so the 3×",
+        "target is missed there (the REST endpoint pays it once per request, beside ~1 ms of HTTP).",
         "",
     ])
     print(section)

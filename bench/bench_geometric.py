@@ -26,7 +26,7 @@ from server.models.pinocchio_model import engine
 from server.models.robot import load_robot
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import call_seconds, median_seconds, write_section  # noqa: E402
+from common import call_seconds, interleaved_medians, median_seconds, write_section  # noqa: E402
 
 REPEAT = 15
 
@@ -80,8 +80,7 @@ def main() -> None:
         pin.forwardKinematics(pr.model, pr.data, q)
         return pin.updateFramePlacement(pr.model, pr.data, pr.tool_frame_id).homogeneous
 
-    single = median_seconds(lambda: tool_transform(robot, q), 2000, REPEAT)
-    single_pin = median_seconds(pinocchio_fk, 2000, REPEAT)
+    single, single_pin = interleaved_medians([lambda: tool_transform(robot, q), pinocchio_fk], 2000, 3 * REPEAT)
     full = median_seconds(lambda: forward(robot, q), 200, REPEAT)
 
     Q = rng.uniform(robot.q_lower, robot.q_upper, size=(10_000, 6))
@@ -116,6 +115,10 @@ def main() -> None:
         "2-core machine, medians. HTTP over loopback, one keep-alive connection of the standard library's http.client (the same client for the floor and the measures).",
         "",
         *table,
+        "",
+        "The single FK and its baseline are timed interleaved (the machine's load weighs on both alike); it runs on",
+        "pinocchio behind our input check. The full forward model and the batch run the course's DHM product,",
+        "compiled (`server/models/kernels.py`): the batch is one compiled loop over the configurations.",
     ])
     write_section("geometric", section)
     print(section)

@@ -39,6 +39,19 @@ def median_seconds(fn: Callable[[], object], number: int = 1, repeat: int = 5, w
     return statistics.median(runs)
 
 
+def interleaved_medians(fns: list[Callable[[], object]], number: int = 1, repeat: int = 15) -> list[float]:
+    """Like :func:`median_seconds` for several functions at once, their runs interleaved (f, g, f, g, …) so
+    that a change of the machine's load during the run weighs on each alike; medians in seconds."""
+    runs: list[list[float]] = [[] for _ in fns]
+    for _ in range(repeat):
+        for k, fn in enumerate(fns):
+            start = time.perf_counter()
+            for _ in range(number):
+                fn()
+            runs[k].append((time.perf_counter() - start) / number)
+    return [statistics.median(r) for r in runs]
+
+
 def call_seconds(fn: Callable[..., object], args_list: Iterable[tuple], repeat: int = 1) -> np.ndarray:
     """Seconds of one call ``fn(*args)`` for each ``args`` of ``args_list`` (best of ``repeat``): per-call
     samples, for medians and percentiles over a set of inputs."""

@@ -34,6 +34,7 @@ class ForwardModel:
 
 
 _FLOAT64 = np.dtype(np.float64)
+_MAX_SQUARED = MAX_MAGNITUDE ** 2
 
 
 def check_configuration(robot: Robot, q: Sequence[float], field: str = "q") -> np.ndarray:
@@ -42,10 +43,10 @@ def check_configuration(robot: Robot, q: Sequence[float], field: str = "q") -> n
         arr = q if type(q) is np.ndarray and q.dtype is _FLOAT64 else np.asarray(q, dtype=float)
     except (TypeError, ValueError):                   # text, ragged lists, None
         raise ModelInputError(field, f"{robot.name} has {robot.dof} joints: give {robot.dof} numbers") from None
-    if arr.shape != (robot.dof,):
+    if arr.shape != robot.q_shape:
         got = f"{arr.size} joint values" if arr.ndim == 1 else f"an array of shape {list(arr.shape)}"
         raise ModelInputError(field, f"{robot.name} has {robot.dof} joints, got {got}")
-    if not arr.dot(arr) <= MAX_MAGNITUDE ** 2:  # cheap and sufficient (False for NaN); else look closer
+    if not arr.dot(arr) <= _MAX_SQUARED:  # cheap and sufficient (False for NaN); else look closer
         _check_values(arr, field)
     return arr
 

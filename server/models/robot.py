@@ -132,6 +132,11 @@ class Robot:
         return tuple(np.array([getattr(j, k) for j in self.joints], dtype=float) for k in ("a", "alpha", "r", "theta"))
 
     @cached_property
+    def q_shape(self) -> tuple[int]:
+        """(n,): the shape of a configuration q."""
+        return (len(self.joints),)
+
+    @cached_property
     def q_lower(self) -> np.ndarray:
         """Lower joint limits (rad or m); −π / −1 m where the joint states none."""
         return np.array([j.q_min if j.q_min is not None else -DEFAULT_Q_RANGE[j.sigma] for j in self.joints])
