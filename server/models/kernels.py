@@ -8,7 +8,9 @@ Every pose here is world → frame; J is the geometric Jacobian of the tool poin
 These kernels are the one implementation of what they compute: ``geometric`` (T_{i-1,i}, T_{0,n}, the batch
 MGD), ``differential`` (J columns, J⁺), ``spatial`` (the rotation vector θ·u) and ``inverse_geometric`` call
 them. The tests hold them equal to pinocchio, to finite differences and to hand-derived cases.
-Numba compiles each kernel at its first call and keeps it in ``__pycache__`` (``cache=True``).
+Numba compiles each kernel at its first call and keeps it in ``__pycache__`` (``cache=True``;
+``warmup.compile_kernels`` does it ahead of the first request). Numba does not check indices: a kernel writes
+only into the output arrays its Python caller allocates, with the shapes its docstring states.
 """
 from __future__ import annotations
 
