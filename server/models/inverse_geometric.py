@@ -14,7 +14,7 @@ default: the robot's ``default_task``) says which coordinates must match. ``meth
 * "newton":   q_{k+1} = q_k + J⁻¹·e  (J⁺·e when J is not square or singular)
 * "gradient": q_{k+1} = q_k + α_k·Jᵀ·e, α_k = (eᵀJJᵀe)/‖JJᵀe‖² (the best step along Jᵀe)
 * "pinv":     q_{k+1} = q_k + J⁺·e (SVD, truncated at the rank)
-* "dls":      Levenberg–Marquardt q_{k+1} = q_k + (JᵀJ + λ_k I)⁻¹Jᵀ·e, λ_k = 0.05‖e‖² + λ_0
+* "dls":      Levenberg–Marquardt q_{k+1} = q_k + (JᵀJ + λ_k I)⁻¹Jᵀ·e, λ_k = 0.05·min(‖e‖, 1)² + λ_0
 Default: "analytic" when the robot has a closed form for the task, else "dls".
 
 e is the task error [p_d − p; θ·u] (θ·u the rotation vector of R_d·Rᵀ, world axes) restricted to the
@@ -46,11 +46,14 @@ METHODS = ("analytic", "newton", "gradient", "pinv", "dls")
 DEFAULT_NUMERIC = "dls"
 #: Default iterations per attempt of each numeric method.
 DEFAULT_ITERATIONS = {"newton": 60, "gradient": 2000, "pinv": 60, "dls": 100}
-#: Levenberg–Marquardt damping λ_k = LM_GAIN·‖e‖² + LM_DAMPING (m², rad²): strong far from the target,
-#: vanishing near it (quadratic convergence at the end); the gain was tuned on the Puma 560 bench.
+#: Levenberg–Marquardt damping λ_k = LM_GAIN·min(‖e‖, 1)² + LM_DAMPING (m², rad²): strong far from the
+#: target, vanishing near it (quadratic convergence at the end), and no stronger beyond an error of 1 (m, rad),
+#: where more damping would only shorten the steps (a far prismatic target); the gain was tuned on the
+#: Puma 560 bench.
 LM_GAIN = 0.05
 LM_DAMPING = 1e-12
-#: Largest joint step of one numeric iteration (rad or m): keeps Newton sane near singularities.
+#: Largest revolute step of one numeric iteration (rad): keeps Newton sane near singularities (a prismatic
+#: joint may move max(MAX_STEP, ‖e‖) m, see ``kernels.iterate``).
 MAX_STEP = 1.0
 #: Task error accepted for a closed-form solution checked by the forward model.
 ANALYTIC_CHECK_TOL = 1e-7

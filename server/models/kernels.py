@@ -276,8 +276,9 @@ def _dls_step(J, e, lam, rank_tol):
 @_jit
 def _step(method, J, e, err, gain, damping, rank_tol):
     """The joint step of one iteration (codes of METHOD_CODES)."""
-    if method == 3:                                        # dls, λ = gain·‖e‖² + damping
-        return _dls_step(J, e, gain * err * err + damping, rank_tol)
+    if method == 3:                                        # dls, λ = gain·min(‖e‖, 1)² + damping
+        c = min(err, 1.0)
+        return _dls_step(J, e, gain * c * c + damping, rank_tol)
     if method == 0 and J.shape[0] == J.shape[1]:           # newton: J⁻¹e, J⁺e where J is singular
         try:
             return np.linalg.solve(J, e)
@@ -309,7 +310,9 @@ def iterate(C, base, tool, lo, hi, wraps, T_d, rows, method, q0, tolerance, budg
             gain, damping, max_step, rank_tol, history):
     """One attempt of the numeric MGI from q0 (within the limits), at most ``budget`` steps: at each
     iteration e = task rows of pose_error, stop when ‖e‖ ≤ tolerance, else q ← project(q + dq), the step
-    scaled so that no joint moves more than ``max_step``. history[k] ← ‖e‖ before step k.
+    scaled so that no revolute joint turns more than ``max_step`` (rad) and no prismatic joint moves more
+    than max(``max_step``, ‖e‖) (m: a longer move is never useful, a shorter cap would make a long stroke
+    take thousands of iterations). history[k] ← ‖e‖ before step k.
 
     Returns (q, ‖e‖, steps, status): q the converged configuration (status CONVERGED) or the best one
     met; status EXHAUSTED (budget spent), STALLED (‖e‖ not dropping) or NOT_FINITE."""
@@ -342,9 +345,12 @@ def iterate(C, base, tool, lo, hi, wraps, T_d, rows, method, q0, tolerance, budg
         last = err
         history[k] = err
         dq = _step(method, J, e, err, gain, damping, rank_tol)
-        big = np.abs(dq).max()
-        if big > max_step:
-            dq *= max_step / big
+        scale = 1.0
+        for i in range(n):
+            cap = max_step if C[i, 5] == 0.0 else max(max_step, err)
+            if abs(dq[i]) * scale > cap:
+                scale = cap / abs(dq[i])
+        dq *= scale
         q += dq
         project_limits(q, lo, hi, wraps)
     return best, best_err, budget, EXHAUSTED

@@ -238,3 +238,14 @@ def test_direct_calls_with_wrong_types_name_their_field(kwargs, field):
     with pytest.raises(ModelInputError) as err:
         solve_ik(robot, tool_transform(robot, robot.q_home()), **kwargs)
     assert err.value.field == field
+
+
+@pytest.mark.parametrize("method", ["newton", "pinv", "dls", "gradient"])
+def test_a_far_target_along_a_long_prismatic_stroke_is_reached(method):
+    # damping and step caps tuned for arm-sized errors used to stall at 1 m per step: "out of reach"
+    rail = robot_from_dict({"name": "rail", "joints": [{"sigma": 1, "q_min": -1e5, "q_max": 1e5}]})
+    T = np.eye(4)
+    T[2, 3] = 2000.0
+    res = solve_ik(rail, T, method, restarts=0)
+    assert res.converged, res.reason
+    np.testing.assert_allclose(res.q, [2000.0], atol=1e-6)
