@@ -26,8 +26,7 @@ class _Client:
 
 def _tab(stage: Stage) -> LabSession:
     session = LabSession(_Client(), load_robot("planar_2r"))
-    session.on_robot_change(stage.copy_robot)
-    session.on_q_change(stage.copy_q)
+    stage.attach(session)
     return session
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import threading
 import weakref
+from typing import Callable
 
 import viser
 
@@ -156,27 +157,14 @@ def _presenter_controls(session: LabSession, st: Stage) -> None:
             text = ""
         status.content = note_html(text, testid="presenter-status") if text else ""
 
-    @present.on_update
-    def _present(_: viser.GuiEvent) -> None:
-        if syncing["on"]:
-            return
-        if present.value:
-            st.present(session)
-        else:
-            st.stop_presenting(session)
+    def switch(box: viser.GuiCheckboxHandle, on: Callable[[LabSession], None], off: Callable[[LabSession], None]) -> None:
+        """A user's tick calls ``on(session)``, un-tick ``off(session)``; ``refresh``'s own updates call nothing."""
+        box.on_update(lambda _: None if syncing["on"] else (on if box.value else off)(session))
 
-    @follow.on_update
-    def _follow(_: viser.GuiEvent) -> None:
-        if syncing["on"]:
-            return
-        if follow.value:
-            st.follow(session)
-        else:
-            st.unfollow(session)
-
+    switch(present, st.present, st.stop_presenting)
+    switch(follow, st.follow, st.unfollow)
     st.on_presenter_change(session, refresh)
-    session.on_robot_change(st.copy_robot)
-    session.on_q_change(st.copy_q)
+    st.attach(session)
     refresh()
 
 

@@ -86,12 +86,15 @@ class Stage:
 
     # --- what the presenter does (called in its own callbacks: record and return) -----------------
 
-    def copy_robot(self, source: LabSession) -> None:
+    def attach(self, session: LabSession) -> None:
+        """Let the stage hear ``session``'s changes of robot and q (call again after ``clear_callbacks``)."""
+        session.on_robot_change(self.copy_state)
+        session.on_q_change(self.copy_state)
+
+    def copy_state(self, source: LabSession) -> None:
         """``source`` changed its robot or q (called under its lock): its followers will take both."""
         if source is self.presenter:
             self._post(state=(source.robot, source.q.copy()))
-
-    copy_q = copy_robot
 
     def copy_camera(self, source: LabSession) -> None:
         """``source``'s camera moved: its followers will look from the same place."""
