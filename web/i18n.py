@@ -90,7 +90,6 @@ LABELS: dict[str, tuple[str, str]] = {
     "trajectory.stored": ("Stored pose", "Pose mémorisée"),
     "trajectory.store": ("Store the current pose", "Mémoriser la pose actuelle"),
     "trajectory.no_stored": ("no stored pose yet", "aucune pose mémorisée"),
-    "trajectory.outside": ("{joint} outside its limits [{low}, {high}]", "{joint} hors de ses butées [{low}, {high}]"),
     "trajectory.law": ("Timing law", "Loi de mouvement"),
     "trajectory.profile": ("Profile", "Profil"),
     "trajectory.sync": ("Synchronise the axes", "Synchroniser les axes"),

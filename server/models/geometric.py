@@ -31,6 +31,7 @@ class ForwardModel:
     transforms: np.ndarray  # (n, 4, 4): T_{i-1,i}(q_i)
     frames: np.ndarray      # (n, 4, 4): world → R_i, i = 1..n
     T: np.ndarray           # (4, 4): world → tool frame R_{n+1}
+    T_0n: np.ndarray        # (4, 4): T_{0,n} = T_{0,1}···T_{n-1,n}, R_0 → R_n (no base, no tool)
 
 
 _FLOAT64 = np.dtype(np.float64)
@@ -49,6 +50,17 @@ def check_configuration(robot: Robot, q: Sequence[float], field: str = "q") -> n
     if not arr.dot(arr) <= _MAX_SQUARED:  # cheap and sufficient (False for NaN); else look closer
         _check_values(arr, field)
     return arr
+
+
+def check_within_limits(robot: Robot, q: Sequence[float], field: str = "q") -> np.ndarray:
+    """q checked as by :func:`check_configuration` and within the joint limits [q_min, q_max] (rad or m)."""
+    q = check_configuration(robot, q, field)
+    outside = (q < robot.q_lower - 1e-12) | (q > robot.q_upper + 1e-12)
+    if outside.any():
+        j = int(np.argmax(outside))
+        raise ModelInputError(field, f"q{j + 1} = {q[j]:.4g} is outside its limits "
+                                     f"[{robot.q_lower[j]:.4g}, {robot.q_upper[j]:.4g}] (rad or m)")
+    return q
 
 
 def _check_values(arr: np.ndarray, field: str) -> None:
@@ -96,10 +108,11 @@ def forward(robot: Robot, q: Sequence[float]) -> ForwardModel:
     and world → R_{n+1}."""
     transforms = joint_transforms(robot, q)
     frames = np.empty_like(transforms)
-    T = robot.base
+    T_0n = np.eye(4)
     for i, T_i in enumerate(transforms):
-        T = frames[i] = T @ T_i
-    return ForwardModel(transforms, frames, T @ robot.tool)
+        T_0n = T_0n @ T_i
+        frames[i] = robot.base @ T_0n
+    return ForwardModel(transforms, frames, frames[-1] @ robot.tool, T_0n)
 
 
 def tool_transform(robot: Robot, q: Sequence[float]) -> np.ndarray:

@@ -306,6 +306,8 @@ def task_trajectory(T_start, T_goal, via=(), vmax: float = 0.1, amax: float = 0.
 
 # --- samples converted to joint values by the inverse models ---------------------------------------------
 
+#: Samples (inverse-model solves) of a Cartesian path when the caller gives no step: dt = t_f / CARTESIAN_SAMPLES.
+CARTESIAN_SAMPLES = 200
 #: Condition number κ of the task Jacobian above which a sample is reported near a singularity.
 NEAR_SINGULAR_KAPPA = 100.0
 #: Distance (rad or m) under which a joint counts as at its limit.

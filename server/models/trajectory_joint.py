@@ -36,7 +36,9 @@ from typing import Literal
 import numpy as np
 
 from server.models.errors import ModelInputError, require_positive
+from server.models.geometric import check_within_limits
 from server.models.limits import MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
+from server.models.robot import Robot
 
 Profile = Literal["cubic", "quintic", "trapezoid"]
 PROFILES: tuple[str, ...] = ("cubic", "quintic", "trapezoid")
@@ -293,6 +295,15 @@ def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize
     if profile == "trapezoid":
         return _trapezoid(q0, qf, d, dist, moving, kv, ka, synchronize)
     return _polynomial(profile, q0, qf, d, dist, kv, ka, synchronize)
+
+
+def robot_joint_trajectory(robot: Robot, q0, qf, kv=None, ka=None, profile: Profile = "trapezoid",
+                           synchronize: bool = True) -> JointTrajectory:
+    """:func:`joint_trajectory` of ``robot``: q_0 and q_f within its joint limits, K_v and K_a its own
+    (``robot.qd_max``, ``robot.qdd_max``) unless given."""
+    q0, qf = check_within_limits(robot, q0, "q0"), check_within_limits(robot, qf, "qf")
+    return joint_trajectory(q0, qf, robot.qd_max if kv is None else kv, robot.qdd_max if ka is None else ka,
+                            profile, synchronize)
 
 
 def _polynomial(profile, q0, qf, d, dist, kv, ka, synchronize) -> JointTrajectory:

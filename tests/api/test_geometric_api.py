@@ -168,3 +168,15 @@ def test_overflowing_robot_is_refused_not_answered_with_null(client):
     robot = {"joints": [{"sigma": 1, "a": 1e308}], "tool": {"xyz": [1e308, 0, 0]}}
     response = client.post("/v1/fk", json={"robot": robot, "q": [1e308]})
     assert response.status_code == 422 and "null" not in response.text
+
+
+def test_fk_gives_T_0n_without_base_and_tool(client):
+    from server.models.geometric import tool_transform
+    from server.models.robot import load_robot
+    from server.models.spatial import inverse_transform
+
+    robot = load_robot("prrrrp")                      # a tool offset: T_0n ≠ T
+    q = [0.2, 0.3, -0.4, 0.5, 0.1, 0.05]
+    body = client.post("/v1/fk", json={"robot": "prrrrp", "q": q}).json()
+    expected = inverse_transform(robot.base) @ tool_transform(robot, q) @ inverse_transform(robot.tool)
+    np.testing.assert_allclose(body["T_0n"], expected, atol=1e-12)

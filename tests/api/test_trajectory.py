@@ -72,7 +72,7 @@ def test_joint_defaults_to_the_robot_limits(client):
     (dict(q0=[0, 0], qf=[1, 1], ka=1), "kv", "required"),
     (dict(q0=[0], qf=[1], kv=1, ka=1, dt=1e-9), "dt", "samples"),
     (dict(q0=[0], qf=[1], kv=1, ka=1, profile="septic"), "profile", "trapezoid"),
-    (dict(robot="planar_2r", q0=[0, 0, 0], qf=[1, 1, 1]), "q0", "expected 2"),
+    (dict(robot="planar_2r", q0=[0, 0, 0], qf=[1, 1, 1]), "q0", "has 2 joints"),
 ])
 def test_joint_bad_input_is_422_with_the_reason(client, body, loc_end, words):
     r = _joint(client, **body)
@@ -258,3 +258,10 @@ def test_cartesian_solves_share_one_iteration_budget(client):
     body = r.json()
     kinds = {issue["kind"] for issue in body["issues"]}
     assert "iteration budget" in kinds and not body["reachable"]
+
+
+def test_joint_motion_outside_the_robots_limits_is_refused_as_in_the_lab(client):
+    # the lab refused a typed q beyond the joint limits while the API planned the motion anyway
+    r = _joint(client, robot="planar_2r", q0=[0, 0], qf=[10, 0])
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "qf"]
+    assert "outside its limits" in r.json()["detail"][0]["msg"]

@@ -97,7 +97,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
 
     def show_results(s: LabSession) -> None:
         model = geometric.forward(s.robot, s.q)
-        T_0n = spatial.inverse_transform(s.robot.base) @ model.frames[-1]
+        T_0n = model.T_0n
         position, orientation = geometric.operational_coordinates(model.T, representations[representation.value])
         n = s.robot.dof
         rows = [

@@ -528,11 +528,11 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         scene.add_cylinder("/mobile/steerable/body", radius=1.25 * reach, height=0.05 * reach, color=BODY_COLOR,
                            opacity=0.5, position=(0.0, 0.0, 0.2 * reach))
         arrows = []
-        for i, (p, a, vi) in enumerate(zip(rho, cmd.angles, cmd.speeds)):
+        for i, (p, a, V_i) in enumerate(zip(rho, cmd.angles, cmd.velocities)):
             scene.add_box(f"/mobile/steerable/wheel{i}", color=WHEEL_COLOR, dimensions=(0.3 * reach, 0.08 * reach,
                                                                                      0.2 * reach),
                           position=(float(p[0]), float(p[1]), 0.1 * reach), wxyz=_yaw(float(a)))
-            tip = p + vi * reach * np.array([math.cos(a), math.sin(a)])
+            tip = p + reach * np.asarray(V_i)[:2]
             arrows.append([[p[0], p[1], 0.3 * reach], [tip[0], tip[1], 0.3 * reach]])
         scene.add_line_segments("/mobile/steerable/velocities", np.array(arrows, dtype=np.float32), TRACE_COLOR,
                                 thickness=0.03 * reach)

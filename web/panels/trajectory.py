@@ -18,9 +18,9 @@ import numpy as np
 import viser
 
 from server.models.errors import ModelInputError
-from server.models.geometric import forward_batch, tool_transform
-from server.models.trajectory_cartesian import sample_joint_path, task_trajectory
-from server.models.trajectory_joint import PROFILES, default_step, joint_trajectory
+from server.models.geometric import check_within_limits, forward_batch, tool_transform
+from server.models.trajectory_cartesian import CARTESIAN_SAMPLES, sample_joint_path, task_trajectory
+from server.models.trajectory_joint import PROFILES, default_step, robot_joint_trajectory
 from web.display import note_html
 from web.i18n import t
 from web.inputs import numbers, points
@@ -34,7 +34,6 @@ SWITCH_COLOR = "#e8590c"
 PATH_COLOR = (230, 90, 20)
 FRAME_PERIOD = 1 / 25          # s between two animation frames
 JOINT_SAMPLES = 600            # samples of a joint trajectory shown in the plots
-CARTESIAN_SAMPLES = 150        # inverse-model solves of a Cartesian path in the lab
 PLOT_HEIGHT = 250              # px
 PATH_WIDTH_PX = 3.0
 SOURCES = ("current", "stored", "typed")
@@ -122,13 +121,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
                 raise ModelInputError(name, t(session, "trajectory.no_stored"))
             options = list(stored.options)
             return state["stored"][options.index(stored.value) if stored.value in options else 0].copy()
-        q = numbers(text, session.robot.dof, name)
-        outside = (q < session.robot.q_lower - 1e-12) | (q > session.robot.q_upper + 1e-12)
-        if outside.any():
-            j = int(np.argmax(outside))
-            low, high = f"{session.robot.q_lower[j]:.4g}", f"{session.robot.q_upper[j]:.4g}"
-            raise ModelInputError(name, t(session, "trajectory.outside", joint=f"q{j + 1}", low=low, high=high))
-        return q
+        return check_within_limits(session.robot, numbers(text, session.robot.dof, name), name)
 
     def clear_plots() -> None:
         for handle in state["plots"]:
@@ -164,13 +157,14 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
                 if cartesian:
                     traj = task_trajectory(tool_transform(robot, q_a), tool_transform(robot, q_b),
                                            points(via.value, 3, "via"), float(vmax.value), float(amax.value))
-                    dt = max(traj.tf / CARTESIAN_SAMPLES, 1e-3)
+                    dt = default_step(traj.tf, CARTESIAN_SAMPLES)
                     samples = sample_joint_path(robot, traj, dt, q0=q_a)
                     result = {"kind": "cartesian", "traj": traj, "t": samples.t, "q": samples.q,
                               "points": samples.position, "samples": samples}
                 else:
-                    traj = joint_trajectory(q_a, q_b, numbers(kv.value, robot.dof, "kv", fill=True),
-                                            numbers(ka.value, robot.dof, "ka", fill=True), profile.value, sync.value)
+                    traj = robot_joint_trajectory(robot, q_a, q_b, numbers(kv.value, robot.dof, "kv", fill=True),
+                                                  numbers(ka.value, robot.dof, "ka", fill=True), profile.value,
+                                                  sync.value)
                     s = traj.sample(default_step(traj.tf, JOINT_SAMPLES))
                     result = {"kind": "joint", "traj": traj, "t": s.t, "q": s.q, "samples": s,
                               "points": forward_batch(robot, s.q)[:, :3, 3]}

@@ -34,7 +34,8 @@ class OrientationOut(BaseModel):
 
 class FKResponse(BaseModel):
     T: list[list[float]] = Field(description="world → tool frame R_{n+1}, 4×4")
-    frames: list[list[list[float]]] = Field(description="frames[i] = T_{0,i+1} (world → R_{i+1})")
+    T_0n: list[list[float]] = Field(description="T_{0,n} = T_{0,1}···T_{n-1,n}: R_0 → R_n, 4×4 (no base, no tool)")
+    frames: list[list[list[float]]] = Field(description="frames[i]: world → R_{i+1} (the base times T_{0,i+1})")
     transforms: list[list[list[float]]] = Field(description="transforms[i] = T_{i,i+1}(q_{i+1})")
     position: list[float] = Field(description="X_p: the tool point in world coordinates, m")
     orientation: OrientationOut = Field(description="X_r in the requested representation")
@@ -59,7 +60,7 @@ def fk(req: FKRequest) -> NumpyJSONResponse:
     model = forward(robot, req.q)
     position, orientation = operational_coordinates(model.T, req.orientation)
     return NumpyJSONResponse({
-        "T": model.T, "frames": model.frames, "transforms": model.transforms, "position": position,
+        "T": model.T, "T_0n": model.T_0n, "frames": model.frames, "transforms": model.transforms, "position": position,
         "orientation": {"representation": orientation.representation, "value": orientation.value,
                         "singular": orientation.singular, "note": orientation.note},
     })

@@ -17,9 +17,9 @@ from server.models.inverse_geometric import METHODS
 from server.models.limits import MAX_IK_SAMPLES, MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 from server.models.robot import Robot
 from server.models.spatial import matrix_to
-from server.models.trajectory_cartesian import (MAX_VIA_POINTS, initial_configuration, path_pose, sample_joint_path,
-                                                task_trajectory)
-from server.models.trajectory_joint import default_step, joint_trajectory
+from server.models.trajectory_cartesian import (CARTESIAN_SAMPLES, MAX_VIA_POINTS, initial_configuration, path_pose,
+                                                sample_joint_path, task_trajectory)
+from server.models.trajectory_joint import default_step, joint_trajectory, robot_joint_trajectory
 
 router = APIRouter(prefix="/v1/trajectories", tags=["trajectories"], route_class=OrjsonRoute)
 
@@ -87,23 +87,17 @@ class JointTrajectoryOut(BaseModel):
     axes: list[AxisOut]
 
 
-def _bounds(value, robot, limit: str, name: str):
-    if value is not None:
-        return value
-    if robot is None:
-        raise ModelInputError(name, "required when no robot is given")
-    return getattr(robot, limit)
-
-
 @router.post("/joint", response_model=JointTrajectoryOut)
 def joint(req: JointTrajectoryIn) -> NumpyJSONResponse:
     """Cubic, quintic or trapezoidal joint motion with the minimum final time respecting K_v and K_a."""
-    robot = resolve_robot(req.robot) if req.robot is not None else None
-    if robot is not None and len(req.q0) != robot.dof:
-        raise ModelInputError("q0", f"expected {robot.dof} values (the robot's joints), got {len(req.q0)}")
-    kv = _bounds(req.kv, robot, "qd_max", "kv")
-    ka = _bounds(req.ka, robot, "qdd_max", "ka")
-    traj = joint_trajectory(req.q0, req.qf, kv, ka, req.profile, req.synchronize)
+    if req.robot is not None:
+        traj = robot_joint_trajectory(resolve_robot(req.robot), req.q0, req.qf, req.kv, req.ka, req.profile,
+                                      req.synchronize)
+    else:
+        for name in ("kv", "ka"):
+            if getattr(req, name) is None:
+                raise ModelInputError(name, "required when no robot is given")
+        traj = joint_trajectory(req.q0, req.qf, req.kv, req.ka, req.profile, req.synchronize)
     dt = req.dt if req.dt is not None else default_step(traj.tf)
     s = traj.sample(dt)
     return NumpyJSONResponse({
@@ -216,7 +210,7 @@ def cartesian(req: CartesianTrajectoryIn) -> NumpyJSONResponse:
     T_goal = _pose(robot, req.goal, "goal", T_start[:3, :3])
     traj = task_trajectory(T_start, T_goal, req.via, req.vmax, req.amax, req.wmax, req.wdmax, req.blend_distance,
                            req.segment_speeds)
-    dt = req.dt if req.dt is not None else default_step(traj.tf, 200)
+    dt = req.dt if req.dt is not None else default_step(traj.tf, CARTESIAN_SAMPLES)
     s = sample_joint_path(robot, traj, dt, q0=q0, method=req.method)
     return NumpyJSONResponse({
         "tf": traj.tf, "dt": dt, "switching_times": traj.switching_times, "t": s.t,
