@@ -37,7 +37,9 @@ Scene nodes
 Rebuilds
     Switching the language rebuilds the whole GUI: the app calls ``clear_callbacks()``, removes
     the tab group and calls every panel's ``build`` again. A panel must therefore register its
-    callbacks inside ``build`` only, and must not keep module-level state about a session.
+    callbacks inside ``build`` only, and must not keep module-level state about a session. A
+    thread a panel starts (a replay) reads ``gui_generation`` when it starts and ends when it
+    changes: the rebuilt panel's Stop could not reach it.
 """
 from __future__ import annotations
 
@@ -76,6 +78,8 @@ class LabSession:
         self._robot_callbacks: list[SessionCallback] = []
         self._q_callbacks: list[SessionCallback] = []
         self._layers: dict[str, viser.FrameHandle] = {}
+        #: Counts the GUI builds: a replay loop started by one build stops when it changes (a rebuild).
+        self.gui_generation = 0
 
     def set_robot(self, robot: Robot, q: np.ndarray | None = None) -> None:
         """Replace the robot and set q (default: its home configuration); fire the robot callbacks."""
@@ -112,9 +116,10 @@ class LabSession:
         return callback
 
     def clear_callbacks(self) -> None:
-        """Forget every registered callback (before the GUI is rebuilt)."""
+        """Forget every registered callback and end the loops of the old GUI (before the GUI is rebuilt)."""
         self._robot_callbacks.clear()
         self._q_callbacks.clear()
+        self.gui_generation += 1
 
     def layer(self, key: str) -> viser.FrameHandle:
         """The scene node ``"/<key>"`` under which panel ``key`` draws; toggle its ``visible``."""

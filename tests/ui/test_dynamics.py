@@ -59,3 +59,19 @@ def test_simulate_moves_the_robot(lab_page, ui):
 
     ui.wait_until(moved, "the canvas to show the falling robot")
     assert lab_page.get_by_text("Energy E = K + V, K, V (J)").first.is_visible()
+
+
+def test_a_language_switch_ends_the_running_replay(lab_page, ui):
+    # the rebuilt panel's Stop cannot reach the replay thread of the old GUI: the rebuild itself must end it
+    open_dynamics(lab_page, ui)
+    session = lab_page.session
+    ui.type_into(lab_page, "Duration (s)", "8")
+    q_start = session.q.copy()
+    lab_page.get_by_role("button", name="Simulate").click()
+    ui.wait_until(lambda: np.abs(session.q - q_start).max() > 0.05, "the replay to move the robot")
+    ui.choose(lab_page, "Language", "Français")
+    ui.wait_until(lambda: lab_page.get_by_role("tab", name="Dynamique").count() > 0, "the French GUI")
+    lab_page.wait_for_timeout(500)
+    q_after = session.q.copy()
+    lab_page.wait_for_timeout(1000)
+    assert np.allclose(session.q, q_after), "the old replay thread still moves the robot"

@@ -82,3 +82,4 @@ def test_pressing_play_moves_the_robot(lab_page, ui):
                   "the robot on the law at the time shown")
     tool = np.array(view["tool"].position)
     np.testing.assert_allclose(tool, tool_transform(session.robot, session.q)[:3, 3], atol=1e-6)
+

@@ -203,14 +203,14 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         return dynamics.Control(kind)
 
     def replay(s: LabSession, robot, sim: dynamics.Simulation, stop: threading.Event) -> None:
-        """Set q(t) on the session in real time (until the end, Stop, or another robot)."""
-        start = time.monotonic()
+        """Set q(t) on the session in real time (until the end, Stop, another robot or a GUI rebuild)."""
+        start, built = time.monotonic(), s.gui_generation
         frame = 1.0 / REPLAY_FPS
         while not stop.is_set():
             elapsed = time.monotonic() - start
             k = min(int(np.searchsorted(sim.t, elapsed)), len(sim.t) - 1)
             with s.lock:
-                if s.robot is not robot:
+                if s.robot is not robot or s.gui_generation != built:
                     return
                 s.set_q(sim.q[k])
             if k == len(sim.t) - 1:
