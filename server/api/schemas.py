@@ -12,6 +12,18 @@ FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
 Vec3 = Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
 Matrix3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]
+#: A 4×4 homogeneous matrix, row-major.
+Matrix4 = Annotated[list[Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)]], Field(min_length=4, max_length=4)]
+#: One value per joint (q, q̇, q̈, τ, …): rad or m (and their rates) per joint.
+JointVector = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
+
+
+class OrientationIn(BaseModel):
+    """An orientation given by its representation's name and values."""
+
+    model_config = ConfigDict(extra="forbid")
+    representation: Representation
+    value: list[FiniteFloat] | list[list[FiniteFloat]] = Field(description="its values (a 3×3 list for matrix)")
 
 
 class Placement(BaseModel):

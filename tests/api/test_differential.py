@@ -24,7 +24,8 @@ def test_jacobian_planar_2r_known_values():
     r = client.post("/v1/jacobian", json={"robot": "planar_2r", "q": [0.0, math.pi / 2]})
     assert r.status_code == 200
     body = r.json()
-    assert set(body) == {"J", "singular_values", "rank", "condition_number", "manipulability", "singular", "ellipsoid"}
+    assert set(body) == {"J", "singular_values", "rank", "condition_number", "manipulability", "singular", "ellipsoid",
+                         "det", "note"}                       # the names, and what the lab also shows
     np.testing.assert_allclose(body["J"], [[-0.3, -0.3], [0.4, 0.0]], atol=1e-12)
     assert body["manipulability"] == pytest.approx(0.12) and body["rank"] == 2 and not body["singular"]
     assert set(body["ellipsoid"]) == {"center", "axes", "radii"}
@@ -182,3 +183,13 @@ def test_weights_too_ill_conditioned_for_the_weighted_inverse_are_refused():
     assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "weights"]
     r = client.post("/v1/mdi", json={**body, "weights": [1e-12, 1]})     # ill-conditioned but exact
     assert r.status_code == 200 and np.abs(r.json()["residual"]).max() < 1e-12
+
+
+def test_jacobian_reports_det_and_the_singularity_note_as_the_lab_does():
+    body = client.post("/v1/jacobian", json={"robot": "planar_2r", "q": [0.3, 0.8], "task": "planar"}).json()
+    # planar 2R (l1 = 0.4, l2 = 0.3): det J = l1·l2·sin q2
+    assert body["det"] == pytest.approx(0.4 * 0.3 * math.sin(0.8), abs=1e-12)
+    assert body["note"] == ""
+    body = client.post("/v1/jacobian", json={"robot": "puma560", "q": [0] * 6, "kind": "analytic",
+                                             "representation": "euler_zxz"}).json()
+    assert body["singular"] and body["note"]

@@ -9,22 +9,21 @@ from pydantic import BaseModel, ConfigDict, Field
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
-from server.api.schemas import FiniteFloat, Representation, RobotRef, Vec3
+from server.api.schemas import FiniteFloat, JointVector, Matrix4, OrientationIn, Representation, RobotRef, Vec3
 from server.models import differential as diff
-from server.models.inverse_geometric import solve_ik, target_from_matrix, target_from_pose
-from server.models.limits import MAX_ITERATIONS, MAX_JOINTS, MAX_RESTARTS
+from server.models.inverse_geometric import METHODS, solve_ik, target_from_matrix, target_from_pose
+from server.models.limits import MAX_ITERATIONS, MAX_RESTARTS
 
 router = APIRouter(prefix="/v1", tags=["differential"], route_class=OrjsonRoute)
 
-Task = Literal["full", "position_yaw", "position", "planar_pose", "planar"]
-Vector = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
+Task = Literal[tuple(diff.TASKS)]
 Matrix = list[list[float]]
 
 
 class JacobianRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q: Vector = Field(description="joint values (rad for R, m for P)", examples=[[0.3, 0.8]])
+    q: JointVector = Field(description="joint values (rad for R, m for P)", examples=[[0.3, 0.8]])
     kind: Literal["geometric", "analytic"] = Field("geometric", description="J = [J_P; J_O] or J_a")
     frame: int | Literal["world", "tool"] = Field(
         "world", description="projection frame of the geometric J: 'world', 'tool' or an index 0..n+1 (R_b)")
@@ -45,6 +44,8 @@ class JacobianResponse(BaseModel):
     condition_number: float = Field(description="κ = σ_1/σ_r (r = rank)")
     manipulability: float = Field(description="w = √det(J·Jᵀ) = Π σ_i")
     singular: bool = Field(description="rank < min(m, n), or a representation singularity of J_a")
+    det: float | None = Field(description="det J for a square J, else null")
+    note: str = Field(description="what the singularity is, when there is one")
     ellipsoid: EllipsoidOut = Field(description="velocity ellipsoid of the tool point (linear task rows)")
 
 
@@ -57,21 +58,14 @@ def jacobian(req: JacobianRequest) -> NumpyJSONResponse:
     return NumpyJSONResponse({
         "J": rep.J, "singular_values": info.singular_values, "rank": info.rank,
         "condition_number": info.condition_number, "manipulability": info.manipulability,
-        "singular": rep.singular,
+        "singular": rep.singular, "det": info.det, "note": rep.note,
         "ellipsoid": {"center": ell.center, "axes": ell.axes, "radii": ell.radii},
     })
 
 
-class OrientationIn(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    representation: Representation
-    value: list[FiniteFloat] | list[list[FiniteFloat]] = Field(description="values of the representation")
-
-
 class TargetT(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    T: Annotated[list[Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)]],
-                 Field(min_length=4, max_length=4)] = Field(description="world → tool frame, 4×4")
+    T: Matrix4 = Field(description="world → tool frame, 4×4")
 
 
 class TargetX(BaseModel):
@@ -84,9 +78,9 @@ class IKRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
     target: TargetT | TargetX
-    method: Literal["analytic", "newton", "gradient", "pinv", "dls"] | None = Field(
+    method: Literal[METHODS] | None = Field(
         None, description="analytic | newton | gradient | pinv | dls (default: analytic where it exists, else dls)")
-    q0: Vector | None = Field(None, description="initial guess / preferred configuration")
+    q0: JointVector | None = Field(None, description="initial guess / preferred configuration")
     tolerance: FiniteFloat = Field(1e-9, gt=0, description="accepted ‖e‖ (m and rad) of a numeric method; "
                                    "closed-form solutions are exact and checked by the forward model at 1e-7")
     max_iterations: int | None = Field(None, ge=1, le=MAX_ITERATIONS, description="per attempt")
@@ -124,13 +118,13 @@ def ik(req: IKRequest) -> NumpyJSONResponse:
 class MDIRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q: Vector
+    q: JointVector
     xdot: Annotated[list[FiniteFloat], Field(min_length=2, max_length=6)] = Field(
         description="task velocity ẋ: 6 → [v; ω], 4 → [v; ω_z], 3 → v, 2 → (v_x, v_y), world axes")
-    method: Literal["inverse", "pinv", "weighted", "dls"] = "pinv"
+    method: Literal[diff.MDI_METHODS] = "pinv"
     weights: list[FiniteFloat] | list[list[FiniteFloat]] | None = Field(None, description="W (n) or (n×n)")
     damping: FiniteFloat = Field(0.05, gt=0, description="μ of the damped least squares")
-    qdot0: Vector | Literal["joint_limits", "manipulability"] | None = Field(
+    qdot0: JointVector | Literal[diff.SECONDARY_OBJECTIVES] | None = Field(
         None, description="q̇_0 of the null-space term (I − K·J)·q̇_0, or a named secondary objective")
     task: Task | None = Field(None, description="rows of [v; ω] (default from the length of ẋ)")
 
@@ -152,7 +146,7 @@ def mdi(req: MDIRequest) -> NumpyJSONResponse:
 class StaticsRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q: Vector
+    q: JointVector
     wrench: Annotated[list[FiniteFloat], Field(min_length=6, max_length=6)] = Field(
         description="F = [f; m] exerted by the tool at O_{n+1}, world axes, N and N·m")
 

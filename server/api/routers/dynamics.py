@@ -9,15 +9,15 @@ from pydantic import BaseModel, ConfigDict, Field
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
-from server.api.schemas import FiniteFloat, RobotRef, Vec3
+from server.api.schemas import FiniteFloat, JointVector, RobotRef, Vec3
 from server.models import dynamics
-from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_JOINTS, MAX_SIMULATION_STEPS
+from server.models.trajectory_joint import PROFILES
+from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
 
 router = APIRouter(prefix="/v1/dynamics", tags=["dynamics"], route_class=OrjsonRoute)
 
-JointValues = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
 Wrench = Annotated[list[FiniteFloat], Field(min_length=6, max_length=6)]
-Gains = FiniteFloat | JointValues
+Gains = FiniteFloat | JointVector
 GRAVITY_FIELD = Field(default_factory=lambda: list(dynamics.DEFAULT_GRAVITY),
                       description="gravity g₀ in world axes, m/s² (points down)")
 MATRICES_NOTE = "Robots without inertial parameters (mass, com, inertia on every link) get a 422 naming the links."
@@ -26,9 +26,9 @@ MATRICES_NOTE = "Robots without inertial parameters (mass, com, inertia on every
 class InverseRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q: JointValues = Field(description="q, rad or m", examples=[[0.3, -0.5]])
-    qd: JointValues = Field(description="q̇, rad/s or m/s", examples=[[1.0, 0.5]])
-    qdd: JointValues = Field(description="q̈, rad/s² or m/s²", examples=[[0.0, 0.0]])
+    q: JointVector = Field(description="q, rad or m", examples=[[0.3, -0.5]])
+    qd: JointVector = Field(description="q̇, rad/s or m/s", examples=[[1.0, 0.5]])
+    qdd: JointVector = Field(description="q̈, rad/s² or m/s²", examples=[[0.0, 0.0]])
     gravity: Vec3 = GRAVITY_FIELD
     friction: bool = Field(True, description="add F_v q̇ + F_s sgn(q̇)")
     wrench: Wrench | None = Field(None, description="F_e = [f; m] applied ON the tool by the environment "
@@ -49,9 +49,9 @@ class InverseResponse(BaseModel):
 class ForwardRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q: JointValues = Field(description="q, rad or m", examples=[[0.3, -0.5]])
-    qd: JointValues = Field(description="q̇, rad/s or m/s", examples=[[0.0, 0.0]])
-    tau: JointValues = Field(description="τ, N·m or N", examples=[[0.0, 0.0]])
+    q: JointVector = Field(description="q, rad or m", examples=[[0.3, -0.5]])
+    qd: JointVector = Field(description="q̇, rad/s or m/s", examples=[[0.0, 0.0]])
+    tau: JointVector = Field(description="τ, N·m or N", examples=[[0.0, 0.0]])
     gravity: Vec3 = GRAVITY_FIELD
     friction: bool = Field(True, description="subtract F_v q̇ + F_s sgn(q̇)")
     wrench: Wrench | None = Field(None, description="F_e applied ON the tool (see /v1/dynamics/inverse)")
@@ -64,7 +64,7 @@ class ForwardResponse(BaseModel):
 class ChristoffelRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q: JointValues = Field(description="q, rad or m", examples=[[0.3, -0.5]])
+    q: JointVector = Field(description="q, rad or m", examples=[[0.3, -0.5]])
 
 
 class ChristoffelResponse(BaseModel):
@@ -74,32 +74,32 @@ class ChristoffelResponse(BaseModel):
 
 class ControlIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    kind: Literal["zero", "constant", "gravity", "pd", "computed_torque"] = Field(
+    kind: Literal[dynamics.CONTROL_KINDS] = Field(
         description="zero: τ = 0; constant: τ = tau; gravity: τ = g(q); pd: τ = K_p (q_ref − q) − K_d q̇ "
                     "(+ g(q) with gravity_compensation); computed_torque: τ = A(q̈_r + K_d ė + K_p e) + C q̇ + g "
                     "+ friction along the trajectory models' motion q0 → q_ref")
-    tau: JointValues | None = Field(None, description="constant: τ, N·m or N")
-    q_ref: JointValues | None = Field(None, description="pd: set point; computed_torque: goal of the reference")
+    tau: JointVector | None = Field(None, description="constant: τ, N·m or N")
+    q_ref: JointVector | None = Field(None, description="pd: set point; computed_torque: goal of the reference")
     kp: Gains | None = Field(None, description="pd: N·m/rad (default ω² a_ii(q0)); computed_torque: s⁻² "
                                               "(default ω² = 100)")
     kd: Gains | None = Field(None, description="pd: N·m·s/rad (default 2ω a_ii(q0)); computed_torque: s⁻¹ "
                                               "(default 2ω = 20)")
-    profile: Literal["cubic", "quintic", "trapezoid"] = Field("quintic", description="computed_torque reference law")
+    profile: Literal[PROFILES] = Field("quintic", description="computed_torque reference law")
     gravity_compensation: bool = Field(False, description="pd: add g(q)")
 
 
 class SimulateRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q0: JointValues = Field(description="initial q", examples=[[0.5, 0.0]])
-    qd0: JointValues = Field(description="initial q̇", examples=[[0.0, 0.0]])
+    q0: JointVector = Field(description="initial q", examples=[[0.5, 0.0]])
+    qd0: JointVector = Field(description="initial q̇", examples=[[0.0, 0.0]])
     duration: FiniteFloat = Field(gt=0, le=3600, description="s", examples=[2.0])
     dt: FiniteFloat = Field(gt=0, description=f"fixed step, s; duration/dt ≤ {MAX_SIMULATION_STEPS} steps",
                             examples=[0.001])
     control: ControlIn = Field(default_factory=lambda: ControlIn(kind="zero"))
     gravity: Vec3 = GRAVITY_FIELD
     friction: bool = True
-    integrator: Literal["rk4", "semi_implicit"] = "rk4"
+    integrator: Literal[dynamics.INTEGRATORS] = "rk4"
 
 
 class SimulateResponse(BaseModel):

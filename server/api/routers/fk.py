@@ -9,19 +9,18 @@ from pydantic import BaseModel, ConfigDict, Field
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
-from server.api.schemas import FiniteFloat, Representation, RobotRef
+from server.api.schemas import JointVector, Representation, RobotRef
 from server.models.geometric import forward, forward_batch, operational_coordinates
-from server.models.limits import MAX_BATCH, MAX_JOINTS
+from server.models.limits import MAX_BATCH
 
 router = APIRouter(prefix="/v1", tags=["geometric"], route_class=OrjsonRoute)
 
-Configuration = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
 
 
 class FKRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q: Configuration = Field(description="joint values q_i (rad for R, m for P)", examples=[[0.3, -0.5]])
+    q: JointVector = Field(description="joint values q_i (rad for R, m for P)", examples=[[0.3, -0.5]])
     orientation: Representation = Field("rpy", description="representation of X_r in the answer")
 
 
@@ -44,7 +43,7 @@ class FKResponse(BaseModel):
 class FKBatchRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q: Annotated[list[Configuration], Field(min_length=1, max_length=MAX_BATCH)] = Field(
+    q: Annotated[list[JointVector], Field(min_length=1, max_length=MAX_BATCH)] = Field(
         description=f"one configuration per row, at most {MAX_BATCH}", examples=[[[0.0, 0.0], [0.3, -0.5]]])
 
 

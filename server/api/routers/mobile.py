@@ -12,7 +12,7 @@ from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat
 from server.models.limits import MAX_SIMULATION_STEPS, MAX_WAYPOINTS, MAX_WHEELS
-from server.models.mobile import (BROCKETT, controllability, kinematics, make_vehicle, simulate_spec,
+from server.models.mobile import (BROCKETT, control, controllability, kinematics, make_vehicle, simulate_spec,
                                   steerable_wheel_commands)
 
 router = APIRouter(prefix="/v1/mobile", tags=["mobile robots"], route_class=OrjsonRoute)
@@ -94,7 +94,7 @@ class ReferenceIn(BaseModel):
 
 class ControllerIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    kind: Literal["path_following", "tracking", "posture", "pure_pursuit"]
+    kind: Literal[control.KINDS]
     reference: ReferenceIn | None = Field(None, description="the path (not for posture)")
     speed: FiniteFloat | None = Field(None, description="path speed, or the reference vehicle's speed (m/s)")
     goal: Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)] | None = Field(

@@ -10,7 +10,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSche
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
-from server.api.schemas import FiniteFloat, Representation, RobotRef, Vec3
+from server.api.schemas import JointVector, Matrix4, OrientationIn, Representation, RobotRef, Vec3
 from server.models.errors import ModelInputError
 from server.models.geometric import tool_transform
 from server.models.inverse_geometric import METHODS
@@ -19,12 +19,11 @@ from server.models.robot import Robot
 from server.models.spatial import matrix_to
 from server.models.trajectory_cartesian import (CARTESIAN_SAMPLES, MAX_VIA_POINTS, initial_configuration, path_pose,
                                                 sample_joint_path, task_trajectory)
-from server.models.trajectory_joint import default_step, joint_trajectory, robot_joint_trajectory
+from server.models.trajectory_joint import PROFILES, default_step, joint_trajectory, robot_joint_trajectory
 
 router = APIRouter(prefix="/v1/trajectories", tags=["trajectories"], route_class=OrjsonRoute)
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-JointVector = Annotated[list[FiniteFloat], Field(min_length=1, max_length=MAX_JOINTS)]
 
 
 def _one_or_many(value):
@@ -52,7 +51,7 @@ class JointTrajectoryIn(BaseModel):
                                                 "default: the robot's qd_max")
     ka: Bounds | None = Field(None, description="K_a > 0: one value or one per axis, rad/s² or m/s²; "
                                                 "default: the robot's qdd_max")
-    profile: Literal["cubic", "quintic", "trapezoid"] = "trapezoid"
+    profile: Literal[PROFILES] = "trapezoid"
     synchronize: bool = Field(True, description="all axes start and end together (and share τ for the trapezoid)")
     dt: PositiveFloat | None = Field(
         None, description=f"sampling step, s; at most {MAX_SAMPLES} samples and at most {MAX_TRAJECTORY_VALUES} "
@@ -113,20 +112,13 @@ def joint(req: JointTrajectoryIn) -> NumpyJSONResponse:
 
 
 
-class OrientationIn(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    representation: Representation
-    value: list[FiniteFloat] | list[list[FiniteFloat]] = Field(description="its values (a 3×3 list for matrix)")
-
-
 class PoseIn(BaseModel):
     """A tool pose (world → tool), given by exactly one of: a configuration q (through the forward model),
     a 4×4 T, or a position with an optional orientation (default: the start's orientation)."""
 
     model_config = ConfigDict(extra="forbid")
     q: JointVector | None = Field(None, description="configuration, rad or m")
-    T: Annotated[list[Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)]],
-                 Field(min_length=4, max_length=4)] | None = Field(None, description="4×4 world → tool")
+    T: Matrix4 | None = Field(None, description="4×4 world → tool")
     position: Vec3 | None = Field(None, description="tool point, m")
     orientation: OrientationIn | None = None
 
