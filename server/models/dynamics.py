@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from server.models.differential import point_jacobian, statics
+from server.models.differential import jacobian_from_frames, statics
 from server.models.errors import ModelInputError, require_positive
 from server.models.geometric import check_configuration, forward
 from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
@@ -88,7 +88,7 @@ def inertia_matrix_lesson(robot: Robot, q) -> np.ndarray:
     frames = forward(robot, q).frames
     A = np.zeros((robot.dof, robot.dof))
     for i, joint in enumerate(robot.joints):
-        J = point_jacobian(robot, q, i + 1, joint.com)
+        J = _com_jacobian(robot, frames, i)
         Jv, Jw = J[:3], J[3:]
         R = frames[i][:3, :3]
         A += joint.mass * Jv.T @ Jv + Jw.T @ (R @ joint.inertia @ R.T) @ Jw
@@ -109,7 +109,14 @@ def gravity_torque_lesson(robot: Robot, q, gravity=None) -> np.ndarray:
     require_inertia(robot)
     q = check_configuration(robot, q, "q")
     g0 = gravity_vector3(gravity)
-    return -sum(j.mass * point_jacobian(robot, q, i + 1, j.com)[:3].T @ g0 for i, j in enumerate(robot.joints))
+    frames = forward(robot, q).frames
+    return -sum(j.mass * _com_jacobian(robot, frames, i)[:3].T @ g0 for i, j in enumerate(robot.joints))
+
+
+def _com_jacobian(robot: Robot, frames: np.ndarray, i: int) -> np.ndarray:
+    """[J_vi; J_ωi] (6, n) of the centre of mass G_i of body i + 1, from the frames world → R_k at q."""
+    G = frames[i][:3, :3] @ robot.joints[i].com + frames[i][:3, 3]
+    return jacobian_from_frames(robot.sigma, frames, G, i + 1)
 
 
 # --- the engine: pinocchio -----------------------------------------------------------------------

@@ -239,6 +239,16 @@ def _finite_answer(result: IKResult) -> IKResult:
     return result
 
 
+def resolve_method(robot: Robot, method: str | None, task: str) -> str:
+    """``method``, checked; when None, "analytic" where the robot has a closed form for ``task``, else
+    ``DEFAULT_NUMERIC``."""
+    if method is None:
+        return "analytic" if has_closed_form(robot, task) else DEFAULT_NUMERIC
+    if method not in METHODS:
+        raise ModelInputError("method", f"unknown method {method!r}; known: " + ", ".join(METHODS))
+    return method
+
+
 def _count(value, field: str, low: int, high: int) -> int:
     """``value`` as a whole number in low..high, else ModelInputError(field)."""
     try:
@@ -259,10 +269,7 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
     task = task or default_task(robot)
     task_rows(task)
     q0 = robot.q_home() if q0 is None else check_configuration(robot, q0, "q0")
-    if method is None:
-        method = "analytic" if has_closed_form(robot, task) else DEFAULT_NUMERIC
-    if method not in METHODS:
-        raise ModelInputError("method", f"unknown method {method!r}; known: " + ", ".join(METHODS))
+    method = resolve_method(robot, method, task)
     require_positive(tolerance, "tolerance", "the tolerance")
     restarts = _count(restarts, "restarts", 0, MAX_RESTARTS)
     if method == "analytic":

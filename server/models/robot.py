@@ -170,10 +170,6 @@ class Robot:
         """A copy with another joint list (an edited DHM table); the meshes of a URDF no longer apply."""
         return Robot(self.name, tuple(joints), self.base, self.tool, None, "inline", self.description)
 
-    def with_tool(self, tool: np.ndarray) -> "Robot":
-        """A copy with another tool transform R_n → R_{n+1}."""
-        return replace(self, tool=np.asarray(tool, dtype=float), id=None, source="inline")
-
     def to_dict(self) -> dict[str, Any]:
         """The JSON description of DESIGN.md (inline form, accepted back by :func:`robot_from_dict`)."""
         joints = []

@@ -31,8 +31,8 @@ import numpy as np
 from server.models.differential import analyze, default_task, task_rows, tool_pose_and_jacobian
 from server.models.errors import ModelInputError, require_positive
 from server.models.geometric import check_configuration, tool_transform
-from server.models.inverse_geometric import (DEFAULT_ITERATIONS, DEFAULT_NUMERIC, has_closed_form, solve_ik,
-                                             target_from_matrix, target_from_pose)
+from server.models.inverse_geometric import (DEFAULT_ITERATIONS, resolve_method, solve_ik, target_from_matrix,
+                                             target_from_pose)
 from server.models.limits import MAX_DURATION, MAX_IK_SAMPLES, MAX_PATH_ITERATIONS
 from server.models.robot import Robot
 from server.models.spatial import axis_angle_to_matrix, check_rotation, homogeneous, matrix_to
@@ -231,9 +231,9 @@ def orientation_law(R_i, R_f, wmax: float, wdmax: float, tf: float | None = None
     axis, angle = aa[:3], float(aa[3])
     if angle == 0.0:
         return OrientationLaw(R_i, axis, 0.0, 0.0, 0.0, 0.0, 0.0)
-    tau, t_min, w, _ = trapezoid_times(angle, wmax, wdmax)
+    tau, t_min, w, triangular = trapezoid_times(angle, wmax, wdmax)
     if not t_min <= MAX_DURATION:
-        field = "wmax" if not math.isfinite(angle / wmax) or angle / wmax >= wmax / wdmax else "wdmax"
+        field = "wdmax" if triangular else "wmax"      # a triangular law never reaches ω_M: ω̇_M is too small
         raise ModelInputError(field, f"the rotation of {angle:.3g} rad would last {t_min:.3g} s, more than "
                                      f"{MAX_DURATION:g} s: {'ω_M' if field == 'wmax' else 'ω̇_M'} is too small")
     if tf is not None and tf > t_min:
@@ -381,7 +381,7 @@ def sample_joint_path(robot: Robot, trajectory: TaskTrajectory, dt: float, q0=No
     Q = np.empty((len(t), robot.dof))
     ok = np.zeros(len(t), dtype=bool)
     events: list[tuple[int, str, str]] = []
-    resolved = method or ("analytic" if has_closed_form(robot, task) else DEFAULT_NUMERIC)
+    resolved = resolve_method(robot, method, task)
     budget = MAX_PATH_ITERATIONS
     for k in range(len(t)):
         if budget <= 0:                    # the solves so far spent the path's iterations: stop solving

@@ -113,7 +113,7 @@ def test_prrrrp_algorithm_returns_the_numeric_pose_with_its_parameters():
     joints = list(robot.joints)
     from dataclasses import replace
     joints[2] = replace(joints[2], a=0.5)
-    T2 = forward(robot.with_joints(joints).with_tool(robot.tool), q).T
+    T2 = forward(robot.with_joints(joints), q).T
     np.testing.assert_allclose(namespace["mgd"](q, a2=0.5)[:3], T2[:3, 3], atol=1e-12)
     assert "D8 = " in d.algorithm() and "D9" not in d.algorithm()
 

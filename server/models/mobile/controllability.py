@@ -115,8 +115,9 @@ class Controllability:
         return _rank([f.expr for f in self.fields + self.brackets if f.adds_dimension], {**_GENERIC, **values})
 
     def tangent_linearization_controllable(self) -> bool:
-        """Linearised at an equilibrium (U = 0): δẊ = 0·δX + B(X*)·δU, Kalman rank = rank B(X*) = m < n."""
-        return self.inputs_rank == self.dimension
+        """Linearised at an equilibrium (U = 0): δẊ = 0·δX + B(X*)·δU, Kalman rank = rank B(X*): the same rank
+        test as Brockett's condition (m < n fails both)."""
+        return self.brockett_satisfied
 
 
 def bracket(g: sp.Matrix, h: sp.Matrix, X: sp.Matrix) -> sp.Matrix:

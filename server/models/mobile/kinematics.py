@@ -90,6 +90,12 @@ def _times(rows: tuple, u1: float, u2: float) -> tuple[float, ...]:
 
 # --- the vehicles ---------------------------------------------------------------------------------------------
 
+def drive_wheel_speeds(r: float, l: float, v: float, omega: float) -> tuple[float, float]:
+    """(ω_right, ω_left) = ((v + l·ω)/r, (v − l·ω)/r), rad/s: two wheels of radius r (m) at ±l (m) from the
+    axle midpoint, which moves at v (m/s) and turns at ω (rad/s)."""
+    return (v + l * omega) / r, (v - l * omega) / r
+
+
 @dataclass(frozen=True)
 class Unicycle:
     """Differential-drive robot: wheel radius r (m), half-track l (m) — wheels at ±l from the axle midpoint C."""
@@ -115,7 +121,7 @@ class Unicycle:
 
     def wheel_speeds(self, v: float, omega: float) -> tuple[float, float]:
         """(ω_right, ω_left), rad/s, of the wheels for the body speeds v (m/s), ω (rad/s)."""
-        return (v + self.l * omega) / self.r, (v - self.l * omega) / self.r
+        return drive_wheel_speeds(self.r, self.l, v, omega)
 
     def body_speeds(self, omega_right: float, omega_left: float) -> tuple[float, float]:
         """(v, ω) of the body for the wheel speeds ω_right, ω_left (rad/s)."""
@@ -193,7 +199,7 @@ class Car:
         """(ω_rear_right, ω_rear_left), rad/s, when r and l are known; None otherwise."""
         if self.r is None or self.l is None:
             return None
-        return (v + self.l * omega) / self.r, (v - self.l * omega) / self.r
+        return drive_wheel_speeds(self.r, self.l, v, omega)      # the rear axle turns as a differential drive
 
 
 Vehicle = Unicycle | Car
