@@ -30,8 +30,6 @@ LABELS: dict[str, tuple[str, str]] = {
     "tab.geometric": ("Geometric", "Géométrique"),
     # robot panel
     "robot.preset": ("Preset", "Robot prédéfini"),
-    "robot.name": ("Name", "Nom"),
-    "robot.structure": ("Structure", "Structure"),
     "robot.dhm": ("DHM table", "Table DHM"),
     "robot.edit": ("Edit the DHM table", "Modifier la table DHM"),
     "robot.units": (
@@ -41,6 +39,7 @@ LABELS: dict[str, tuple[str, str]] = {
         "Butées : degrés (R) ou m (P).",
     ),
     "robot.joint": ("Joint {i}", "Articulation {i}"),
+    "robot.joints": ("{n} joints", "{n} articulations"),
     "robot.typed": ("Type or paste the table", "Saisir ou coller la table"),
     "robot.typed_help": ("One joint per line: σ a_{i-1} (m) α_{i-1} (°) r_i (m) θ_i (°). Limits and inertias of "
                          "a joint whose σ is kept stay as they are.",
@@ -69,11 +68,8 @@ LABELS: dict[str, tuple[str, str]] = {
     "geometric.representation": ("Orientation X_r", "Orientation X_r"),
     "geometric.position": ("Position X_p (m)", "Position X_p (m)"),
     "geometric.tool": ("T world→R_{n+1} (tool)", "T monde→R_{n+1} (outil)"),
-    "geometric.t0n": ("T_{0,n}", "T_{0,n}"),
     "geometric.transforms": ("Transforms T_{i-1,i}", "Transformations T_{i-1,i}"),
     "geometric.singular": ("singular", "singulier"),
-    "geometric.deg": ("deg", "deg"),
-    "geometric.m": ("m", "m"),
     # trajectory panel
     "tab.trajectory": ("Trajectory", "Trajectoire"),
     "trajectory.mode": ("Space", "Espace"),

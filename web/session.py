@@ -15,6 +15,8 @@ What a session holds
     ``drawing``   the app's ``web.scene.RobotDrawing`` of the robot at q (read its ``size`` and
                   ``axes_length`` to scale your own glyphs; do not move it yourself).
     ``stage``     the lab's ``web.presenter.Stage`` (presenter mode), None outside a lab server.
+    ``trajectory_view``, ``mobile_view``  set by those panels: what they show (the result, the marker,
+                  the run), read by the UI tests to compare the page with the models.
 
 How panels talk to each other
     A panel never calls another panel. It changes the shared state with ``set_robot(robot)`` or

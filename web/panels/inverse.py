@@ -26,7 +26,6 @@ KEY = "inverse"
 DRAG_RESTARTS = 0
 #: Restarts of a solve asked with the "Solve" button.
 SOLVE_RESTARTS = 20
-#: The numeric method preselected (``solve_ik``'s own choice without a closed form).
 
 
 def _methods(session: LabSession) -> tuple[str, ...]:

@@ -269,7 +269,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         source = robot.source if robot.id is None else f"{robot.source} “{robot.id}”"
         info.content = (
             f"<div data-testid='robot-info' style='font-size:0.9em'><b>{html.escape(robot.name)}</b> — "
-            f"{robot.dof} joints, {robot.structure} — {html.escape(source)}"
+            f"{t(s, 'robot.joints', n=robot.dof)}, {robot.structure} — {html.escape(source)}"
             f"{'<br>' + html.escape(robot.description) if robot.description else ''}</div>"
         )
         rows = np.array([

@@ -102,32 +102,28 @@ class PaulSymbolicResponse(Bounded):
     systems: list[dict[str, Any]] | None = None
 
 
-def _answer(result: dict) -> NumpyJSONResponse:
-    return NumpyJSONResponse(result)
-
-
 @router.post("/fk", response_model=FKSymbolicResponse)
 def symbolic_fk(req: SymbolicRequest) -> NumpyJSONResponse:
     """T_{i-1,i}, T_{0,n} computed from the right with the intermediate variables D_i, X, the MGD algorithm;
     robots of at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
-    return _answer(run_bounded("fk", resolve_robot(req.robot), symbols=req.symbols))
+    return NumpyJSONResponse(run_bounded("fk", resolve_robot(req.robot), symbols=req.symbols))
 
 
 @router.post("/jacobian", response_model=JacobianSymbolicResponse)
 def symbolic_jacobian(req: SymbolicRequest) -> NumpyJSONResponse:
     """The symbolic geometric Jacobian, its simplified determinant and the singular configurations; robots of
     at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
-    return _answer(run_bounded("jacobian", resolve_robot(req.robot), symbols=req.symbols))
+    return NumpyJSONResponse(run_bounded("jacobian", resolve_robot(req.robot), symbols=req.symbols))
 
 
 @router.post("/dynamics", response_model=DynamicsSymbolicResponse)
 def symbolic_dynamics(req: SymbolicRequest) -> NumpyJSONResponse:
     """Lagrange: K, V, A(q), the c_ijk, C(q, q̇), g(q); robots of at most 3 joints (else 422)."""
-    return _answer(run_bounded("dynamics", resolve_robot(req.robot), symbols=req.symbols))
+    return NumpyJSONResponse(run_bounded("dynamics", resolve_robot(req.robot), symbols=req.symbols))
 
 
 @router.post("/paul", response_model=PaulSymbolicResponse)
 def symbolic_paul(req: PaulRequest) -> NumpyJSONResponse:
     """Paul's method: the matrix equation of split p, its scalar equations and their course types; robots of
     at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
-    return _answer(run_bounded("paul", resolve_robot(req.robot), p=req.p))
+    return NumpyJSONResponse(run_bounded("paul", resolve_robot(req.robot), p=req.p))
