@@ -59,6 +59,7 @@ def test_ik_analytic_all_solutions_and_numeric():
         np.testing.assert_allclose(tool_transform(robot, s), T, atol=1e-9)
     body = client.post("/v1/ik", json={"robot": "puma560", "target": {"T": T}, "method": "dls"}).json()
     assert body["converged"] and len(body["solutions"]) == 1 and len(body["history"]) == body["iterations"]
+    np.testing.assert_allclose(tool_transform(robot, body["q"]), T, atol=1e-8)
 
 
 def test_ik_position_and_orientation_target():
@@ -67,6 +68,7 @@ def test_ik_position_and_orientation_target():
     assert body["converged"]
     T = tool_transform(load_robot("tx2_60"), body["q"])
     np.testing.assert_allclose(T[:3, 3], [0.3, 0.1, 0.4], atol=1e-9)
+    np.testing.assert_allclose(T[:3, :3], np.diag([1.0, -1.0, -1.0]), atol=1e-9)    # rpy (π, 0, 0) = Rot(x, π)
 
 
 @pytest.mark.parametrize("method", ["analytic", "dls"])

@@ -199,7 +199,7 @@ def test_secondary_objectives_improve_their_criterion():
     q = robot.q_upper * 0.9
     step = q + 0.01 * d.joint_limit_gradient(robot, q)
     centre = (robot.q_lower + robot.q_upper) / 2
-    assert np.all(np.abs(step - centre) <= np.abs(q - centre))
+    assert np.all(np.abs(step - centre) < np.abs(q - centre))       # every joint moves back towards its centre
 
 
 def test_dls_stays_bounded_at_a_singularity_and_compatibility_is_tested():

@@ -4,11 +4,12 @@ unreachable ones within their bounds."""
 import math
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from server.models import inverse_closed_form as closed
 from server.models.geometric import tool_transform
-from server.models.inverse_geometric import pose_error, solve_ik, task_error
+from server.models.inverse_geometric import pose_error, solve_ik
 from server.models.differential import TASKS
 from server.models.limits import MAX_ITERATIONS
 from server.models.robot import load_robot, robot_from_dict
@@ -21,6 +22,25 @@ def _targets(robot, count, seed=11):
     for _ in range(count):
         q = rng.uniform(robot.q_lower, robot.q_upper)
         yield q, tool_transform(robot, q)
+
+
+def _task_miss(robot, q, T, rows) -> float:
+    """‖task rows of [p_d − p; log(R_d·Rᵀ)]‖ at q, from pinocchio's pose and log3 alone (the solvers minimise
+    ``kernels.pose_error``; this check does not share it)."""
+    T_q = tool_transform(robot, q)
+    e = np.concatenate([T[:3, 3] - T_q[:3, 3], pin.log3(T[:3, :3] @ T_q[:3, :3].T)])
+    return float(np.linalg.norm(e[list(rows)]))
+
+
+def test_pose_error_known_values():
+    from server.models.spatial import homogeneous, rot_x, rot_z
+
+    T_d = homogeneous(rot_z(0.3), [1.0, 2.0, 3.0])
+    np.testing.assert_allclose(pose_error(np.eye(4), T_d), [1, 2, 3, 0, 0, 0.3], atol=1e-15)
+    T = homogeneous(rot_x(0.2), [0.5, 0.0, 0.0])
+    # remaining rotation R_d·Rᵀ = Rot(z, 0.3)·Rot(x, −0.2): its rotation vector, from pinocchio
+    np.testing.assert_allclose(pose_error(T, T_d)[3:], pin.log3(rot_z(0.3) @ rot_x(-0.2)), atol=1e-14)
+    np.testing.assert_allclose(pose_error(T, T_d)[:3], [0.5, 2.0, 3.0], atol=1e-15)
 
 
 def _same_q(robot, a, b, tol=1e-6):
@@ -40,7 +60,7 @@ def test_every_analytic_solution_reproduces_its_target(robot_id, max_solutions):
         rows = TASKS[res.task]
         for s in res.solutions:
             assert np.all(s >= robot.q_lower - 1e-9) and np.all(s <= robot.q_upper + 1e-9)
-            assert np.linalg.norm(task_error(tool_transform(robot, s), T, rows)) < 1e-8
+            assert _task_miss(robot, s, T, rows) < 1e-8
         if res.task == "full" or robot_id in ("planar_2r", "planar_3r"):
             assert any(_same_q(robot, s, q) for s in res.solutions)   # the generating q is found
 
@@ -53,7 +73,7 @@ def test_puma_and_tx2_have_eight_solutions_before_joint_limits():
             raw = closed.candidates(robot, form, T, robot.q_home())
             assert len(raw) == 8
             for q in raw:
-                assert np.linalg.norm(pose_error(tool_transform(robot, q), T)) < 1e-9
+                assert _task_miss(robot, q, T, range(6)) < 1e-9
             assert not any(_same_q(robot, raw[i], raw[k]) for i in range(8) for k in range(i))
 
 
@@ -100,7 +120,7 @@ def test_analytic_at_a_wrist_singularity():
     q = np.array([0.2, -0.5, 0.3, 0.4, 0.0, 0.1])           # q5 = 0: z4 and z6 aligned
     T = tool_transform(robot, q)
     res = solve_ik(robot, T, "analytic", q0=q)
-    assert res.converged and np.linalg.norm(pose_error(tool_transform(robot, res.q), T)) < 1e-9
+    assert res.converged and _task_miss(robot, res.q, T, range(6)) < 1e-9
 
 
 def test_analytic_out_of_reach_is_a_stated_answer():
@@ -154,7 +174,7 @@ def test_numeric_ik_converges_on_reachable_targets_within_limits(robot_id, metho
         assert res.error <= 1e-9 and len(res.history) == res.iterations
         assert np.all(res.q >= robot.q_lower) and np.all(res.q <= robot.q_upper)
         rows = TASKS[res.task]
-        assert np.linalg.norm(task_error(tool_transform(robot, res.q), T, rows)) < 1e-8
+        assert _task_miss(robot, res.q, T, rows) < 1e-8
 
 
 def test_gradient_method_converges_on_a_planar_arm():

@@ -74,7 +74,7 @@ def test_rotation_log_equals_pinocchio_log3_at_every_angle(theta):
             np.testing.assert_allclose(axis_angle_to_matrix(np.append(out / np.linalg.norm(out), np.linalg.norm(out))),
                                        R, atol=1e-9)
         else:
-            np.testing.assert_allclose(out, expected, atol=1e-10)
+            np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-15)
 
 
 def test_project_limits_wraps_full_turn_joints_and_clips_the_others():

@@ -37,7 +37,7 @@ def test_round_trip_at_random_rotations(rep):
     for R in random_rotations():
         out = spatial.matrix_to(rep, R)
         assert np.all(np.isfinite(out.value))
-        assert np.allclose(spatial.to_matrix(rep, out.value), R, atol=1e-12)
+        np.testing.assert_allclose(spatial.to_matrix(rep, out.value), R, rtol=0, atol=1e-12)
 
 
 def test_against_scipy_at_random_rotations():
@@ -107,7 +107,7 @@ def test_near_singular_axis_angle_is_accurate():
     for t in (math.pi - 1e-9, math.pi - 1e-5, 1e-8):
         R = spatial.axis_angle_to_matrix([0.6, 0.0, 0.8, t])
         out = spatial.matrix_to("axis_angle", R)
-        assert np.allclose(spatial.to_matrix("axis_angle", out.value), R, atol=1e-9)
+        np.testing.assert_allclose(out.value, [0.6, 0.0, 0.8, t], rtol=1e-9, atol=1e-15)   # the axis, and θ itself
 
 
 def test_quaternion_uses_its_largest_component():

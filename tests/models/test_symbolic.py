@@ -122,7 +122,7 @@ def test_planar_2r_det_is_l1_l2_sin_q2():
     d = jacobian_derivation(load_robot("planar_2r"), ["a1", "a2"])
     a1, a2, q2 = (sp.Symbol(n, real=True) for n in ("a1", "a2", "q2"))
     assert d.square and d.rows == (0, 1)
-    assert sp.simplify(d.det - a1 * a2 * sp.sin(q2)) == 0 or sp.simplify(d.det + a1 * a2 * sp.sin(q2)) == 0
+    assert sp.simplify(d.det - a1 * a2 * sp.sin(q2)) == 0          # J = [[∂x/∂q1, ∂x/∂q2], [∂y/∂q1, ∂y/∂q2]]
     roots = {tuple(s.items())[0] for entry in d.singular for s in entry["solutions"]}
     assert roots == {("q2", "0"), ("q2", "pi")}
 

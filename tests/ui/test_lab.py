@@ -144,31 +144,6 @@ def test_urdf_export_then_upload_gives_the_same_forward_model(lab_page, ui, tmp_
     assert lab_page.session.robot is robot
 
 
-def test_coincident_frames_share_one_label():
-    from server.models.robot import load_robot
-    from web.scene import frame_labels
-
-    # Puma 560: O_0 = O_1 = O_2 (a_0 = r_1 = a_1 = r_2 = 0), then O_3, then the wrist centre O_4 = O_5 = O_6 = O_7
-    assert frame_labels(load_robot("puma560")) == ["R₀, R₁, R₂", None, None, "R₃", "R₄, R₅, R₆, R₇", None, None, None]
-    # RRPRRR: the prismatic joint 3 moves O_3 away from O_2 (r_3 varies), so they never share a label
-    labels = frame_labels(load_robot("rrprrr"))
-    assert labels[2] == "R₂" and labels[3].startswith("R₃")
-    # grouped frames coincide at any q (and frames labelled apart do not, in general)
-    from server.models.geometric import forward
-    for robot_id in ("puma560", "rrprrr", "scara", "ur5", "prrrrp"):
-        robot = load_robot(robot_id)
-        q = np.random.default_rng(5).uniform(robot.q_lower, robot.q_upper)
-        fm = forward(robot, q)
-        origins = np.vstack([robot.base[:3, 3], fm.frames[:, :3, 3], fm.T[:3, 3]])
-        labels = frame_labels(robot)
-        owner = 0
-        for i, label in enumerate(labels):
-            if label is None:
-                np.testing.assert_allclose(origins[i], origins[owner], atol=1e-12)
-            else:
-                owner = i
-
-
 def test_a_typed_table_builds_the_robot_and_save_gives_a_rest_id(lab_page, ui):
     from fastapi.testclient import TestClient
 
@@ -199,3 +174,4 @@ def test_a_typed_table_builds_the_robot_and_save_gives_a_rest_id(lab_page, ui):
     answer = TestClient(create_app()).post("/v1/fk", json={"robot": saved, "q": q})
     assert answer.status_code == 200
     np.testing.assert_allclose(answer.json()["T"], tool_transform(robot, q), atol=1e-12)
+

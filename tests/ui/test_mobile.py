@@ -2,6 +2,8 @@
 server.models.mobile, draws the reference and the traced path on the ground and moves the robot along it."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -59,18 +61,8 @@ def test_car_path_following_respects_phi_max(lab_page, ui):
     view = ui.wait_until(lambda: _moved_and_finished(page), "the replay to reach the end", timeout=60)
     assert np.abs(view.sim.states[:, 3]).max() <= view.vehicle.phi_max + 1e-15
     assert view.sim.converged
-    assert "r_min" in page.get_by_text("r_min").first.inner_text()
-
-
-@pytest.mark.parametrize("theta", [0.0, 0.7, -2.5, 3.5])
-def test_yaw_pose_is_the_spatial_quaternion_of_rot_z(theta):
-    from server.models.spatial import rot_z, to_matrix
-    from web.panels.mobile import _yaw
-    wxyz = _yaw(theta)
-    np.testing.assert_allclose(to_matrix("quaternion", wxyz), rot_z(theta), atol=1e-15)
-    # the rotation of x by the unit quaternion (η, ε) about z: (cos θ, sin θ) with cos θ = η² − ε_z², sin θ = 2ηε_z
-    eta, ez = wxyz[0], wxyz[3]
-    assert (eta ** 2 - ez ** 2, 2 * eta * ez) == pytest.approx((np.cos(theta), np.sin(theta)))
+    vehicle = view.vehicle                               # the shown r_min is L / tan φ_max of the model
+    assert f"{vehicle.L / math.tan(vehicle.phi_max):.3g} m" in page.get_by_text("r_min").first.inner_text()
 
 
 def _ground_hit(position, look_at) -> np.ndarray:

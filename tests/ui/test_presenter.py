@@ -41,10 +41,10 @@ def test_a_following_tab_shows_the_presenters_robot_joints_and_camera(lab_page, 
     assert teacher.session.stage.flush()
     assert np.allclose(student.session.q, [np.pi / 2, 0.0])
     # the presenter's own "follow" switch does not make it follow itself
-    ui.row(teacher, "Follow the presenter").get_by_role("checkbox").click()
+    box = ui.row(teacher, "Follow the presenter").get_by_role("checkbox")
+    box.click()                                      # ticks the box in the page at once; only the server unticks it
+    ui.wait_until(lambda: not box.is_checked(), "the teacher's follow switch to be set back")
     assert teacher.session.stage.flush()
     assert teacher.session not in teacher.session.stage.followers
-    ui.wait_until(lambda: not ui.row(teacher, "Follow the presenter").get_by_role("checkbox").is_checked(),
-                  "the teacher's follow switch to be set back")
     ui.row(teacher, "Present this tab").get_by_role("checkbox").click()
     ui.wait_until(lambda: teacher.session.stage.presenter is None, "the teacher to stop presenting")
