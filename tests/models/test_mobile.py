@@ -264,6 +264,22 @@ CASES = [
 ]
 
 
+def _geometric_miss(kind: str, reference: dict | None, xy: np.ndarray) -> float | None:
+    """Distance (m) of the controlled point from the reference: the line or circle followed, or the last
+    waypoint; None where the controlled point is not the state's (x, y) (tracking, posture, figure-eight)."""
+    if kind not in ("path_following", "pure_pursuit") or reference is None:
+        return None
+    if reference["kind"] == "line":
+        h = reference["heading"]
+        d = xy - np.asarray(reference["point"])
+        return abs(d[0] * math.sin(h) - d[1] * math.cos(h))
+    if reference["kind"] == "circle":
+        return abs(np.hypot(*(xy - np.asarray(reference["center"]))) - reference["radius"])
+    if reference["kind"] == "waypoints":
+        return float(np.hypot(*(xy - np.asarray(reference["points"][-1]))))
+    return None
+
+
 @pytest.mark.parametrize("vehicle,spec,reference,starts,duration", CASES,
                          ids=[f"{c[0].model}-{c[1]['kind']}-{c[2]['kind'] if c[2] else 'goal'}" for c in CASES])
 def test_controller_reaches_its_tolerance_from_several_starts(vehicle, spec, reference, starts, duration):
@@ -276,6 +292,10 @@ def test_controller_reaches_its_tolerance_from_several_starts(vehicle, spec, ref
             assert final[name] <= tol
         # the error really started above the tolerance: the controller did the work
         assert any(abs(sim.errors[name][0]) > tol for name, tol in sim.tolerance.items())
+        # and the end state lies on the reference by its own geometry, not only by the controller's errors
+        miss = _geometric_miss(spec["kind"], reference, sim.states[-1, :2])
+        if miss is not None:
+            assert miss <= next(iter(sim.tolerance.values())) + 1e-9, (x0, miss)
         if isinstance(vehicle, Car):
             assert np.abs(sim.states[:, 3]).max() <= vehicle.phi_max + 1e-15
 
