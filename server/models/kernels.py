@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, NamedTuple
 import numba
 import numpy as np
 
+from server.models.equations import _remainder
+
 if TYPE_CHECKING:
     from server.models.robot import Robot
 
@@ -371,7 +373,7 @@ def _within_limits(q, q_ref, C, lo, hi, out):
                 return False
             continue
         ref = min(max(q_ref[i], lo[i]), hi[i])
-        base = q[i] + two_pi * math.floor((ref - q[i]) / two_pi + 0.5)
+        base = ref - _remainder(ref - q[i])             # q_i + 2πk, the one nearest ref
         for v in (base, base - two_pi, base + two_pi):
             if lo[i] - 1e-9 <= v <= hi[i] + 1e-9:
                 out[i] = min(max(v, lo[i]), hi[i])

@@ -97,3 +97,14 @@ def test_dls_attempt_converges_and_reports_its_history():
     assert status == kernels.CONVERGED and err <= 1e-10 and 1 <= steps < 20
     np.testing.assert_allclose(forward(robot, q).T, T_d, atol=1e-9)
     assert history[0] > history[steps - 1] > 0                # ‖e‖ before each step, decreasing overall
+
+
+def test_the_compiled_dls_step_is_the_damped_inverse_of_the_mdi():
+    from server.models.differential import damped_inverse
+
+    rng = np.random.default_rng(4)
+    for shape in ((6, 6), (3, 6), (6, 3)):
+        J, e, lam = rng.normal(size=shape), rng.normal(size=shape[0]), 0.07
+        # (JᵀJ + λI)⁻¹Jᵀe = Jᵀ(JJᵀ + λI)⁻¹e = J_DLS·e with μ² = λ
+        np.testing.assert_allclose(kernels._dls_step(J, e, lam, 1e-8), damped_inverse(J, math.sqrt(lam)) @ e,
+                                   atol=1e-12)

@@ -75,6 +75,11 @@ def test_rrp_gravity_is_nonzero_and_matches():
     robot = load_robot("rrp")
     d = dynamics_derivation(robot)
     assert any(e != 0 for e in d.g)
+    g = sp.lambdify(list(d.table.q), d.in_q(d.g), "numpy")
+    q = np.array([0.4, -0.7, 0.2])
+    expected = dynamics.gravity_torque(robot, q)
+    assert np.abs(expected).max() > 1e-3                          # a case where g(q) ≠ 0 numerically too
+    np.testing.assert_allclose(np.array(g(*q), dtype=float).ravel(), expected, atol=1e-9)
 
 
 def test_prrrrp_reproduces_the_course_intermediate_variables():
