@@ -22,12 +22,12 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from server.models import differential
-from server.models.geometric import tool_transform
-from server.models.inverse_geometric import DEFAULT_NUMERIC, pose_error, solve_ik
-from server.models.pinocchio_model import build_model
-from server.models.robot import load_robot
-from server.models.spatial import rot_z
+from server.models.arm import differential
+from server.models.arm.geometric import tool_transform
+from server.models.arm.inverse_geometric import DEFAULT_NUMERIC, pose_error, solve_ik
+from server.models.engine.pinocchio_model import build_model
+from server.models.presets import load_preset
+from server.models.core.spatial import rot_z
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import call_seconds, load_average, write_section  # noqa: E402
@@ -55,7 +55,7 @@ def rtb_robot(robot):
 
 
 def main() -> None:
-    robot = load_robot(ROBOT_ID)
+    robot = load_preset(ROBOT_ID)
     rng = np.random.default_rng(SEED)
     qs = [rng.uniform(robot.q_lower, robot.q_upper) for _ in range(TARGETS)]
     targets = [tool_transform(robot, q) for q in qs]

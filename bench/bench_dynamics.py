@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from server.models import dynamics
-from server.models.pinocchio_model import build_model
-from server.models.robot import load_robot
+from server.models.arm import dynamics
+from server.models.engine.pinocchio_model import build_model
+from server.models.presets import load_preset
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import interleaved_medians, load_average, median_seconds, write_section  # noqa: E402
@@ -37,7 +37,7 @@ def per_call(fn, calls: int = CALLS) -> float:
 
 
 def main() -> None:
-    robot = load_robot(ROBOT_ID)
+    robot = load_preset(ROBOT_ID)
     n = robot.dof
     rng = np.random.default_rng(0)
     q = rng.uniform(robot.q_lower, robot.q_upper)

@@ -21,9 +21,9 @@ import pinocchio as pin
 import uvicorn
 
 from server.api.app import create_app
-from server.models.geometric import forward, forward_batch, tool_transform
-from server.models.pinocchio_model import engine
-from server.models.robot import load_robot
+from server.models.arm.geometric import forward, forward_batch, tool_transform
+from server.models.engine import pinocchio_model
+from server.models.presets import load_preset
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import call_seconds, interleaved_medians, median_seconds, write_section  # noqa: E402
@@ -71,10 +71,10 @@ def http_medians(requests: dict[str, tuple[str, bytes]], count: int = 400) -> di
 
 
 def main() -> None:
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     rng = np.random.default_rng(0)
     q = rng.uniform(robot.q_lower, robot.q_upper)
-    pr = engine(robot)
+    pr = pinocchio_model(robot)
 
     def pinocchio_fk():
         pin.forwardKinematics(pr.model, pr.data, q)

@@ -14,8 +14,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from common import load_average, median_seconds, write_section  # noqa: E402
-from server.models.geometric import tool_transform  # noqa: E402
-from server.models.robot import load_robot  # noqa: E402
+from server.models.arm.geometric import tool_transform  # noqa: E402
+from server.models.presets import load_preset  # noqa: E402
 from server.models.symbolic import run_bounded  # noqa: E402
 from server.models.symbolic.fk import forward_derivation  # noqa: E402
 from server.models.symbolic.jacobian import jacobian_derivation  # noqa: E402
@@ -25,20 +25,20 @@ from server.models.symbolic.lagrange import dynamics_derivation  # noqa: E402
 def main() -> None:
     rows = []
     for rid in ("planar_2r", "rrp", "prrrrp", "rrprrr", "puma560"):
-        robot = load_robot(rid)
+        robot = load_preset(rid)
         fk = median_seconds(lambda: forward_derivation(robot), repeat=3)
         jac = median_seconds(lambda: jacobian_derivation(robot, determinant=False), repeat=3)
         rows.append((rid, fk, jac))
-    det_2r = median_seconds(lambda: jacobian_derivation(load_robot("planar_2r")), repeat=3)
-    det_rrprrr = median_seconds(lambda: jacobian_derivation(load_robot("rrprrr")), repeat=1)
-    dyn_2r = median_seconds(lambda: dynamics_derivation(load_robot("planar_2r")), repeat=3)
-    dyn_rrp = median_seconds(lambda: dynamics_derivation(load_robot("rrp")), repeat=3)
-    run_bounded("fk", load_robot("planar_2r"))                       # start the worker
-    bounded = median_seconds(lambda: run_bounded("fk", load_robot("prrrrp")), repeat=5)
-    puma_det = run_bounded("jacobian", load_robot("puma560"))
-    gram = run_bounded("jacobian", load_robot("prrrrp"))
+    det_2r = median_seconds(lambda: jacobian_derivation(load_preset("planar_2r")), repeat=3)
+    det_rrprrr = median_seconds(lambda: jacobian_derivation(load_preset("rrprrr")), repeat=1)
+    dyn_2r = median_seconds(lambda: dynamics_derivation(load_preset("planar_2r")), repeat=3)
+    dyn_rrp = median_seconds(lambda: dynamics_derivation(load_preset("rrp")), repeat=3)
+    run_bounded("fk", load_preset("planar_2r"))                       # start the worker
+    bounded = median_seconds(lambda: run_bounded("fk", load_preset("prrrrp")), repeat=5)
+    puma_det = run_bounded("jacobian", load_preset("puma560"))
+    gram = run_bounded("jacobian", load_preset("prrrrp"))
 
-    robot = load_robot("prrrrp")
+    robot = load_preset("prrrrp")
     ns: dict = {}
     exec(forward_derivation(robot).algorithm(), ns)
     qs = [np.random.default_rng(k).uniform(robot.q_lower, robot.q_upper) for k in range(2000)]

@@ -1,6 +1,6 @@
 """Benchmark: a 6-axis synchronised trapezoid (t_f = 5 s) sampled at 1 kHz (5001 samples of t, q, q̇, q̈).
 
-Three ways in the same run: server.models.trajectory_joint (vectorised numpy), a plain Python loop over the
+Three ways in the same run: server.models.arm.trajectory_joint (vectorised numpy), a plain Python loop over the
 samples (the same piecewise law, scalar math), and ruckig with max_jerk = ∞ (the same second-order limits),
 sampled with Trajectory.at_time at each sample time and, separately, stepped by its online update at 1 kHz.
 Prints medians and writes them into this family's section of bench/RESULTS.md.
@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 from ruckig import InputParameter, OutputParameter, Result, Ruckig, Trajectory
 
-from server.models.trajectory_joint import joint_trajectory
+from server.models.arm.trajectory_joint import joint_trajectory
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import median_seconds, write_section  # noqa: E402

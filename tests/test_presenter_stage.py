@@ -6,7 +6,7 @@ import threading
 
 import numpy as np
 
-from server.models.robot import load_robot
+from server.models.presets import load_preset
 from web.presenter import Stage
 from web.session import LabSession
 
@@ -25,7 +25,7 @@ class _Client:
 
 
 def _tab(stage: Stage) -> LabSession:
-    session = LabSession(_Client(), load_robot("planar_2r"))
+    session = LabSession(_Client(), load_preset("planar_2r"))
     stage.attach(session)
     return session
 
@@ -36,7 +36,7 @@ def test_followers_take_the_presenters_latest_robot_and_q():
     stage.present(teacher)
     for s in students:
         stage.follow(s)
-    teacher.set_robot(load_robot("puma560"))
+    teacher.set_robot(load_preset("puma560"))
     for k in range(200):
         teacher.set_q(np.full(6, 0.01 * k))
     assert stage.flush()

@@ -14,8 +14,8 @@ from typing import Callable
 
 import viser
 
-from server.models import geometric
-from server.models.robot import list_presets, load_robot
+from server.models.arm import geometric
+from server.models.presets import list_presets, load_preset
 from web.display import note_html
 from web.i18n import t
 from web.panels import PANELS
@@ -59,7 +59,7 @@ def create_lab(host: str = "127.0.0.1", port: int = 8080) -> viser.ViserServer:
 
     @server.on_client_connect
     def _connect(client: viser.ClientHandle) -> None:
-        session = LabSession(client, load_robot(_default_preset()))
+        session = LabSession(client, load_preset(_default_preset()))
         session.stage = presenting
         with lock:
             live[client.client_id] = session

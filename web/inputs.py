@@ -9,8 +9,8 @@ import re
 
 import numpy as np
 
-from server.models.errors import ModelInputError
-from server.models.limits import MAX_JOINTS
+from server.models.core.errors import ModelInputError
+from server.models.core.limits import MAX_JOINTS
 
 
 def numbers(text: str, count: int | tuple[int, ...], field: str, *, fill: bool = False) -> np.ndarray:

@@ -1,6 +1,6 @@
 """Drawing a robot and frames in a viser scene, for every panel of the lab.
 
-Geometry comes from ``server.models.geometric.forward`` (never recomputed here). Frames are drawn
+Geometry comes from ``server.models.arm.geometric.forward`` (never recomputed here). Frames are drawn
 with viser's axes (x red, y green, z blue) and labelled R_0 … R_{n+1}; revolute joints are
 cylinders along z_i, prismatic joints boxes along z_i; the links follow the DHM construction,
 O_{i-1} → along x_{i-1} by a_{i-1} → along z_i by r_i → O_i. Sizes scale with the robot
@@ -15,8 +15,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-from server.models import geometric
-from server.models.spatial import matrix_to_quaternion
+from server.models.arm import geometric
+from server.models.core.spatial import matrix_to_quaternion
 
 if TYPE_CHECKING:
     from server.models.robot import Robot

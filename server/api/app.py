@@ -15,8 +15,8 @@ from server import __version__
 from server.api.limits import BodySizeLimit
 from server.api.responses import NumpyJSONResponse
 from server.api.routers import ROUTERS
-from server.models.errors import ModelInputError
-from server.models.limits import MAX_BODY_BYTES
+from server.models.core.errors import ModelInputError
+from server.api.limits import MAX_BODY_BYTES
 
 _INDEX = re.compile(r"\[(\d+)\]")
 

@@ -4,8 +4,10 @@ from __future__ import annotations
 from fastapi import HTTPException
 
 from server.api.schemas import RobotIn
-from server.models.errors import ModelInputError
-from server.models.robot import Robot, UnknownRobotError, load_robot, robot_from_dict
+from server.models.core.errors import ModelInputError
+from server.models.presets import UnknownRobotError
+from server.models.robot import Robot, robot_from_dict
+from server.storage import load_robot
 
 
 def resolve_robot(ref: str | RobotIn, field: str = "robot") -> Robot:
@@ -14,7 +16,7 @@ def resolve_robot(ref: str | RobotIn, field: str = "robot") -> Robot:
         try:
             return load_robot(ref)
         except UnknownRobotError as exc:
-            raise HTTPException(status_code=404, detail=str(exc)) from exc
+            raise HTTPException(status_code=404, detail=f"{exc}; GET /v1/robots lists the presets") from exc
     try:
         return robot_from_dict(ref.model_dump(exclude_none=True))
     except ModelInputError as exc:

@@ -4,6 +4,9 @@ from __future__ import annotations
 import orjson
 from starlette.exceptions import HTTPException
 
+#: Size of one HTTP request body (bytes); a larger body is refused with a 413 before it is parsed.
+MAX_BODY_BYTES = 16_000_000
+
 
 class _BodyTooLarge(HTTPException):
     """Raised while a streamed body is read; FastAPI re-raises HTTPExceptions from body parsing."""

@@ -5,10 +5,10 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
-from server.models.limits import MAX_JOINTS
+from server.models.core.limits import MAX_JOINTS
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
-#: The orientation representations of server.models.spatial.REPRESENTATIONS (kept equal by a test).
+#: The orientation representations of server.models.core.spatial.REPRESENTATIONS (kept equal by a test).
 Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
 Vec3 = Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
 Matrix3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]

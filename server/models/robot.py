@@ -6,43 +6,27 @@ joint (q_i adds to θ_i) and σ_i = 1 for a prismatic one (q_i adds to r_i). Bod
 optional inertial parameters are the mass, the centre of mass in R_i and the inertia about the centre of
 mass in R_i axes. The robot adds a base transform (world → R_0) and a tool transform (R_n → R_{n+1}).
 
-Robots come from the presets of ``robots/`` (YAML, or a URDF with meshes), from a JSON object
-(:func:`robot_from_dict`), or from a URDF serial chain (:mod:`server.models.urdf`).
+This module is the description alone and its JSON form (:func:`robot_from_dict`, :meth:`Robot.to_dict`).
+Robots also come from the presets of ``robots/`` (:mod:`server.models.presets`) and from a URDF serial chain
+(:mod:`server.models.urdf`); both build on this module, which imports neither.
 """
 from __future__ import annotations
 
-import ast
 import math
-import operator
-import threading
-import uuid
-from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
-import yaml
 
-from server.models.errors import ModelInputError
-from server.models.limits import MAX_JOINTS, MAX_MAGNITUDE
-from server.models.spatial import placement_to_transform, transform_to_placement
-
-#: Directory of the presets (data only).
-PRESETS_DIR = Path(__file__).resolve().parents[2] / "robots"
+from server.models.core.errors import ModelInputError
+from server.models.core.limits import MAX_JOINTS, MAX_MAGNITUDE
+from server.models.core.spatial import placement_to_transform, transform_to_placement
 
 #: Defaults where a joint states no limit: (revolute, prismatic).
 DEFAULT_Q_RANGE = (math.pi, 1.0)          # |q| ≤ π rad or 1 m
 DEFAULT_QD_MAX = (2.0, 0.5)               # rad/s, m/s
 DEFAULT_QDD_MAX = (5.0, 1.0)              # rad/s², m/s²
-
-
-class UnknownRobotError(KeyError):
-    """No preset or saved robot has that id."""
-
-    def __str__(self) -> str:
-        return f"unknown robot {self.args[0]!r}; GET /v1/robots lists the presets"
 
 
 @dataclass(frozen=True, eq=False)
@@ -290,93 +274,3 @@ def robot_from_dict(d: Mapping[str, Any], *, id: str | None = None, source: str 
         source=source,
         description=str(d.get("description", "")),
     )
-
-
-# --- presets -----------------------------------------------------------------------------------
-
-_OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
-        ast.USub: operator.neg, ast.UAdd: operator.pos}
-
-
-def _preset_number(text: str) -> float:
-    """Evaluate a preset's arithmetic on numbers and ``pi`` (e.g. "-pi/2", "0.4318"), nothing else."""
-    def ev(node: ast.AST) -> float:
-        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
-            return float(node.value)
-        if isinstance(node, ast.Name) and node.id == "pi":
-            return math.pi
-        if isinstance(node, ast.BinOp) and type(node.op) in _OPS:
-            return _OPS[type(node.op)](ev(node.left), ev(node.right))
-        if isinstance(node, ast.UnaryOp) and type(node.op) in _OPS:
-            return _OPS[type(node.op)](ev(node.operand))
-        raise ValueError(f"not a preset number: {text!r}")
-    return ev(ast.parse(text, mode="eval").body)
-
-
-def _preset_values(value: Any) -> Any:
-    if isinstance(value, str):
-        return _preset_number(value)
-    if isinstance(value, list):
-        return [_preset_values(v) for v in value]
-    if isinstance(value, dict):
-        return {k: (v if k in ("name", "description") else _preset_values(v)) for k, v in value.items()}
-    return value
-
-
-def _preset_files() -> dict[str, Path]:
-    return {p.stem: p for p in sorted(PRESETS_DIR.glob("*.yaml"))}
-
-
-def _load_preset(preset_id: str) -> Robot:
-    data = yaml.safe_load(_preset_files()[preset_id].read_text())
-    if "urdf" in data:
-        from server.models.urdf import robot_from_urdf_file, resolve_package_path
-
-        robot = robot_from_urdf_file(resolve_package_path(data["urdf"]), tool_link=data.get("tool_link"))
-        return replace(robot, id=preset_id, source="urdf", name=data.get("name", robot.name),
-                       description=data.get("description", ""))
-    body = {k: v for k, v in data.items() if k not in ("name", "description", "joints")}
-    joints = [{k: (v if k == "name" else _preset_values(v)) for k, v in row.items()} for row in data["joints"]]
-    clean = {"name": data.get("name", preset_id), "joints": joints, **_preset_values(body),
-             "description": data.get("description", "")}
-    return robot_from_dict(clean, id=preset_id, source="preset")
-
-
-_CACHE: dict[str, Robot] = {}
-_SAVED: "OrderedDict[str, Robot]" = OrderedDict()
-_SAVED_LOCK = threading.Lock()
-#: Saved robots kept in memory (the oldest is forgotten beyond this).
-MAX_SAVED = 256
-
-
-def load_robot(robot_id: str) -> Robot:
-    """The preset or saved robot with that id; raises UnknownRobotError."""
-    with _SAVED_LOCK:
-        if robot_id in _SAVED:
-            return _SAVED[robot_id]
-    if robot_id not in _CACHE:
-        if robot_id not in _preset_files():
-            raise UnknownRobotError(robot_id)
-        _CACHE[robot_id] = _load_preset(robot_id)
-    return _CACHE[robot_id]
-
-
-def save_robot(robot: Robot) -> Robot:
-    """Keep a robot under a new id ("saved-…"), usable wherever a preset id is; returns it with its id.
-    Saved robots live in this process's memory, at most MAX_SAVED of them."""
-    saved = replace(robot, id=f"saved-{uuid.uuid4().hex[:10]}")
-    with _SAVED_LOCK:
-        _SAVED[saved.id] = saved
-        while len(_SAVED) > MAX_SAVED:
-            _SAVED.popitem(last=False)
-    return saved
-
-
-def list_presets() -> list[dict[str, Any]]:
-    """One summary per preset: {id, name, dof, joints: "RRPRRR", source}."""
-    out = []
-    for preset_id in _preset_files():
-        robot = load_robot(preset_id)
-        out.append({"id": preset_id, "name": robot.name, "dof": robot.dof, "joints": robot.structure,
-                    "source": robot.source, "description": robot.description})
-    return out

@@ -11,11 +11,12 @@ import time
 
 import numpy as np
 
-from server.models.differential import point_jacobian, pseudo_inverse, tool_pose_and_jacobian
-from server.models.geometric import forward, forward_batch, tool_transform
-from server.models.inverse_geometric import METHODS, pose_error, solve_ik
-from server.models.robot import load_robot
-from server.models.spatial import matrix_to
+from server.models.arm.differential import point_jacobian, pseudo_inverse
+from server.models.engine import tool_pose_and_jacobian
+from server.models.arm.geometric import forward, forward_batch, tool_transform
+from server.models.arm.inverse_geometric import METHODS, pose_error, solve_ik
+from server.models.presets import load_preset
+from server.models.core.spatial import matrix_to
 
 #: Presets whose solves reach every compiled path: a revolute-elbow wrist, a prismatic-arm wrist and a
 #: parallel-axes chain (closed forms), every numeric method.
@@ -26,7 +27,7 @@ def compile_kernels() -> float:
     """Call every kernel once (compiling it, or loading it from the cache); returns the seconds spent."""
     start = time.perf_counter()
     for robot_id in WARM_UP_ROBOTS:
-        robot = load_robot(robot_id)
+        robot = load_preset(robot_id)
         q = robot.q_home()
         target = tool_transform(robot, q)
         for method in METHODS:

@@ -6,8 +6,8 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.api.app import create_app
-from server.models.geometric import tool_transform
-from server.models.robot import load_robot
+from server.models.arm.geometric import tool_transform
+from server.models.presets import load_preset
 
 client = TestClient(create_app())
 
@@ -44,12 +44,12 @@ def test_jacobian_at_a_singularity_is_finite_and_flagged():
 def test_jacobian_projected_in_the_tool_frame():
     world = client.post("/v1/jacobian", json={"robot": "ur5", "q": [0.1] * 6}).json()["J"]
     tool = client.post("/v1/jacobian", json={"robot": "ur5", "q": [0.1] * 6, "frame": "tool"}).json()["J"]
-    R = tool_transform(load_robot("ur5"), [0.1] * 6)[:3, :3]
+    R = tool_transform(load_preset("ur5"), [0.1] * 6)[:3, :3]
     np.testing.assert_allclose(np.array(tool)[:3], R.T @ np.array(world)[:3], atol=1e-12)
 
 
 def test_ik_analytic_all_solutions_and_numeric():
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     q = [0.3, -0.8, 0.5, 0.4, 0.9, -0.2]
     T = tool_transform(robot, q).tolist()
     body = client.post("/v1/ik", json={"robot": "puma560", "target": {"T": T}}).json()
@@ -66,7 +66,7 @@ def test_ik_position_and_orientation_target():
     body = client.post("/v1/ik", json={"robot": "tx2_60", "target": {
         "position": [0.3, 0.1, 0.4], "orientation": {"representation": "rpy", "value": [math.pi, 0.0, 0.0]}}}).json()
     assert body["converged"]
-    T = tool_transform(load_robot("tx2_60"), body["q"])
+    T = tool_transform(load_preset("tx2_60"), body["q"])
     np.testing.assert_allclose(T[:3, 3], [0.3, 0.1, 0.4], atol=1e-9)
     np.testing.assert_allclose(T[:3, :3], np.diag([1.0, -1.0, -1.0]), atol=1e-9)    # rpy (π, 0, 0) = Rot(x, π)
 
@@ -160,8 +160,8 @@ def test_a_wrong_q_is_refused_in_the_same_words_by_every_endpoint():
 
 
 def test_jacobian_and_mdi_answers_come_from_the_model_functions():
-    from server.models import differential as d
-    robot, q = load_robot("panda"), [0.1, -0.3, 0.2, -1.5, 0.1, 1.2, 0.4]
+    from server.models.arm import differential as d
+    robot, q = load_preset("panda"), [0.1, -0.3, 0.2, -1.5, 0.1, 1.2, 0.4]
     body = client.post("/v1/jacobian", json={"robot": "panda", "q": q, "frame": 3, "task": "position"}).json()
     rep = d.jacobian_report(robot, q, "geometric", 3, "rpy", "position")
     np.testing.assert_allclose(body["J"], rep.J, atol=1e-12)

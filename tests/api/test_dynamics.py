@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from server.models.limits import MAX_SIMULATION_STEPS
-from server.models.robot import load_robot
+from server.models.core.limits import MAX_SIMULATION_STEPS
+from server.models.presets import load_preset
 
 IN_PLANE = [0.0, -9.81, 0.0]
 
@@ -79,7 +79,7 @@ def test_christoffel_is_bounded(client):
 
 
 def test_missing_inertia_is_422_naming_the_links(client):
-    robot = load_robot("planar_2r").to_dict()
+    robot = load_preset("planar_2r").to_dict()
     del robot["joints"][1]["inertia"]
     for path, body in [("inverse", {"q": [0, 0], "qd": [0, 0], "qdd": [0, 0]}),
                        ("forward", {"q": [0, 0], "qd": [0, 0], "tau": [0, 0]}),

@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from server.models.geometric import tool_transform
-from server.models.robot import load_robot
+from server.models.arm.geometric import tool_transform
+from server.models.presets import load_preset
 
 
 def test_health(client):
@@ -50,7 +50,7 @@ def test_fk_reports_a_singular_representation(client):
 
 
 def test_fk_batch_equals_single(client):
-    robot = load_robot("tx2_60")
+    robot = load_preset("tx2_60")
     Q = np.random.default_rng(0).uniform(robot.q_lower, robot.q_upper, size=(1000, 6))
     body = client.post("/v1/fk/batch", json={"robot": "tx2_60", "q": Q.tolist()}).json()
     assert len(body["T"]) == 1000
@@ -150,7 +150,7 @@ def test_representation_names_match_the_models():
     from typing import get_args
 
     from server.api.schemas import Representation
-    from server.models.spatial import REPRESENTATIONS
+    from server.models.core.spatial import REPRESENTATIONS
     assert set(get_args(Representation)) == set(REPRESENTATIONS)
 
 
@@ -171,11 +171,11 @@ def test_overflowing_robot_is_refused_not_answered_with_null(client):
 
 
 def test_fk_gives_T_0n_without_base_and_tool(client):
-    from server.models.geometric import tool_transform
-    from server.models.robot import load_robot
-    from server.models.spatial import inverse_transform
+    from server.models.arm.geometric import tool_transform
+    from server.models.presets import load_preset
+    from server.models.core.spatial import inverse_transform
 
-    robot = load_robot("prrrrp")                      # a tool offset: T_0n ≠ T
+    robot = load_preset("prrrrp")                      # a tool offset: T_0n ≠ T
     q = [0.2, 0.3, -0.4, 0.5, 0.1, 0.05]
     body = client.post("/v1/fk", json={"robot": "prrrrp", "q": q}).json()
     expected = inverse_transform(robot.base) @ tool_transform(robot, q) @ inverse_transform(robot.tool)

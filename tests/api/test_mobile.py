@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from server.models.limits import MAX_SIMULATION_STEPS
+from server.models.core.limits import MAX_SIMULATION_STEPS
 
 UNI = {"model": "unicycle", "params": {"r": 0.05, "l": 0.2}}
 CAR = {"model": "car", "params": {"L": 1.0, "phi_max": 0.5}}

@@ -6,9 +6,9 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.api.app import create_app
-from server.models import limits
-from server.models.geometric import forward
-from server.models.robot import load_robot
+from server.models.core import limits
+from server.models.arm.geometric import forward
+from server.models.presets import load_preset
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +31,7 @@ def test_fk_answers_the_course_fields(client):
     namespace: dict = {}
     exec(body["algorithm"], namespace)
     q = [0.1, 0.5, -0.3, 0.8, 0.2, 0.1]
-    T = forward(load_robot("prrrrp"), q).T
+    T = forward(load_preset("prrrrp"), q).T
     np.testing.assert_allclose(namespace["mgd"](q)[:3], T[:3, 3], atol=1e-12)
 
 

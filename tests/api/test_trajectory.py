@@ -8,7 +8,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.api.app import create_app
-from server.models.limits import MAX_SAMPLES, MAX_TRAJECTORY_VALUES
+from server.models.core.limits import MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 
 
 @pytest.fixture(scope="module")
@@ -56,9 +56,9 @@ def test_joint_unsynchronised(client):
 def test_joint_defaults_to_the_robot_limits(client):
     r = _joint(client, robot="planar_2r", q0=[0, 0], qf=[1, -1])
     assert r.status_code == 200, r.text
-    from server.models.robot import load_robot
+    from server.models.presets import load_preset
 
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     assert [a["tf_min"] for a in r.json()["axes"]] == pytest.approx(
         [robot.qd_max[j] / robot.qdd_max[j] + 1 / robot.qd_max[j] if 1 >= robot.qd_max[j] ** 2 / robot.qdd_max[j]
          else 2 * math.sqrt(1 / robot.qdd_max[j]) for j in range(2)])
@@ -99,10 +99,10 @@ def _cart(client, **body):
 
 
 def _fk(robot, q):
-    from server.models.geometric import tool_transform
-    from server.models.robot import load_robot
+    from server.models.arm.geometric import tool_transform
+    from server.models.presets import load_preset
 
-    return tool_transform(load_robot(robot), q)
+    return tool_transform(load_preset(robot), q)
 
 
 def test_cartesian_line_planar_2r(client):
@@ -125,7 +125,7 @@ def test_cartesian_line_planar_2r(client):
 
 
 def test_cartesian_orientation_reaches_goal_puma(client):
-    from server.models.spatial import rot_z
+    from server.models.core.spatial import rot_z
 
     qa, qb = [0.1, 0.3, -0.5, 0.2, 0.6, 0.1], [0.3, 0.2, -0.3, 0.3, 0.5, 0.4]
     Ta, Tb = _fk("puma560", qa), _fk("puma560", qb)

@@ -6,12 +6,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from server.models import differential as d
-from server.models.errors import ModelInputError
-from server.models.geometric import forward, tool_transform
-from server.models.pinocchio_model import build_model
-from server.models.robot import list_presets, load_robot
-from server.models.spatial import matrix_to
+from server.models.arm import differential as d
+from server.models.core.errors import ModelInputError
+from server.models.arm.geometric import forward, tool_transform
+from server.models.engine.pinocchio_model import build_model
+from server.models.presets import list_presets, load_preset
+from server.models.core.spatial import matrix_to
 
 PRESETS = [p["id"] for p in list_presets()]
 H = 1e-6
@@ -41,7 +41,7 @@ def _fd_jacobian(robot, q):
 
 @pytest.mark.parametrize("robot_id", PRESETS)
 def test_jacobian_matches_finite_differences(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     for seed in (1, 2):
         q = _random_q(robot, seed)
         fd = _fd_jacobian(robot, q)
@@ -51,7 +51,7 @@ def test_jacobian_matches_finite_differences(robot_id):
 
 @pytest.mark.parametrize("robot_id", PRESETS)
 def test_jacobian_matches_pinocchio_local_world_aligned(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     pr = build_model(robot)
     q = _random_q(robot, 5)
     pin.computeJointJacobians(pr.model, pr.data, q)
@@ -70,7 +70,7 @@ def test_jacobian_matches_pinocchio_local_world_aligned(robot_id):
 
 
 def test_point_jacobian_of_a_body_point():
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     q = _random_q(robot)
     point = np.array([0.05, -0.02, 0.1])
     J = d.point_jacobian(robot, q, 3, point)
@@ -89,7 +89,7 @@ def test_point_jacobian_of_a_body_point():
 @pytest.mark.parametrize("representation", ["bryant", "euler_zxz", "rpy", "quaternion", "axis_angle",
                                             "partial_cosines", "matrix"])
 def test_analytic_jacobian_is_the_derivative_of_the_representation(representation):
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     q = np.array([0.3, -0.6, 0.4, 0.5, 0.7, -0.4])
     Ja = d.analytic_jacobian(robot, q, representation)
     assert not Ja.singular
@@ -103,14 +103,14 @@ def test_analytic_jacobian_is_the_derivative_of_the_representation(representatio
 
 
 def test_representation_singularity_is_reported():
-    robot = load_robot("planar_2r")                        # tool z stays z_0: Euler θ = 0
+    robot = load_preset("planar_2r")                        # tool z stays z_0: Euler θ = 0
     Ja = d.analytic_jacobian(robot, [0.3, 0.4], "euler_zxz")
     assert Ja.singular and np.all(np.isfinite(Ja.J))
     assert not d.analytic_jacobian(robot, [0.3, 0.4], "quaternion").singular
 
 
 def test_planar_2r_manipulability_singularity_and_ellipsoid():
-    robot = load_robot("planar_2r")                        # l1 = 0.4, l2 = 0.3
+    robot = load_preset("planar_2r")                        # l1 = 0.4, l2 = 0.3
     rows = d.TASKS["planar"]
     J = d.geometric_jacobian(robot, [0.2, 0.7])[list(rows)]
     info = d.analyze(J)
@@ -134,17 +134,17 @@ def test_planar_2r_manipulability_singularity_and_ellipsoid():
 
 
 def test_default_tasks_of_the_presets():
-    assert d.default_task(load_robot("planar_2r")) == "planar"
-    assert d.default_task(load_robot("planar_3r")) == "planar_pose"
-    assert d.default_task(load_robot("scara")) == "position_yaw"
-    assert d.default_task(load_robot("rrp")) == "position"
-    assert d.default_task(load_robot("puma560")) == "full"
+    assert d.default_task(load_preset("planar_2r")) == "planar"
+    assert d.default_task(load_preset("planar_3r")) == "planar_pose"
+    assert d.default_task(load_preset("scara")) == "position_yaw"
+    assert d.default_task(load_preset("rrp")) == "position"
+    assert d.default_task(load_preset("puma560")) == "full"
 
 
 def test_statics_known_answer_and_virtual_work():
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     np.testing.assert_allclose(d.statics(robot, [0.0, 0.0], [0, 1, 0, 0, 0, 0]), [0.7, 0.3])
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     q, F, qdot = _random_q(robot), np.arange(1.0, 7.0), np.linspace(-1, 1, 6)
     tau = d.statics(robot, q, F)
     assert tau @ qdot == pytest.approx(F @ (d.geometric_jacobian(robot, q) @ qdot))
@@ -153,7 +153,7 @@ def test_statics_known_answer_and_virtual_work():
 
 
 def test_mdi_methods_solve_compatible_velocities():
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     q = np.array([0.3, -0.6, 0.4, 0.5, 0.7, -0.4])
     J = d.geometric_jacobian(robot, q)
     xdot = np.array([0.1, -0.05, 0.02, 0.1, 0.0, -0.2])
@@ -166,7 +166,7 @@ def test_mdi_methods_solve_compatible_velocities():
 
 
 def test_weighted_pseudo_inverse_minimises_the_weighted_norm():
-    robot = load_robot("planar_3r")
+    robot = load_preset("planar_3r")
     J = d.geometric_jacobian(robot, [0.3, 0.5, 0.2])[[0, 1]]
     xdot = np.array([0.1, 0.05])
     W = np.diag([1.0, 10.0, 100.0])
@@ -178,7 +178,7 @@ def test_weighted_pseudo_inverse_minimises_the_weighted_norm():
 
 
 def test_null_space_term_leaves_the_task_velocity_unchanged():
-    robot = load_robot("panda")
+    robot = load_preset("panda")
     q = _random_q(robot)
     J = d.geometric_jacobian(robot, q)
     xdot = np.array([0.1, 0.0, -0.1, 0.2, 0.1, 0.0])
@@ -191,11 +191,11 @@ def test_null_space_term_leaves_the_task_velocity_unchanged():
 
 
 def test_secondary_objectives_improve_their_criterion():
-    robot = load_robot("planar_3r")
+    robot = load_preset("planar_3r")
     q = np.array([0.3, 0.2, 0.1])
     g = d.manipulability_gradient(robot, q, "planar")
     assert d.manipulability(robot, q + 1e-3 * g, "planar") > d.manipulability(robot, q, "planar")
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     q = robot.q_upper * 0.9
     step = q + 0.01 * d.joint_limit_gradient(robot, q)
     centre = (robot.q_lower + robot.q_upper) / 2
@@ -203,7 +203,7 @@ def test_secondary_objectives_improve_their_criterion():
 
 
 def test_dls_stays_bounded_at_a_singularity_and_compatibility_is_tested():
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     J = d.geometric_jacobian(robot, [0.0, 0.0])[[0, 1]]          # arm stretched along x
     radial, tangential = np.array([0.1, 0.0]), np.array([0.0, 0.1])
     mu = 0.05
@@ -217,7 +217,7 @@ def test_dls_stays_bounded_at_a_singularity_and_compatibility_is_tested():
 
 
 def test_bad_inputs_raise_model_input_errors():
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     with pytest.raises(ModelInputError):
         d.geometric_jacobian(robot, [0.0])
     J = d.geometric_jacobian(robot, [0.1, 0.2])
@@ -239,14 +239,14 @@ def test_single_joint_robot_has_a_6_by_1_jacobian():
 
 
 def test_ragged_or_overflowing_mdi_inputs_name_their_field():
-    robot = load_robot("panda")
+    robot = load_preset("panda")
     q = _random_q(robot)
     for weights in ([[1.0, 2.0], [3.0]], [[1.0] * 7] * 6, "heavy"):
         with pytest.raises(ModelInputError) as err:
             d.solve_mdi(robot, q, [1, 0, 0, 0, 0, 0], "weighted", weights=weights)
         assert err.value.field == "weights"
     with pytest.raises(ModelInputError) as err:
-        d.solve_mdi(load_robot("puma560"), [0.1] * 6, [1e308] * 6)
+        d.solve_mdi(load_preset("puma560"), [0.1] * 6, [1e308] * 6)
     assert err.value.field == "xdot"
     with pytest.raises(ModelInputError) as err:
         d.solve_mdi(robot, q, [1e-3] * 6, qdot0=[1e308] * 7)
@@ -254,7 +254,7 @@ def test_ragged_or_overflowing_mdi_inputs_name_their_field():
 
 
 def test_solve_mdi_takes_the_task_from_the_size_of_xdot():
-    robot = load_robot("planar_3r")
+    robot = load_preset("planar_3r")
     q = np.array([0.3, 0.5, 0.2])
     J = d.tool_jacobian(robot, forward(robot, q))
     for xdot, rows in (([0.1, -0.2], [0, 1]), ([0.1, -0.2, 0.0], [0, 1, 2])):
@@ -268,7 +268,7 @@ def test_solve_mdi_takes_the_task_from_the_size_of_xdot():
 
 
 def test_jacobian_report_rows_frame_and_ellipsoids():
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     q = _random_q(robot)
     J = d.geometric_jacobian(robot, q)
     R = tool_transform(robot, q)[:3, :3]
@@ -280,7 +280,7 @@ def test_jacobian_report_rows_frame_and_ellipsoids():
     np.testing.assert_allclose(rep.force.radii, 1 / rep.velocity.radii, rtol=1e-9)
     np.testing.assert_allclose(rep.velocity.center, tool_transform(robot, q)[:3, 3])
     assert d.jacobian_report(robot, np.zeros(6)).singular                     # wrist singular at q = 0
-    analytic = d.jacobian_report(load_robot("planar_2r"), [0.3, 0.2], "analytic", representation="euler_zxz")
+    analytic = d.jacobian_report(load_preset("planar_2r"), [0.3, 0.2], "analytic", representation="euler_zxz")
     assert analytic.singular and analytic.J.shape == (6, 2) and analytic.note
     with pytest.raises(ModelInputError) as err:
         d.jacobian_report(robot, q, "hessian")

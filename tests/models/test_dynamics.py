@@ -29,14 +29,15 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from server.models import dynamics as D
-from server.models.errors import ModelInputError
-from server.models.pinocchio_model import build_model
-from server.models.robot import list_presets, load_robot, robot_from_dict
+from server.models.arm import dynamics as D
+from server.models.core.errors import ModelInputError
+from server.models.engine.pinocchio_model import build_model
+from server.models.presets import list_presets, load_preset
+from server.models.robot import robot_from_dict
 
 G = 9.81
 IN_PLANE = (0.0, -G, 0.0)
-PRESETS_WITH_INERTIA = [p["id"] for p in list_presets() if not load_robot(p["id"]).missing_inertia]
+PRESETS_WITH_INERTIA = [p["id"] for p in list_presets() if not load_preset(p["id"]).missing_inertia]
 
 
 def random_state(robot, seed=0):
@@ -69,7 +70,7 @@ def planar_2r_by_hand(q, qd):
                                         ((2.0, 1.1), (-0.3, 2.5), (-1.0, 0.0)),
                                         ((0.0, 0.0), (0.0, 0.0), (0.0, 0.0))])
 def test_planar_2r_closed_form(q, qd, qdd):
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     A, C, g, c = planar_2r_by_hand(q, qd)
     terms = D.dynamic_terms(robot, q, qd, qdd, gravity=IN_PLANE)
     np.testing.assert_allclose(terms.A, A, atol=1e-12)
@@ -85,7 +86,7 @@ def test_planar_2r_closed_form(q, qd, qdd):
 
 def test_planar_2r_static_arm_holds_its_weight():
     """Arm horizontal (q = 0) in a vertical plane: τ_1 = g (m_1 l_c1 + m_2 (l_1 + l_c2)), τ_2 = g m_2 l_c2."""
-    tau = D.inverse_dynamics(load_robot("planar_2r"), [0, 0], [0, 0], [0, 0], gravity=IN_PLANE)
+    tau = D.inverse_dynamics(load_preset("planar_2r"), [0, 0], [0, 0], [0, 0], gravity=IN_PLANE)
     np.testing.assert_allclose(tau, [G * (2.0 * 0.2 + 1.5 * 0.55), G * 1.5 * 0.15], atol=1e-12)
 
 
@@ -93,7 +94,7 @@ def test_planar_2r_static_arm_holds_its_weight():
 
 @pytest.mark.parametrize("q", [(0.0, 0.0, 0.0), (0.5, 0.1, 0.3), (0.2, 0.6, 0.05)])
 def test_ppp_diagonal_inertia_and_constant_gravity(q):
-    robot = load_robot("ppp")
+    robot = load_preset("ppp")
     m1, m2, m3 = (j.mass for j in robot.joints)
     terms = D.dynamic_terms(robot, q, [0.3, -0.2, 0.1], [0.0, 0.0, 0.0])
     np.testing.assert_allclose(terms.A, np.diag([m1 + m2 + m3, m2 + m3, m3]), atol=1e-12)
@@ -108,7 +109,7 @@ def test_ppp_diagonal_inertia_and_constant_gravity(q):
 
 @pytest.mark.parametrize("robot_id", PRESETS_WITH_INERTIA)
 def test_course_sum_equals_pinocchio_crba(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     for seed in range(3):
         q, _, _ = random_state(robot, seed)
         A = D.inertia_matrix_lesson(robot, q)
@@ -120,7 +121,7 @@ def test_course_sum_equals_pinocchio_crba(robot_id):
 
 @pytest.mark.parametrize("robot_id", PRESETS_WITH_INERTIA)
 def test_inertia_matrix_symmetric_positive_definite(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     q, _, _ = random_state(robot, 1)
     A = D.inertia_matrix(robot, q)
     assert np.array_equal(A, A.T)
@@ -130,7 +131,7 @@ def test_inertia_matrix_symmetric_positive_definite(robot_id):
 
 @pytest.mark.parametrize("robot_id", PRESETS_WITH_INERTIA)
 def test_inertia_derivatives_match_finite_differences(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     q, _, _ = random_state(robot, 2)
     dA = D.inertia_derivatives(robot, q)
     eps = 1e-6
@@ -143,7 +144,7 @@ def test_inertia_derivatives_match_finite_differences(robot_id):
 
 @pytest.mark.parametrize("robot_id", PRESETS_WITH_INERTIA)
 def test_adot_minus_2c_is_skew_symmetric(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     q, qd, _ = random_state(robot, 3)
     eps = 1e-6
     A_dot = (D.inertia_matrix(robot, q + eps * qd) - D.inertia_matrix(robot, q - eps * qd)) / (2 * eps)
@@ -154,7 +155,7 @@ def test_adot_minus_2c_is_skew_symmetric(robot_id):
 
 @pytest.mark.parametrize("robot_id", PRESETS_WITH_INERTIA)
 def test_christoffel_symmetry_and_rnea(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     q, qd, qdd = random_state(robot, 4)
     c = D.christoffel(robot, q)
     np.testing.assert_allclose(c, np.transpose(c, (1, 0, 2)), atol=1e-12)
@@ -168,7 +169,7 @@ def test_christoffel_symmetry_and_rnea(robot_id):
 
 @pytest.mark.parametrize("robot_id", PRESETS_WITH_INERTIA)
 def test_gravity_is_gradient_of_potential(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     q, _, _ = random_state(robot, 5)
     gravity = (1.0, -2.0, -9.81)
     eps = 1e-6
@@ -181,7 +182,7 @@ def test_gravity_is_gradient_of_potential(robot_id):
 
 @pytest.mark.parametrize("robot_id", PRESETS_WITH_INERTIA)
 def test_energy_matches_the_lesson(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     q, qd, _ = random_state(robot, 6)
     K, V = D.energy(robot, q, qd)
     assert K == pytest.approx(0.5 * qd @ D.inertia_matrix_lesson(robot, q) @ qd, rel=1e-12)
@@ -189,7 +190,7 @@ def test_energy_matches_the_lesson(robot_id):
 
 
 def friction_robot():
-    d = load_robot("rrp").to_dict()
+    d = load_preset("rrp").to_dict()
     for row, (fv, fs) in zip(d["joints"], [(0.5, 0.2), (0.3, 0.1), (2.0, 1.5)]):
         row["fv"], row["fs"] = fv, fs
     return robot_from_dict(d)
@@ -197,7 +198,7 @@ def friction_robot():
 
 @pytest.mark.parametrize("robot_id", PRESETS_WITH_INERTIA + ["friction"])
 def test_forward_after_inverse_is_identity(robot_id):
-    robot = friction_robot() if robot_id == "friction" else load_robot(robot_id)
+    robot = friction_robot() if robot_id == "friction" else load_preset(robot_id)
     q, qd, qdd = random_state(robot, 7)
     wrench = [3.0, -1.0, 2.0, 0.2, 0.1, -0.3]
     tau = D.inverse_dynamics(robot, q, qd, qdd, wrench=wrench)
@@ -218,7 +219,7 @@ def test_friction_opposes_motion():
 @pytest.mark.parametrize("robot_id", ["planar_2r", "rrp", "puma560", "panda"])
 def test_static_wrench_is_transposed_jacobian(robot_id):
     """At rest without gravity, τ = Jᵀ F with F = −F_e the wrench the tool exerts (pinocchio's Jacobian)."""
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     q, _, _ = random_state(robot, 8)
     F_e = np.array([4.0, -2.0, 1.0, 0.3, -0.5, 0.2])
     zero = np.zeros(robot.dof)
@@ -229,7 +230,7 @@ def test_static_wrench_is_transposed_jacobian(robot_id):
 
 
 def test_missing_inertia_is_refused_naming_the_links():
-    d = load_robot("planar_2r").to_dict()
+    d = load_preset("planar_2r").to_dict()
     del d["joints"][1]["mass"]
     robot = robot_from_dict(d)
     with pytest.raises(ModelInputError) as err:
@@ -248,7 +249,7 @@ def test_christoffel_is_bounded():
 
 def test_constant_force_on_a_prismatic_axis():
     """PPP without gravity, F_3 = 1 N on the x carriage (A_33 = m_3): q_3 = q_3(0) + ½ (F_3/m_3) t² (RK4 exact)."""
-    robot = load_robot("ppp")
+    robot = load_preset("ppp")
     sim = D.simulate(robot, [0.1, 0.2, 0.0], [0, 0, 0], 1.0, 0.01, D.Control("constant", tau=[0, 0, 1.0]),
                      gravity=(0, 0, 0))
     np.testing.assert_allclose(sim.q[:, 2], 0.5 * (1.0 / 2.0) * sim.t**2, atol=1e-12)
@@ -261,7 +262,7 @@ def test_constant_force_on_a_prismatic_axis():
 def test_free_motion_conserves_energy(robot_id, gravity, duration):
     """Zero torque, no friction: E = K + V stays within 1e-6 of the peak kinetic energy (at least 1 J)
     (RK4, 1 ms) while the robot falls."""
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     q0 = robot.q_home() + 0.3
     sim = D.simulate(robot, q0, np.full(robot.dof, 0.5), duration, 1e-3, D.Control("zero"), gravity=gravity,
                      friction=False)
@@ -274,7 +275,7 @@ def test_free_motion_conserves_energy(robot_id, gravity, duration):
 
 def test_simulation_energy_is_kinetic_plus_potential():
     """Each sample: energy = kinetic + potential, and (K, V) are those of D.energy at (q, q̇)."""
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     sim = D.simulate(robot, robot.q_home() + 0.3, np.full(robot.dof, 0.5), 0.2, 1e-3, D.Control("zero"))
     assert sim.potential.shape == sim.energy.shape == sim.kinetic.shape == sim.t.shape
     np.testing.assert_allclose(sim.energy, sim.kinetic + sim.potential, rtol=0, atol=1e-12)
@@ -287,7 +288,7 @@ def test_simulation_energy_is_kinetic_plus_potential():
 def test_semi_implicit_is_first_order():
     """Semi-implicit Euler is first order here (A depends on q: not symplectic in (q, q̇)): halving dt about
     halves its energy error; RK4 at the coarser step is orders of magnitude better."""
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
 
     def drift(dt, integrator):
         sim = D.simulate(robot, [0.5, 0.0], [0, 0], 2.0, dt, gravity=IN_PLANE, integrator=integrator)
@@ -299,7 +300,7 @@ def test_semi_implicit_is_first_order():
 
 
 def test_friction_dissipates_energy():
-    d = load_robot("rrp").to_dict()
+    d = load_preset("rrp").to_dict()
     for row in d["joints"]:
         row["fv"] = 0.4
     viscous = robot_from_dict(d)
@@ -313,7 +314,7 @@ def test_friction_dissipates_energy():
 
 
 def test_gravity_compensation_holds_still():
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     q0 = np.array([0.2, -0.5, 0.3, 0.1, 0.4, -0.2])
     sim = D.simulate(robot, q0, np.zeros(6), 1.0, 1e-3, D.Control("gravity"))
     np.testing.assert_allclose(sim.q, np.tile(q0, (len(sim.t), 1)), atol=1e-9)
@@ -323,7 +324,7 @@ def test_gravity_compensation_holds_still():
 
 @pytest.mark.parametrize("robot_id", ["planar_2r", "puma560", "rrp"])
 def test_computed_torque_tracks_its_reference(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     q0 = robot.q_home()
     goal = np.clip(q0 + 0.4, robot.q_lower, robot.q_upper) if robot_id != "rrp" else np.array([0.5, -0.4, -0.1])
     sim = D.simulate(robot, q0, np.zeros(robot.dof), 3.0, 1e-3, D.Control("computed_torque", q_ref=goal))
@@ -334,7 +335,7 @@ def test_computed_torque_tracks_its_reference(robot_id):
 
 
 def test_pd_with_gravity_compensation_reaches_set_point():
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     goal = np.array([0.8, -0.5])
     sim = D.simulate(robot, [0, 0], [0, 0], 3.0, 1e-3, D.Control("pd", q_ref=goal, gravity_compensation=True),
                      gravity=IN_PLANE)
@@ -344,7 +345,7 @@ def test_pd_with_gravity_compensation_reaches_set_point():
 
 
 def test_divergence_is_reported_with_finite_samples():
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     sim = D.simulate(robot, np.zeros(6), np.zeros(6), 1.0, 1e-2,
                      D.Control("pd", q_ref=np.full(6, 0.5), kp=1e7, kd=0.0))
     assert sim.diverged and "diverged" in sim.reason
@@ -354,8 +355,8 @@ def test_divergence_is_reported_with_finite_samples():
 
 def test_simulation_is_bounded():
     with pytest.raises(ModelInputError) as err:
-        D.simulate(load_robot("planar_2r"), [0, 0], [0, 0], 1000.0, 1e-4)
+        D.simulate(load_preset("planar_2r"), [0, 0], [0, 0], 1000.0, 1e-4)
     assert err.value.field == "dt"
     with pytest.raises(ModelInputError) as err:
-        D.simulate(load_robot("planar_2r"), [0, 0], [0, 0], 1.0, 1e-3, D.Control("pd"))
+        D.simulate(load_preset("planar_2r"), [0, 0], [0, 0], 1.0, 1e-3, D.Control("pd"))
     assert err.value.field == "control.q_ref"

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from server.models import equations as eq
+from server.models.engine import equations as eq
 
 rng = np.random.default_rng(7)
 CASES = [tuple(rng.uniform(-3, 3, 2)) for _ in range(25)]

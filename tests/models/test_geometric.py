@@ -5,11 +5,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from server.models import geometric
-from server.models.errors import ModelInputError
-from server.models.pinocchio_model import build_model
-from server.models.robot import list_presets, load_robot
-from server.models.spatial import homogeneous, rot_x, rot_z
+from server.models.arm import geometric
+from server.models.core.errors import ModelInputError
+from server.models.engine.pinocchio_model import build_model
+from server.models.presets import list_presets, load_preset
+from server.models.core.spatial import homogeneous, rot_x, rot_z
 
 PRESETS = [p["id"] for p in list_presets()]
 
@@ -30,7 +30,7 @@ def test_dhm_transform_is_the_product_of_the_four_elementary_moves():
 
 
 def test_planar_2r_by_hand():
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     for q1, q2 in random_q(robot, 20):
         x = 0.4 * math.cos(q1) + 0.3 * math.cos(q1 + q2)
         y = 0.4 * math.sin(q1) + 0.3 * math.sin(q1 + q2)
@@ -40,7 +40,7 @@ def test_planar_2r_by_hand():
 
 def test_prrrrp_matches_the_course_algorithm():
     """The MGD algorithm of ch. 3 (with its y typo corrected: y = s2·(D7 + s34·r7))."""
-    robot = load_robot("prrrrp")
+    robot = load_preset("prrrrp")
     a2, a3, r7 = 0.3, 0.25, 0.1
     for q in random_q(robot, 30):
         c = {i + 1: math.cos(v) for i, v in enumerate(q)}
@@ -60,7 +60,7 @@ def test_prrrrp_matches_the_course_algorithm():
 
 @pytest.mark.parametrize("preset", PRESETS)
 def test_every_preset_against_pinocchio(preset):
-    robot = load_robot(preset)
+    robot = load_preset(preset)
     model = build_model(robot)
     for q in random_q(robot, 25):
         pin.forwardKinematics(model.model, model.data, q)
@@ -73,7 +73,7 @@ def test_every_preset_against_pinocchio(preset):
 
 @pytest.mark.parametrize("preset", PRESETS)
 def test_frames_chain_and_batch_equals_one_by_one(preset):
-    robot = load_robot(preset)
+    robot = load_preset(preset)
     Q = random_q(robot, 64, seed=5)
     batch = geometric.forward_batch(robot, Q)
     for q, T in zip(Q, batch):
@@ -81,14 +81,14 @@ def test_frames_chain_and_batch_equals_one_by_one(preset):
 
 
 def test_operational_coordinates():
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     T = geometric.tool_transform(robot, [0.5, 0.25])
     position, orientation = geometric.operational_coordinates(T, "rpy")
     assert np.allclose(position, T[:3, 3]) and np.allclose(orientation.value, [0, 0, 0.75])
 
 
 def test_bad_configurations():
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     with pytest.raises(ModelInputError, match="2 joints"):
         geometric.forward(robot, [0.0])
     with pytest.raises(ModelInputError, match="finite"):
@@ -100,7 +100,7 @@ def test_bad_configurations():
 
 
 def test_ragged_and_huge_configurations_are_refused():
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     with pytest.raises(ModelInputError) as err:
         geometric.forward_batch(robot, [[0.0, 0.0], [0.0]])
     assert err.value.field == "q[1]"

@@ -7,12 +7,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from server.models import inverse_closed_form as closed
-from server.models.geometric import tool_transform
-from server.models.inverse_geometric import pose_error, solve_ik
-from server.models.differential import TASKS
-from server.models.limits import MAX_ITERATIONS
-from server.models.robot import load_robot, robot_from_dict
+from server.models.arm import inverse_closed_form as closed
+from server.models.arm.geometric import tool_transform
+from server.models.arm.inverse_geometric import pose_error, solve_ik
+from server.models.arm.differential import TASKS
+from server.models.core.limits import MAX_ITERATIONS
+from server.models.presets import load_preset
+from server.models.robot import robot_from_dict
 
 ANALYTIC = {"planar_2r": 2, "planar_3r": 2, "rrp": 2, "scara": 2, "rrprrr": 4, "puma560": 8, "tx2_60": 8}
 
@@ -33,7 +34,7 @@ def _task_miss(robot, q, T, rows) -> float:
 
 
 def test_pose_error_known_values():
-    from server.models.spatial import homogeneous, rot_x, rot_z
+    from server.models.core.spatial import homogeneous, rot_x, rot_z
 
     T_d = homogeneous(rot_z(0.3), [1.0, 2.0, 3.0])
     np.testing.assert_allclose(pose_error(np.eye(4), T_d), [1, 2, 3, 0, 0, 0.3], atol=1e-15)
@@ -51,7 +52,7 @@ def _same_q(robot, a, b, tol=1e-6):
 
 @pytest.mark.parametrize("robot_id,max_solutions", ANALYTIC.items())
 def test_every_analytic_solution_reproduces_its_target(robot_id, max_solutions):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     assert closed.recognise(robot) is not None
     for q, T in _targets(robot, 15):
         res = solve_ik(robot, T, "analytic")
@@ -67,7 +68,7 @@ def test_every_analytic_solution_reproduces_its_target(robot_id, max_solutions):
 
 def test_puma_and_tx2_have_eight_solutions_before_joint_limits():
     for robot_id in ("puma560", "tx2_60"):
-        robot = load_robot(robot_id)
+        robot = load_preset(robot_id)
         form = closed.recognise(robot)
         for _, T in _targets(robot, 10):
             raw = closed.candidates(robot, form, T, robot.q_home())
@@ -79,7 +80,7 @@ def test_puma_and_tx2_have_eight_solutions_before_joint_limits():
 
 @pytest.mark.parametrize("robot_id", ["puma560", "rrprrr", "scara"])
 def test_analytic_set_matches_a_many_seed_numeric_search(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     q_true, T = next(_targets(robot, 1, seed=4))
     analytic = solve_ik(robot, T, "analytic").solutions
     rng = np.random.default_rng(0)
@@ -94,7 +95,7 @@ def test_analytic_set_matches_a_many_seed_numeric_search(robot_id):
 
 
 def test_a_users_own_table_of_the_same_structure_is_solved():
-    puma = load_robot("puma560").to_dict()
+    puma = load_preset("puma560").to_dict()
     mine = dict(puma, name="my 6R")
     joints = [dict(j) for j in puma["joints"]]
     joints[2]["a"] = 0.55            # other link lengths and offsets, same structure
@@ -116,7 +117,7 @@ def test_a_users_own_table_of_the_same_structure_is_solved():
 
 
 def test_analytic_at_a_wrist_singularity():
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     q = np.array([0.2, -0.5, 0.3, 0.4, 0.0, 0.1])           # q5 = 0: z4 and z6 aligned
     T = tool_transform(robot, q)
     res = solve_ik(robot, T, "analytic", q0=q)
@@ -124,7 +125,7 @@ def test_analytic_at_a_wrist_singularity():
 
 
 def test_analytic_out_of_reach_is_a_stated_answer():
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     T = np.eye(4)
     T[:3, 3] = [3.0, 0.0, 0.0]
     res = solve_ik(robot, T, "analytic")
@@ -133,7 +134,7 @@ def test_analytic_out_of_reach_is_a_stated_answer():
 
 
 def test_solutions_beyond_the_joint_limits_are_counted_and_said():
-    puma = load_robot("puma560")
+    puma = load_preset("puma560")
     q = np.array([1.2, -0.5, 0.3, 0.4, 0.6, 0.1])
     T = tool_transform(puma, q)
     description = puma.to_dict()
@@ -148,7 +149,7 @@ def test_solutions_beyond_the_joint_limits_are_counted_and_said():
 
 
 def test_analytic_solutions_do_not_depend_on_a_q0_outside_the_limits():
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     T = tool_transform(robot, np.array([0.3, -0.6, 0.4, 0.2, 0.5, -0.1]))
     inside = solve_ik(robot, T, "analytic")
     outside = solve_ik(robot, T, "analytic", q0=np.array([10.0, 0, 0, 0, 0, 0]))
@@ -157,7 +158,7 @@ def test_analytic_solutions_do_not_depend_on_a_q0_outside_the_limits():
 
 def test_a_q0_within_wide_limits_is_kept_as_it_is():
     # UR5 joints range over ±2π: a q0 that already reaches the target comes back unchanged, not 2π away
-    robot = load_robot("ur5")
+    robot = load_preset("ur5")
     q0 = np.array([0.3, -1.0, 1.0, 0.2, 0.5, 0.1])
     res = solve_ik(robot, tool_transform(robot, q0), "dls", q0=q0)
     assert res.converged and res.iterations == 0
@@ -167,7 +168,7 @@ def test_a_q0_within_wide_limits_is_kept_as_it_is():
 @pytest.mark.parametrize("method", ["newton", "pinv", "dls"])
 @pytest.mark.parametrize("robot_id", ["puma560", "ur5", "panda", "prrrrp"])
 def test_numeric_ik_converges_on_reachable_targets_within_limits(robot_id, method):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     for _, T in _targets(robot, 4, seed=21):
         res = solve_ik(robot, T, method, q0=robot.q_home())
         assert res.converged, res.reason
@@ -178,14 +179,14 @@ def test_numeric_ik_converges_on_reachable_targets_within_limits(robot_id, metho
 
 
 def test_gradient_method_converges_on_a_planar_arm():
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     q = np.array([0.4, 1.2])
     res = solve_ik(robot, tool_transform(robot, q), "gradient", q0=[0.0, 0.5], tolerance=1e-7)
     assert res.converged and res.history[0] > res.history[-1]
 
 
 def test_numeric_out_of_reach_is_bounded_and_reported():
-    robot = load_robot("ur5")
+    robot = load_preset("ur5")
     T = np.eye(4)
     T[:3, 3] = [4.0, 0.0, 0.0]
     res = solve_ik(robot, T, "dls", max_iterations=50, restarts=5)
@@ -195,7 +196,7 @@ def test_numeric_out_of_reach_is_bounded_and_reported():
 
 
 def test_warm_started_solve_follows_a_small_target_motion():
-    robot = load_robot("panda")
+    robot = load_preset("panda")
     q = robot.q_home() + 0.2
     T = tool_transform(robot, q)
     T[:3, 3] += [0.01, -0.005, 0.0]
@@ -204,15 +205,15 @@ def test_warm_started_solve_follows_a_small_target_motion():
 
 
 def test_default_method_is_analytic_where_it_exists():
-    assert solve_ik(load_robot("puma560"), tool_transform(load_robot("puma560"), np.zeros(6))).method == "analytic"
-    assert solve_ik(load_robot("ur5"), tool_transform(load_robot("ur5"), np.full(6, 0.3))).method == "dls"
+    assert solve_ik(load_preset("puma560"), tool_transform(load_preset("puma560"), np.zeros(6))).method == "analytic"
+    assert solve_ik(load_preset("ur5"), tool_transform(load_preset("ur5"), np.full(6, 0.3))).method == "dls"
 
 
 @pytest.mark.parametrize("method", ["analytic", "newton", "gradient", "pinv", "dls"])
 def test_absurd_targets_are_refused_and_far_ones_answer_finite_numbers(method):
-    from server.models.errors import ModelInputError
-    from server.models.inverse_geometric import MAX_TARGET_DISTANCE, target_from_matrix, target_from_pose
-    robot = load_robot("puma560")
+    from server.models.core.errors import ModelInputError
+    from server.models.arm.inverse_geometric import MAX_TARGET_DISTANCE, target_from_matrix, target_from_pose
+    robot = load_preset("puma560")
     T = np.eye(4)
     T[0, 3] = 1e300
     with pytest.raises(ModelInputError) as err:
@@ -231,15 +232,15 @@ def test_absurd_targets_are_refused_and_far_ones_answer_finite_numbers(method):
 
 
 def test_target_from_pose_names_the_orientation_fields():
-    from server.models.errors import ModelInputError
-    from server.models.inverse_geometric import target_from_pose
+    from server.models.core.errors import ModelInputError
+    from server.models.arm.inverse_geometric import target_from_pose
     for representation, value, field in (("rpy", [1.0, 2.0], "target.orientation.value"),
                                          ("axis_angle", [0, 0, 0, 1.0], "target.orientation.value"),
                                          ("spin", [1.0], "target.orientation.representation")):
         with pytest.raises(ModelInputError) as err:
             target_from_pose([0.3, 0.0, 0.2], representation, value)
         assert err.value.field == field
-    robot = load_robot("tx2_60")
+    robot = load_preset("tx2_60")
     target = target_from_pose([0.3, 0.1, 0.4], "rpy", [math.pi, 0.0, 0.0])
     np.testing.assert_allclose(target.T[:3, 2], [0, 0, -1], atol=1e-15)
     res = solve_ik(robot, target)
@@ -252,9 +253,9 @@ def test_target_from_pose_names_the_orientation_fields():
     ({"restarts": 1.5}, "restarts"), ({"restarts": None}, "restarts"), ({"max_iterations": "3", "method": "dls"}, "max_iterations"),
 ])
 def test_direct_calls_with_wrong_types_name_their_field(kwargs, field):
-    from server.models.errors import ModelInputError
+    from server.models.core.errors import ModelInputError
 
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     with pytest.raises(ModelInputError) as err:
         solve_ik(robot, tool_transform(robot, robot.q_home()), **kwargs)
     assert err.value.field == field

@@ -6,11 +6,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from server.models import kernels
-from server.models.geometric import forward, forward_batch, tool_transform
-from server.models.pinocchio_model import build_model
-from server.models.robot import list_presets, load_robot
-from server.models.spatial import axis_angle_to_matrix
+from server.models.engine import kernels
+from server.models.arm.geometric import forward, forward_batch, tool_transform
+from server.models.engine.pinocchio_model import build_model
+from server.models.presets import list_presets, load_preset
+from server.models.core.spatial import axis_angle_to_matrix
 
 PRESETS = [p["id"] for p in list_presets()]
 
@@ -22,7 +22,7 @@ def _configurations(robot, count=5, seed=7):
 
 @pytest.mark.parametrize("preset", PRESETS)
 def test_tool_pose_and_jacobian_equal_pinocchio(preset):
-    robot = load_robot(preset)
+    robot = load_preset(preset)
     ch = kernels.chain(robot)
     pr = build_model(robot)
     T, J = np.empty((3, 4)), np.empty((6, robot.dof))
@@ -34,7 +34,7 @@ def test_tool_pose_and_jacobian_equal_pinocchio(preset):
 
 
 def test_jacobian_columns_are_finite_differences_of_the_pose():
-    robot = load_robot("prrrrp")                          # revolute and prismatic columns
+    robot = load_preset("prrrrp")                          # revolute and prismatic columns
     ch = kernels.chain(robot)
     q = _configurations(robot, 1)[0]
     T, J = np.empty((3, 4)), np.empty((6, robot.dof))
@@ -51,7 +51,7 @@ def test_jacobian_columns_are_finite_differences_of_the_pose():
 
 
 def test_batch_poses_equal_pinocchio_pose_by_pose():
-    robot = load_robot("prrrrp")                            # prismatic and revolute joints, a tool offset
+    robot = load_preset("prrrrp")                            # prismatic and revolute joints, a tool offset
     Q = np.array(_configurations(robot, 50))
     batch = forward_batch(robot, Q)
     assert batch.shape == (50, 4, 4)
@@ -86,21 +86,20 @@ def test_project_limits_wraps_full_turn_joints_and_clips_the_others():
 
 
 def test_dls_attempt_converges_and_reports_its_history():
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     ch = kernels.chain(robot)
     q_goal = np.array([0.3, -0.6, 0.4, 0.2, 0.5, -0.1])
     T_d = forward(robot, q_goal).T
     history = np.empty(100)
-    q, err, steps, status = kernels.iterate(ch.C, ch.base, ch.tool, ch.lo, ch.hi, ch.wraps, T_d, np.arange(6),
-                                            kernels.METHOD_CODES["dls"], q_goal + 0.2, 1e-10, 100, 0.05, 1e-12,
-                                            1.0, 1e-8, history)
+    settings = kernels.Iteration(kernels.DLS, 1e-10, 100, 0.05, 1e-12, 1.0, 1e-8)
+    q, err, steps, status = kernels.iterate(ch, T_d, np.arange(6), q_goal + 0.2, settings, history)
     assert status == kernels.CONVERGED and err <= 1e-10 and 1 <= steps < 20
     np.testing.assert_allclose(forward(robot, q).T, T_d, atol=1e-9)
     assert history[0] > history[steps - 1] > 0                # ‖e‖ before each step, decreasing overall
 
 
 def test_the_compiled_dls_step_is_the_damped_inverse_of_the_mdi():
-    from server.models.differential import damped_inverse
+    from server.models.arm.differential import damped_inverse
 
     rng = np.random.default_rng(4)
     for shape in ((6, 6), (3, 6), (6, 3)):

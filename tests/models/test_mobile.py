@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from server.models.errors import ModelInputError
-from server.models.limits import MAX_SIMULATION_STEPS
-from server.models.mobile import (Car, Unicycle, H_inverse, H_matrix, controllability, kinematics, make_controller,
+from server.models.core.errors import ModelInputError
+from server.models.core.limits import MAX_SIMULATION_STEPS
+from server.models.mobile import (Car, H_inverse, H_matrix, Unicycle, controllability, kinematics, make_controller,
                                   make_path, make_vehicle, point_position, simulate, simulate_spec,
                                   steerable_wheel_commands)
 

@@ -4,9 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from server.models.errors import ModelInputError
-from server.models.geometric import tool_transform
-from server.models.robot import UnknownRobotError, list_presets, load_robot, robot_from_dict
+from server.models.core.errors import ModelInputError
+from server.models.arm.geometric import tool_transform
+from server.models.presets import UnknownRobotError, list_presets, load_preset
+from server.models.robot import robot_from_dict
 
 EXPECTED = {"rrp": "RRP", "prrrrp": "PRRRRP", "rrprrr": "RRPRRR", "planar_2r": "RR", "planar_3r": "RRR",
             "ppp": "PPP", "scara": "RRPR", "tx2_60": "RRRRRR", "puma560": "RRRRRR", "panda": "RRRRRRR",
@@ -17,18 +18,18 @@ def test_every_course_preset_is_there_with_limits_and_inertia():
     presets = {p["id"]: p for p in list_presets()}
     assert {k: presets[k]["joints"] for k in EXPECTED} == EXPECTED
     for preset_id in EXPECTED:
-        robot = load_robot(preset_id)
+        robot = load_preset(preset_id)
         assert robot.missing_inertia == [], preset_id
         assert np.all(robot.q_lower < robot.q_upper)
         assert np.all(robot.qd_max > 0) and np.all(robot.qdd_max > 0)
         for joint in robot.joints:
             assert np.allclose(joint.inertia, joint.inertia.T)
             assert np.linalg.eigvalsh(joint.inertia).min() >= -1e-12
-    assert load_robot("ur5").source == "urdf" and len(load_robot("ur5").visuals) >= 6
+    assert load_preset("ur5").source == "urdf" and len(load_preset("ur5").visuals) >= 6
 
 
 def test_ppp_axes_are_orthogonal():
-    robot = load_robot("ppp")
+    robot = load_preset("ppp")
     origin = tool_transform(robot, [0, 0, 0])[:3, 3]
     moves = [tool_transform(robot, np.eye(3)[k] * 0.1)[:3, 3] - origin for k in range(3)]
     assert np.allclose(np.abs(np.array(moves)) / 0.1, [[0, 0, 1], [0, 1, 0], [1, 0, 0]])
@@ -36,12 +37,12 @@ def test_ppp_axes_are_orthogonal():
 
 def test_unknown_preset():
     with pytest.raises(UnknownRobotError):
-        load_robot("r2d2")
+        load_preset("r2d2")
 
 
 def test_to_dict_round_trip_keeps_the_model():
     for preset_id in ("puma560", "scara", "prrrrp"):
-        robot = load_robot(preset_id)
+        robot = load_preset(preset_id)
         again = robot_from_dict(robot.to_dict())
         q = robot.q_home() + 0.1
         assert np.allclose(tool_transform(again, q), tool_transform(robot, q))
@@ -88,7 +89,7 @@ def test_lengths_beyond_the_magnitude_bound_are_refused():
 def test_a_robot_pickles_without_its_engine_cache():
     import pickle
 
-    robot = load_robot("puma560")
+    robot = load_preset("puma560")
     tool_transform(robot, robot.q_home())          # builds and caches the pinocchio engine on the robot
     again = pickle.loads(pickle.dumps(robot))      # the symbolic workers receive robots this way
     assert np.allclose(tool_transform(again, again.q_home() + 0.1), tool_transform(robot, robot.q_home() + 0.1))

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from server.models import spatial
-from server.models.errors import ModelInputError
+from server.models.core import spatial
+from server.models.core.errors import ModelInputError
 
 REPS = [name for name in spatial.REPRESENTATIONS if name != "matrix"]
 

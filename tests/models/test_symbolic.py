@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from server.models import dynamics
-from server.models.differential import geometric_jacobian
-from server.models.errors import ModelInputError
-from server.models.geometric import forward
-from server.models.robot import list_presets, load_robot
+from server.models.arm import dynamics
+from server.models.arm.differential import geometric_jacobian
+from server.models.core.errors import ModelInputError
+from server.models.arm.geometric import forward
+from server.models.presets import list_presets, load_preset
 from server.models.symbolic import run_bounded
 from server.models.symbolic.fk import forward_derivation
 from server.models.symbolic.jacobian import jacobian_derivation
@@ -31,7 +31,7 @@ def _in_r0(robot, T):
 
 @pytest.mark.parametrize("robot_id", PRESETS)
 def test_fk_matches_numeric_model_and_algorithm_runs(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     d = forward_derivation(robot)
     T0n = sp.lambdify([d.table.q], d.in_q(d.T), "numpy")
     namespace: dict = {}
@@ -46,7 +46,7 @@ def test_fk_matches_numeric_model_and_algorithm_runs(robot_id):
 
 @pytest.mark.parametrize("robot_id", PRESETS)
 def test_jacobian_matches_numeric_jacobian(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     d = jacobian_derivation(robot, determinant=False)
     J = sp.lambdify([d.table.q], d.in_q(d.J), "numpy")
     for q in _configs(robot, 2):
@@ -55,7 +55,7 @@ def test_jacobian_matches_numeric_jacobian(robot_id):
 
 @pytest.mark.parametrize("robot_id", SMALL)
 def test_lagrange_matches_numeric_dynamics(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     d = dynamics_derivation(robot)
     args = list(d.table.q) + list(d.qd)
     A, C, g = (sp.lambdify(args, d.in_q(M), "numpy") for M in (d.A, d.C, d.g))
@@ -72,7 +72,7 @@ def test_lagrange_matches_numeric_dynamics(robot_id):
 
 def test_rrp_gravity_is_nonzero_and_matches():
     """A case where g(q) is not identically zero (the planar robots' axes are vertical)."""
-    robot = load_robot("rrp")
+    robot = load_preset("rrp")
     d = dynamics_derivation(robot)
     assert any(e != 0 for e in d.g)
     g = sp.lambdify(list(d.table.q), d.in_q(d.g), "numpy")
@@ -83,7 +83,7 @@ def test_rrp_gravity_is_nonzero_and_matches():
 
 
 def test_prrrrp_reproduces_the_course_intermediate_variables():
-    robot = load_robot("prrrrp")
+    robot = load_preset("prrrrp")
     d = forward_derivation(robot, ["a2", "a3", "r7"])
     s = {name: sp.Symbol(name, real=True) for name in
          "c2 s2 c3 s3 c4 s4 c5 s5 c34 s34 q1 q6 a2 a3 r7 D1 D2 D3 D4 D5 D6 D7 D8".split()}
@@ -107,7 +107,7 @@ def test_prrrrp_reproduces_the_course_intermediate_variables():
 
 
 def test_prrrrp_algorithm_returns_the_numeric_pose_with_its_parameters():
-    robot = load_robot("prrrrp")
+    robot = load_preset("prrrrp")
     d = forward_derivation(robot, ["a2", "a3", "r7"])
     namespace: dict = {}
     exec(d.algorithm(), namespace)
@@ -124,7 +124,7 @@ def test_prrrrp_algorithm_returns_the_numeric_pose_with_its_parameters():
 
 
 def test_planar_2r_det_is_l1_l2_sin_q2():
-    d = jacobian_derivation(load_robot("planar_2r"), ["a1", "a2"])
+    d = jacobian_derivation(load_preset("planar_2r"), ["a1", "a2"])
     a1, a2, q2 = (sp.Symbol(n, real=True) for n in ("a1", "a2", "q2"))
     assert d.square and d.rows == (0, 1)
     assert sp.simplify(d.det - a1 * a2 * sp.sin(q2)) == 0          # J = [[∂x/∂q1, ∂x/∂q2], [∂y/∂q1, ∂y/∂q2]]
@@ -134,7 +134,7 @@ def test_planar_2r_det_is_l1_l2_sin_q2():
 
 @pytest.mark.parametrize("robot_id", ["rrprrr", "puma560", "scara", "rrp"])
 def test_det_matches_numeric_determinant(robot_id):
-    robot = load_robot(robot_id)
+    robot = load_preset(robot_id)
     d = jacobian_derivation(robot)
     det = sp.lambdify([d.table.q], d.det, "numpy")
     for q in _configs(robot, 3):
@@ -144,7 +144,7 @@ def test_det_matches_numeric_determinant(robot_id):
 
 
 def test_rrprrr_singularities_are_the_textbook_ones():
-    d = jacobian_derivation(load_robot("rrprrr"))
+    d = jacobian_derivation(load_preset("rrprrr"))
     assert d.task == "full"
     q2, q3, q5 = (sp.Symbol(n, real=True) for n in ("q2", "q3", "q5"))
     assert sp.simplify(d.det - q3 ** 2 * sp.sin(q2) * sp.sin(q5)) == 0     # det J = r_3²·s2·s5 (Stanford arm)
@@ -152,7 +152,7 @@ def test_rrprrr_singularities_are_the_textbook_ones():
 
 
 def test_paul_equations_hold_and_are_typed():
-    robot = load_robot("rrprrr")
+    robot = load_preset("rrprrr")
     d = paul_equations(robot, 1)
     q = np.array([0.4, -0.7, 0.3, 0.9, 0.5, -1.2])
     T0n = np.linalg.inv(robot.base) @ forward(robot, q).frames[-1]
@@ -169,12 +169,12 @@ def test_paul_equations_hold_and_are_typed():
 
 
 def test_paul_type_6_for_the_planar_3r():
-    d = paul_equations(load_robot("planar_3r"), 0)
+    d = paul_equations(load_preset("planar_3r"), 0)
     assert any(s["type"] == "6" and s["unknowns"] == ["q1", "q2"] for s in d.systems)
 
 
 def test_symbol_names_are_checked():
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     with pytest.raises(ModelInputError) as err:
         forward_derivation(robot, ["a9"])
     assert err.value.field == "symbols[0]"
@@ -186,18 +186,18 @@ def test_symbol_names_are_checked():
 
 def test_bounded_runner_times_out_then_keeps_serving():
     # PRRRRP: J has rank 5, so its det is the Gram det(J_t·J_tᵀ) of 4 task rows: far beyond 4 s
-    answer = run_bounded("jacobian", load_robot("prrrrp"), timeout=4.0)
+    answer = run_bounded("jacobian", load_preset("prrrrp"), timeout=4.0)
     assert answer["timed_out"] is True and answer["complete"] is False
     assert "4 s bound" in answer["reason"]
     assert answer.get("J") is not None and answer["det"] is None      # the part finished in time
-    again = run_bounded("fk", load_robot("planar_2r"))
+    again = run_bounded("fk", load_preset("planar_2r"))
     assert again["timed_out"] is False and again["complete"] is True
     assert again["X"]["x"] == "0.4*c1 + 0.3*c12"
 
 
 def test_bounded_runner_reraises_input_errors():
     with pytest.raises(ModelInputError) as err:
-        run_bounded("dynamics", load_robot("puma560"))
+        run_bounded("dynamics", load_preset("puma560"))
     assert err.value.field == "robot"
 
 
@@ -205,7 +205,7 @@ def test_planar_2r_lagrange_with_named_inertial_parameters_is_the_textbook_model
     """Hand-derived: a11 = I1 + I2 + m1·l_c1² + m2·(l1² + l_c2² + 2·l1·l_c2·c2), a12 = I2 + m2·(l_c2² + l1·l_c2·c2),
     a22 = I2 + m2·l_c2²; h = m2·l1·l_c2·s2, C = [[−h·q̇2, −h·(q̇1 + q̇2)], [h·q̇1, 0]]."""
     names = ["m1", "m2", "cx1", "cx2", "Izz1", "Izz2", "a1"]
-    d = dynamics_derivation(load_robot("planar_2r"), names)
+    d = dynamics_derivation(load_preset("planar_2r"), names)
     m1, m2, l_c1, l_c2, I1, I2, l1, c2, s2, qd1, qd2 = (sp.Symbol(n, real=True) for n in
                                                        names + ["c2", "s2", "qdot_1", "qdot_2"])
     expected_A = sp.Matrix([[I1 + I2 + m1 * l_c1 ** 2 + m2 * (l1 ** 2 + l_c2 ** 2 + 2 * l1 * l_c2 * c2),
@@ -219,7 +219,7 @@ def test_planar_2r_lagrange_with_named_inertial_parameters_is_the_textbook_model
 
 
 def test_each_derivation_refuses_a_robot_over_its_joint_bound():
-    from server.models import limits
+    from server.models.core import limits
     from server.models.robot import robot_from_dict
     joints = [{"sigma": 0, "a": 1.0}] * (limits.MAX_SYMBOLIC_JOINTS + 1)
     robot = robot_from_dict({"name": "long", "joints": joints})

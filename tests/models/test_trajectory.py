@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from server.models.errors import ModelInputError
-from server.models.limits import MAX_SAMPLES
-from server.models.spatial import homogeneous, rot_x, rot_y, rot_z, matrix_to
-from server.models.trajectory_cartesian import orientation_law, point_path, task_trajectory
-from server.models.trajectory_joint import PROFILES, joint_trajectory, sample_count
+from server.models.core.errors import ModelInputError
+from server.models.core.limits import MAX_SAMPLES
+from server.models.core.spatial import homogeneous, matrix_to, rot_x, rot_y, rot_z
+from server.models.arm.trajectory_cartesian import orientation_law, point_path, task_trajectory
+from server.models.arm.trajectory_joint import PROFILES, joint_trajectory, sample_count
 
 TOL = 1e-12
 
@@ -355,9 +355,10 @@ def test_task_trajectory_synchronises_position_and_orientation():
 # --- task-space samples through the inverse geometric model -----------------------------------------------
 
 def _planar(q_min2: float | None = None):
-    from server.models.robot import load_robot, robot_from_dict
+    from server.models.presets import load_preset
+    from server.models.robot import robot_from_dict
 
-    robot = load_robot("planar_2r")
+    robot = load_preset("planar_2r")
     if q_min2 is None:
         return robot
     d = robot.to_dict()
@@ -366,8 +367,8 @@ def _planar(q_min2: float | None = None):
 
 
 def test_line_samples_solved_by_the_inverse_model():
-    from server.models.geometric import forward_batch, tool_transform
-    from server.models.trajectory_cartesian import sample_joint_path
+    from server.models.arm.geometric import forward_batch, tool_transform
+    from server.models.arm.trajectory_cartesian import sample_joint_path
 
     robot = _planar()
     qa, qb = np.array([0.3, 0.8]), np.array([1.2, 0.4])
@@ -381,8 +382,8 @@ def test_line_samples_solved_by_the_inverse_model():
 
 
 def test_out_of_reach_samples_reported():
-    from server.models.geometric import tool_transform
-    from server.models.trajectory_cartesian import sample_joint_path
+    from server.models.arm.geometric import tool_transform
+    from server.models.arm.trajectory_cartesian import sample_joint_path
 
     robot = _planar()  # l1 = 0.4, l2 = 0.3: |P| ≤ 0.7 m
     Ta = tool_transform(robot, [0.0, 1.0])
@@ -402,8 +403,8 @@ def test_out_of_reach_samples_reported():
 
 
 def test_joint_limit_and_singularity_reported():
-    from server.models.geometric import tool_transform
-    from server.models.trajectory_cartesian import sample_joint_path
+    from server.models.arm.geometric import tool_transform
+    from server.models.arm.trajectory_cartesian import sample_joint_path
 
     # elbow q2 limited to ≥ 0.3 rad: radii above 0.6923 m need q2 < 0.3 (cos q2 = (r² − l1² − l2²)/(2 l1 l2))
     robot = _planar(q_min2=0.3)
@@ -425,9 +426,9 @@ def test_joint_limit_and_singularity_reported():
 
 
 def test_cartesian_sample_bound():
-    from server.models.geometric import tool_transform
-    from server.models.limits import MAX_IK_SAMPLES
-    from server.models.trajectory_cartesian import sample_joint_path
+    from server.models.arm.geometric import tool_transform
+    from server.models.core.limits import MAX_IK_SAMPLES
+    from server.models.arm.trajectory_cartesian import sample_joint_path
 
     robot = _planar()
     tr = task_trajectory(tool_transform(robot, [0.3, 0.8]), tool_transform(robot, [1.2, 0.4]), vmax=0.3, amax=1.0)

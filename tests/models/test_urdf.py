@@ -3,17 +3,17 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from server.models.errors import ModelInputError
-from server.models.geometric import tool_transform
-from server.models.pinocchio_model import build_model
-from server.models.robot import PRESETS_DIR, list_presets, load_robot
+from server.models.core.errors import ModelInputError
+from server.models.arm.geometric import tool_transform
+from server.models.engine.pinocchio_model import build_model
+from server.models.presets import PRESETS_DIR, list_presets, load_preset
 from server.models.urdf import resolve_package_path, robot_from_urdf, robot_from_urdf_file, robot_to_urdf
 
 UR5 = "package://example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
 
 
 def test_ur5_from_urdf_matches_pinocchio_on_the_same_file():
-    robot = load_robot("ur5")
+    robot = load_preset("ur5")
     model = pin.buildModelFromUrdf(str(resolve_package_path(UR5)))
     data, tool0 = model.createData(), model.getFrameId("tool0")
     rng = np.random.default_rng(2)
@@ -27,13 +27,13 @@ def test_ur5_from_urdf_matches_pinocchio_on_the_same_file():
 
 
 def test_ur5_meshes_are_found():
-    robot = load_robot("ur5")
+    robot = load_preset("ur5")
     assert {v.body for v in robot.visuals} == set(range(7))
     assert all(v.mesh.endswith(".dae") for v in robot.visuals)
 
 
 def test_the_course_rrp_urdf_equals_its_dhm_table():
-    urdf, dhm = robot_from_urdf_file(PRESETS_DIR / "rrp.urdf"), load_robot("rrp")
+    urdf, dhm = robot_from_urdf_file(PRESETS_DIR / "rrp.urdf"), load_preset("rrp")
     assert urdf.structure == "RRP"
     for q in np.random.default_rng(4).uniform(dhm.q_lower, dhm.q_upper, size=(20, 3)):
         assert np.allclose(tool_transform(urdf, q), tool_transform(dhm, q))
@@ -41,7 +41,7 @@ def test_the_course_rrp_urdf_equals_its_dhm_table():
 
 @pytest.mark.parametrize("preset", [p["id"] for p in list_presets()])
 def test_export_round_trip_through_pinocchio(preset):
-    robot = load_robot(preset)
+    robot = load_preset(preset)
     text = robot_to_urdf(robot)
     model = pin.buildModelFromXML(text)
     data, tool = model.createData(), model.getFrameId("tool")

@@ -1,14 +1,14 @@
 """The Dynamics panel in headless Chromium: τ follows q̇, and Simulate moves the robot.
 
 The default robot (PUMA 560, with inertial parameters) is used as loaded; the shown numbers are checked
-against ``server.models.dynamics`` at the session's state.
+against ``server.models.arm.dynamics`` at the session's state.
 """
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from server.models import dynamics
+from server.models.arm import dynamics
 
 pytestmark = pytest.mark.ui
 SHOWN = 5.1e-4  # the panel prints 3 decimals for robots of more than 4 joints

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from server.models.geometric import tool_transform
+from server.models.arm.geometric import tool_transform
 
 pytestmark = pytest.mark.ui
 

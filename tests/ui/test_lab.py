@@ -116,7 +116,7 @@ def test_two_browser_tabs_hold_independent_robots(lab, lab_page, ui):
 
 
 def test_urdf_export_then_upload_gives_the_same_forward_model(lab_page, ui, tmp_path):
-    from server.models.limits import MAX_URDF_BYTES
+    from server.models.core.limits import MAX_URDF_BYTES
 
     load_planar_2r(lab_page, ui)
     lab_page.get_by_text("URDF", exact=True).click()
@@ -148,7 +148,7 @@ def test_a_typed_table_builds_the_robot_and_save_gives_a_rest_id(lab_page, ui):
     from fastapi.testclient import TestClient
 
     from server.api.app import create_app
-    from server.models.geometric import tool_transform
+    from server.models.arm.geometric import tool_transform
 
     page = lab_page
     ui.open_tab(page, "Robot")

@@ -7,8 +7,8 @@ import time
 import numpy as np
 from PIL import Image
 
-from server.models.geometric import tool_transform
-from server.models.trajectory_joint import joint_trajectory
+from server.models.arm.geometric import tool_transform
+from server.models.arm.trajectory_joint import joint_trajectory
 from web.panels.trajectory import AXIS_COLORS
 
 _CHARTS = "() => Object.values(window.__viserTestpoints?.uplots ?? {}).map(u => " \

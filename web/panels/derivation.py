@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING
 
 import viser
 
-from server.models.errors import ModelInputError
-from server.models.limits import MAX_SYMBOLIC_DYNAMICS_JOINTS
+from server.models.core.errors import ModelInputError
+from server.models.core.limits import MAX_SYMBOLIC_DYNAMICS_JOINTS
 from server.models.symbolic import run_bounded
 from web.display import note_html
 from web.i18n import t

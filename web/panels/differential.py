@@ -1,6 +1,6 @@
 """Panel Differential (chapters 5–7): velocity and force ellipsoids, w, κ, σ_i, rank, singularity, statics.
 
-Everything comes from ``server.models.differential`` at the session's q: ``jacobian_report`` (the function
+Everything comes from ``server.models.arm.differential`` at the session's q: ``jacobian_report`` (the function
 behind POST /v1/jacobian) gives the task Jacobian (rows chosen by the task), its SVD figures, the
 ellipsoids drawn at the tool point O_{n+1}; ``statics`` gives τ = Jᵀ·F for the
 wrench typed in (force in N, moment in N·m, world axes). Updated live when q changes.
@@ -12,8 +12,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-from server.models import differential, spatial
-from server.models.errors import ModelInputError
+from server.models.arm import differential
+from server.models.core import spatial
+from server.models.core.errors import ModelInputError
 from web.display import matrix_html, note_html
 from web.i18n import t
 from web.scene import characteristic_length, pose

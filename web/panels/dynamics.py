@@ -3,8 +3,8 @@
 Per joint: the q_i slider (° or m, shared with the other panels) beside the q̇_i, q̈_i inputs (SI: rad/s,
 rad/s² or m/s, m/s²). Shown: τ split into inertial A q̈, centrifugal/Coriolis C q̇, gravity g and friction
 parts (bar chart), A(q), C(q, q̇), g(q); the gravity direction g₀ (drawn in 3D). Simulate integrates the
-model from (q, q̇) under a controller (``server.models.dynamics.simulate``, RK4, 1 ms) and replays q(t) in
-real time; q(t) and the energy E = K + V are plotted. Every number comes from ``server.models.dynamics``.
+model from (q, q̇) under a controller (``server.models.arm.dynamics.simulate``, RK4, 1 ms) and replays q(t) in
+real time; q(t) and the energy E = K + V are plotted. Every number comes from ``server.models.arm.dynamics``.
 """
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-from server.models import dynamics
-from server.models.errors import ModelInputError
+from server.models.arm import dynamics
+from server.models.core.errors import ModelInputError
 from web.display import from_display, matrix_html, note_html, to_display
 from web.i18n import t
 from web.panels.geometric import slider_label

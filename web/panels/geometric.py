@@ -2,7 +2,7 @@
 
 Sliders show degrees for a revolute joint (σ_i = 0) and metres for a prismatic one (σ_i = 1),
 within [q_min, q_max]; the session holds q in SI units (rad, m). All numbers come from
-``server.models.geometric``; the robot itself is drawn by the app (``web.scene.RobotDrawing``).
+``server.models.arm.geometric``; the robot itself is drawn by the app (``web.scene.RobotDrawing``).
 """
 from __future__ import annotations
 
@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-from server.models import geometric, spatial
+from server.models.arm import geometric
+from server.models.core import spatial
 from web.display import from_display, matrix_html, note_html, to_display
 from web.i18n import t
 from web.scene import frame_name

@@ -1,7 +1,7 @@
 """Panel Inverse (chapter 4 and 6 §4c, MGI): drag a target frame, the robot follows through the IK.
 
 A transform gizmo sits on the tool frame R_{n+1}. Dragging it (or typing a target position and pressing
-"Solve") calls ``server.models.inverse_geometric.solve_ik`` with the chosen method, warm-started at the
+"Solve") calls ``server.models.arm.inverse_geometric.solve_ik`` with the chosen method, warm-started at the
 current q; the robot moves to the answer. Out of reach, the robot keeps its best pose and the panel says
 so. With the analytic method every solution can be stepped through ("solution k of N").
 """
@@ -12,8 +12,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-from server.models import geometric, inverse_geometric, spatial
-from server.models.errors import ModelInputError
+from server.models.arm import geometric, inverse_geometric
+from server.models.core import spatial
+from server.models.core.errors import ModelInputError
 from web.display import matrix_html, note_html
 from web.i18n import t
 from web.scene import characteristic_length, pose

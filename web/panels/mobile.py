@@ -19,10 +19,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-from server.models.errors import ModelInputError
+from server.models.core.errors import ModelInputError
 from server.models.mobile import (Car, Circle, Unicycle, Vehicle, check_state, controllability, make_vehicle,
                                   simulate, simulate_spec, steerable_wheel_commands)
-from server.models.spatial import homogeneous, rot_x, rot_z
+from server.models.core.spatial import homogeneous, rot_x, rot_z
 from web.display import matrix_html, note_html
 from web.i18n import t
 from web.inputs import numbers, points as parse_points

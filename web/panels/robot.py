@@ -15,8 +15,10 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 import viser
 
-from server.models import robot as robot_model
-from server.models.errors import ModelInputError
+from server import storage
+from server.models import presets as robot_presets
+from server.models.robot import robot_from_dict
+from server.models.core.errors import ModelInputError
 from server.models.urdf import robot_from_urdf, robot_to_urdf
 from web.display import from_display, matrix_html, note_html, to_display
 from web.i18n import t
@@ -51,7 +53,7 @@ def _is_angle(field: str, prismatic: bool) -> bool:
 def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     """Add the Robot panel into ``tab``."""
     gui = session.client.gui
-    presets = robot_model.list_presets()
+    presets = robot_presets.list_presets()
     by_name = {f"{p['name']} ({p['joints']})": p["id"] for p in presets}
     custom = t(session, "robot.custom")
     state: dict[str, Any] = {"grid": None, "cells": [], "structure": None, "syncing": False}
@@ -95,7 +97,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             description = session.robot.to_dict()
             edit(description)
             try:
-                robot = robot_model.robot_from_dict(description)
+                robot = robot_from_dict(description)
             except ModelInputError as error:
                 refuse(error)
                 return False
@@ -224,7 +226,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     @save.on_click
     def _save(_: viser.GuiEvent) -> None:
         with session.lock:
-            saved = robot_model.save_robot(session.robot)
+            saved = storage.save_robot(session.robot)
             session.set_robot(saved, q=session.q)
             show_status(t(session, "robot.saved", id=saved.id))
 
@@ -237,7 +239,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         with session.lock:
             if by_name[preset.value] != session.robot.id:
                 show_status()
-                session.set_robot(robot_model.load_robot(by_name[preset.value]))
+                session.set_robot(robot_presets.load_preset(by_name[preset.value]))
 
     @export.on_click
     def _export(event: viser.GuiEvent) -> None:

@@ -2,9 +2,9 @@
 
 Joint mode: start and end configurations (the current pose, a stored pose, or typed, in rad or m), the
 profile (cubic, quintic, trapezoid), synchronisation on/off and K_v, K_a per axis give a
-``server.models.trajectory_joint.JointTrajectory``; q(t), q̇(t), q̈(t) are plotted per axis with the
+``server.models.arm.trajectory_joint.JointTrajectory``; q(t), q̇(t), q̈(t) are plotted per axis with the
 switching times marked (dashed lines, top axis). Cartesian mode: the tool goes in a straight line (with
-via points) from the start pose to the end pose, through ``server.models.trajectory_cartesian``; each
+via points) from the start pose to the end pose, through ``server.models.arm.trajectory_cartesian``; each
 sample is solved by the inverse geometric model; the path is drawn in 3D and the tool point follows it.
 Play/pause and the time slider move the robot (``session.set_q``). Units: SI (rad, m, s).
 """
@@ -17,10 +17,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-from server.models.errors import ModelInputError
-from server.models.geometric import check_within_limits, forward_batch, tool_transform
-from server.models.trajectory_cartesian import CARTESIAN_SAMPLES, sample_joint_path, task_trajectory
-from server.models.trajectory_joint import PROFILES, default_step, robot_joint_trajectory
+from server.models.core.errors import ModelInputError
+from server.models.arm.geometric import check_within_limits, forward_batch, tool_transform
+from server.models.arm.trajectory_cartesian import CARTESIAN_SAMPLES, sample_joint_path, task_trajectory
+from server.models.arm.trajectory_joint import PROFILES, default_step, robot_joint_trajectory
 from web.display import note_html
 from web.i18n import t
 from web.inputs import numbers, points

@@ -10,9 +10,9 @@ from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat, JointVector, Matrix4, OrientationIn, Representation, RobotRef, Vec3
-from server.models import differential as diff
-from server.models.inverse_geometric import METHODS, solve_ik, target_from_matrix, target_from_pose
-from server.models.limits import MAX_ITERATIONS, MAX_RESTARTS
+from server.models.arm import differential as diff
+from server.models.arm.inverse_geometric import METHODS, solve_ik, target_from_matrix, target_from_pose
+from server.models.core.limits import MAX_ITERATIONS, MAX_RESTARTS
 
 router = APIRouter(prefix="/v1", tags=["differential"], route_class=OrjsonRoute)
 

@@ -10,9 +10,9 @@ from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat, JointVector, RobotRef, Vec3
-from server.models import dynamics
-from server.models.trajectory_joint import PROFILES
-from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
+from server.models.arm import dynamics
+from server.models.arm.trajectory_joint import PROFILES
+from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
 
 router = APIRouter(prefix="/v1/dynamics", tags=["dynamics"], route_class=OrjsonRoute)
 

@@ -10,8 +10,8 @@ from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import JointVector, Representation, RobotRef
-from server.models.geometric import forward, forward_batch, operational_coordinates
-from server.models.limits import MAX_BATCH
+from server.models.arm.geometric import forward, forward_batch, operational_coordinates
+from server.models.core.limits import MAX_BATCH
 
 router = APIRouter(prefix="/v1", tags=["geometric"], route_class=OrjsonRoute)
 

@@ -11,7 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat
-from server.models.limits import MAX_SIMULATION_STEPS, MAX_WAYPOINTS, MAX_WHEELS
+from server.models.core.limits import MAX_SIMULATION_STEPS, MAX_WAYPOINTS, MAX_WHEELS
 from server.models.mobile import (BROCKETT, control, controllability, kinematics, make_vehicle, simulate_spec,
                                   steerable_wheel_commands)
 

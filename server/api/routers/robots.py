@@ -9,9 +9,10 @@ from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import RobotIn
-from server.models.limits import MAX_URDF_BYTES
-from server.models.robot import UnknownRobotError, list_presets, load_robot, save_robot
+from server.models.core.limits import MAX_URDF_BYTES
+from server.models.presets import UnknownRobotError, list_presets
 from server.models.urdf import robot_from_urdf, robot_to_urdf
+from server.storage import load_robot, save_robot
 
 router = APIRouter(prefix="/v1/robots", tags=["robots"], route_class=OrjsonRoute)
 
@@ -60,7 +61,7 @@ def _robot(robot_id: str):
     try:
         return load_robot(robot_id)
     except UnknownRobotError as exc:
-        raise HTTPException(status_code=404, detail=str(exc)) from exc
+        raise HTTPException(status_code=404, detail=f"{exc}; GET /v1/robots lists the presets") from exc
 
 
 @router.get("", response_model=list[RobotSummary])

@@ -7,7 +7,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat, Representation
-from server.models.spatial import convert
+from server.models.core.spatial import convert
 
 router = APIRouter(prefix="/v1/rotations", tags=["rotations"], route_class=OrjsonRoute)
 

@@ -12,7 +12,7 @@ from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import RobotRef
-from server.models.limits import MAX_JOINTS, MAX_SYMBOLIC_DYNAMICS_JOINTS, MAX_SYMBOLIC_JOINTS, SYMBOLIC_TIMEOUT_S
+from server.models.core.limits import MAX_JOINTS, MAX_SYMBOLIC_DYNAMICS_JOINTS, MAX_SYMBOLIC_JOINTS, SYMBOLIC_TIMEOUT_S
 from server.models.symbolic import run_bounded
 
 router = APIRouter(prefix="/v1/symbolic", tags=["symbolic"], route_class=OrjsonRoute)

@@ -29,8 +29,8 @@ from typing import Sequence
 
 import numpy as np
 
-from server.models.errors import ModelInputError
-from server.models.mobile.kinematics import (MAX_GAIN, MAX_LENGTH, MAX_SPEED, MIN_LENGTH, Car, H_inverse, Vehicle,
+from server.models.core.errors import ModelInputError
+from server.models.mobile.kinematics import (Car, H_inverse, MAX_GAIN, MAX_LENGTH, MAX_SPEED, MIN_LENGTH, Vehicle,
                                              check_magnitude, check_positive, point_position, wrap_angle)
 from server.models.mobile.paths import Line, Path, sample_path
 

@@ -22,7 +22,7 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from server.models.errors import ModelInputError
+from server.models.core.errors import ModelInputError
 from server.models.mobile.kinematics import car_fields, unicycle_fields, wheel_fields
 
 #: Deepest bracket tried when growing the Lie algebra ([g, [g, [g, h]]] has depth 4).

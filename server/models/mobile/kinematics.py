@@ -26,8 +26,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from server.models.errors import ModelInputError, require_positive
-from server.models.limits import MAX_MAGNITUDE
+from server.models.core.errors import ModelInputError, require_positive
+from server.models.core.limits import MAX_MAGNITUDE
 
 #: Below this speed (m/s) a wheel of the steerable robot is taken as standing at the instantaneous centre.
 STANDSTILL_SPEED = 1e-12

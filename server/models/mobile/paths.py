@@ -13,8 +13,8 @@ from typing import Sequence
 
 import numpy as np
 
-from server.models.errors import ModelInputError
-from server.models.limits import MAX_WAYPOINTS
+from server.models.core.errors import ModelInputError
+from server.models.core.limits import MAX_WAYPOINTS
 from server.models.mobile.kinematics import MAX_LENGTH, MIN_LENGTH, check_magnitude, check_positive, wrap_angle
 
 #: Samples used to draw a path and to represent the figure-eight.

@@ -5,7 +5,7 @@ sympy and this package once; it runs one derivation at a time. A derivation is a
 answers, each complete so far (the Jacobian before its determinant); the caller gets the last one
 received. Beyond the bound the worker is killed (and replaced by a fresh one) and the answer says so:
 ``timed_out: True`` with a ``reason``. The caller (the API, the lab) never waits longer than the
-bound, and at most :data:`~server.models.limits.MAX_SYMBOLIC_WORKERS` derivations run at once.
+bound, and at most :data:`~server.models.core.limits.MAX_SYMBOLIC_WORKERS` derivations run at once.
 Malformed input (:class:`ModelInputError`) is re-raised in the caller.
 """
 from __future__ import annotations
@@ -19,8 +19,8 @@ from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any
 
-from server.models import limits
-from server.models.errors import ModelInputError
+from server.models.core import limits
+from server.models.core.errors import ModelInputError
 from server.models.robot import Robot
 from server.models.symbolic.bounds import require_size
 

@@ -4,8 +4,8 @@ any work: by :func:`~server.models.symbolic.bounded.run_bounded` before it takes
 each derivation itself. Free of sympy, so that callers check without importing it."""
 from __future__ import annotations
 
-from server.models.errors import ModelInputError
-from server.models.limits import MAX_SYMBOLIC_DYNAMICS_JOINTS, MAX_SYMBOLIC_JOINTS
+from server.models.core.errors import ModelInputError
+from server.models.core.limits import MAX_SYMBOLIC_DYNAMICS_JOINTS, MAX_SYMBOLIC_JOINTS
 from server.models.robot import Robot
 
 #: Largest number of joints of each derivation ("fk", "jacobian", "paul", "dynamics").

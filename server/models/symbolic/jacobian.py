@@ -3,7 +3,7 @@
 Column j of J (6×n, rows [v; ω], point O_{n+1}, axes of R_0):
 revolute [z_j × (O_{n+1} − O_j); z_j], prismatic [z_j; 0], with z_j, O_j from T_{0,j} (products
 left to right, regrouped into c_i, s_i, c_{ij}). The determinant is taken on the rows of the robot's
-task (:func:`server.models.differential.default_task`: the largest task its Jacobian can perform, e.g.
+task (:func:`server.models.arm.differential.default_task`: the largest task its Jacobian can perform, e.g.
 (v_x, v_y) for a planar 2R, all six rows for a 6-joint arm): det J_t when J_t is square, otherwise the
 Gram determinant det(J_t·J_tᵀ), which vanishes exactly where J_t loses rank. Singular configurations
 solve det = 0 factor by factor where sympy can.
@@ -15,12 +15,11 @@ from typing import Sequence
 
 import sympy as sp
 
-from server.models.differential import TASKS, default_task
+from server.models.arm.differential import TASKS, default_task
 from server.models.robot import Robot
 from server.models.symbolic import render
 from server.models.symbolic.bounds import require_size
-from server.models.symbolic.table import (SymbolicRobot, frames, inverse_transform, point_columns,
-                                          symbolic_robot)
+from server.models.symbolic.table import SymbolicRobot, frames, inverse_transform, point_columns, symbolic_robot
 
 ROW_NAMES = ("v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z")
 

@@ -1,7 +1,7 @@
 """Symbolic dynamic model by Lagrange's equations (ch. 9), for robots of at most
-:data:`~server.models.limits.MAX_SYMBOLIC_DYNAMICS_JOINTS` joints.
+:data:`~server.models.core.limits.MAX_SYMBOLIC_DYNAMICS_JOINTS` joints.
 
-Same conventions as :mod:`server.models.dynamics` (derived there): G_i the centre of mass of body i,
+Same conventions as :mod:`server.models.arm.dynamics` (derived there): G_i the centre of mass of body i,
     K = ½ q̇ᵀ A(q) q̇,  A(q) = Σ_i m_i J_viᵀ J_vi + J_ωiᵀ I_i⁰ J_ωi,  I_i⁰ = R_{0,i} I_i R_{0,i}ᵀ,
     V = −Σ_i m_i g₀ᵀ O_{G_i},  g(q) = ∂V/∂q,
     c_ijk = ½ (∂a_kj/∂q_i + ∂a_ki/∂q_j − ∂a_ij/∂q_k),  C_kj = Σ_i c_ijk q̇_i,

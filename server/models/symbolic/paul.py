@@ -6,7 +6,7 @@ column x_n = (x_x, x_y, x_z), y_n = (y_x, …), z_n = (z_x, …), origin (p_x, p
 (0 ≤ p ≤ n−1) is
     T_{p,p-1}(q_p) ··· T_{1,0}(q_1) · U_0 = T_{p,p+1}(q_{p+1}) ··· T_{n-1,n}(q_n),
 whose columns x, z and the origin give 9 scalar equations (column y, redundant, is not used).
-Types (numbering of :mod:`server.models.equations`, i revolute, j second unknown):
+Types (numbering of :mod:`server.models.engine.equations`, i revolute, j second unknown):
   1  X·cos q_i + Y·sin q_i = Z (one unknown)
   2  two type-1 equations in the same q_i (solved linearly for sin and cos)
   3  X1·q_j·sin q_i = Y1, X2·q_j·cos q_i = Y2 (q_j prismatic)
@@ -24,7 +24,7 @@ from typing import Sequence
 
 import sympy as sp
 
-from server.models.errors import ModelInputError
+from server.models.core.errors import ModelInputError
 from server.models.robot import Robot
 from server.models.symbolic import render
 from server.models.symbolic.bounds import require_size

@@ -34,7 +34,7 @@ from typing import Sequence
 import numpy as np
 import sympy as sp
 
-from server.models.errors import ModelInputError
+from server.models.core.errors import ModelInputError
 from server.models.robot import Robot
 from server.models.symbolic.notation import Notation
 

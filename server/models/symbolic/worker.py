@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 from multiprocessing.connection import Connection
 
-from server.models.errors import ModelInputError
+from server.models.core.errors import ModelInputError
 from server.models.symbolic.tasks import TASKS
 
 

@@ -35,9 +35,9 @@ from typing import Literal
 
 import numpy as np
 
-from server.models.errors import ModelInputError, require_positive
-from server.models.geometric import check_within_limits
-from server.models.limits import MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
+from server.models.core.errors import ModelInputError, require_positive
+from server.models.arm.geometric import check_within_limits
+from server.models.core.limits import MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 from server.models.robot import Robot
 
 Profile = Literal["cubic", "quintic", "trapezoid"]

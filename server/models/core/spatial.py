@@ -23,8 +23,7 @@ from typing import Sequence
 
 import numpy as np
 
-from server.models import kernels
-from server.models.errors import ModelInputError
+from server.models.core.errors import ModelInputError
 
 #: Representation name → number of values it takes.
 REPRESENTATIONS: dict[str, int] = {
@@ -51,6 +50,47 @@ class Orientation:
     value: np.ndarray
     singular: bool = False
     note: str = ""
+
+
+# --- the rotation vector and angle remainders (plain Python; ``engine.kernels`` compiles them) -------
+
+def angle_remainder(angle: float) -> float:
+    """angle − 2π·k, k the nearest integer: in [-π, π]."""
+    return angle - 2.0 * math.pi * math.floor(angle / (2.0 * math.pi) + 0.5)
+
+
+def rotation_log(R, out):
+    """out (3,) ← θ·u with R = Rot(u, θ), θ ∈ [0, π] (the inverse of Rodrigues' formula).
+
+    v = vee(R − Rᵀ)/2 = sin θ·u and cos θ = (tr R − 1)/2 give θ = atan2(‖v‖, cos θ) at any angle; u = v/‖v‖
+    while sin θ is not small against 1 − cos θ; near θ = π, where v vanishes, u comes from the
+    symmetric part R + Rᵀ = 2 cos θ·I + 2(1 − cos θ)·u·uᵀ (its largest diagonal term), signed by v."""
+    vx = 0.5 * (R[2, 1] - R[1, 2])
+    vy = 0.5 * (R[0, 2] - R[2, 0])
+    vz = 0.5 * (R[1, 0] - R[0, 1])
+    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    s = math.sqrt(vx * vx + vy * vy + vz * vz)
+    theta = math.atan2(s, c)
+    if c > -0.9:
+        f = theta / s if s > 1e-8 else 1.0 + s * s / 6.0      # θ/sin θ, its series near 0
+        out[0], out[1], out[2] = f * vx, f * vy, f * vz
+        return
+    k = 1.0 - c
+    d0, d1, d2 = R[0, 0] - c, R[1, 1] - c, R[2, 2] - c     # k·u_i²
+    if d0 >= d1 and d0 >= d2:
+        u0 = math.sqrt(d0 * k)
+        u1, u2 = 0.5 * (R[0, 1] + R[1, 0]) * k / u0, 0.5 * (R[0, 2] + R[2, 0]) * k / u0
+    elif d1 >= d2:
+        u1 = math.sqrt(d1 * k)
+        u0, u2 = 0.5 * (R[0, 1] + R[1, 0]) * k / u1, 0.5 * (R[1, 2] + R[2, 1]) * k / u1
+    else:
+        u2 = math.sqrt(d2 * k)
+        u0, u1 = 0.5 * (R[0, 2] + R[2, 0]) * k / u2, 0.5 * (R[1, 2] + R[2, 1]) * k / u2
+    norm = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)             # (k·u_i)/‖k·u‖ = u_i
+    if u0 * vx + u1 * vy + u2 * vz < 0.0:
+        norm = -norm
+    out[0], out[1], out[2] = theta * u0 / norm, theta * u1 / norm, theta * u2 / norm
+
 
 
 # --- elementary rotations and transforms ------------------------------------------------------
@@ -249,10 +289,10 @@ def matrix_to_rpy(R: np.ndarray) -> Orientation:
 
 
 def matrix_to_axis_angle(R: np.ndarray) -> Orientation:
-    """R → [r, θ] with θ ∈ [0, π], from the rotation vector θ·r of ``kernels.rotation_log`` (well conditioned
+    """R → [r, θ] with θ ∈ [0, π], from the rotation vector θ·r of :func:`rotation_log` (well conditioned
     at every angle). Singular at θ = 0 (any axis; z chosen) and θ = π (r and −r equal)."""
     theta_r = np.empty(3)
-    kernels.rotation_log(np.ascontiguousarray(R, dtype=float), theta_r)
+    rotation_log(np.asarray(R, dtype=float), theta_r)
     theta = float(np.linalg.norm(theta_r))
     if theta < SINGULAR_EPS:
         return Orientation("axis_angle", np.array([0.0, 0.0, 1.0, 0.0]), True,

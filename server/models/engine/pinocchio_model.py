@@ -1,12 +1,13 @@
-"""A pinocchio model of a DHM robot: the engine used for speed, and an independent cross-check.
+"""A pinocchio model of a DHM robot: the dynamics engine (RNEA, CRBA, ABA), and an independent cross-check
+of the compiled forward model and Jacobian.
 
 Pinocchio joint i is DHM joint i (a revolute RZ or prismatic PZ joint), placed in its parent by the
 constant part Rot(x, α_{i-1})·Trans(x, a_{i-1})·Rot(z, θ_i)·Trans(z, r_i), composed here with pinocchio's
-own SE3 products (not with server.models.geometric, so the cross-check stays independent); the base
+own SE3 products (not with the compiled kernels, so the cross-check stays independent); the base
 transform is folded into the first placement, so the configuration vector q is the same. Body i carries
 the link's inertial parameters (zero where the description has none); the frame "tool" is R_{n+1}.
 
-:func:`engine` keeps one model per Robot (robots are immutable, see Robot.memo); its ``lock`` serialises
+:func:`pinocchio_model` keeps one model per Robot (robots are immutable, see Robot.memo); its ``lock`` serialises
 the use of ``data``, which pinocchio does not share between threads.
 """
 from __future__ import annotations
@@ -67,6 +68,6 @@ def build_model(robot: Robot, gravity: np.ndarray | None = None) -> PinocchioRob
     return PinocchioRobot(model, model.createData(), tool_id)
 
 
-def engine(robot: Robot) -> PinocchioRobot:
+def pinocchio_model(robot: Robot) -> PinocchioRobot:
     """The pinocchio model of this robot, built once per Robot object. Hold ``.lock`` while using ``.data``."""
     return robot.memo("pinocchio", lambda: build_model(robot))

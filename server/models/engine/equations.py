@@ -27,6 +27,8 @@ import math
 
 import numba
 
+from server.models.core.spatial import angle_remainder
+
 #: |value| below which a coefficient or a discriminant counts as zero.
 EPS = 1e-10
 
@@ -35,10 +37,7 @@ EPS = 1e-10
 _jit = numba.njit(cache=True)
 
 
-@_jit
-def _remainder(angle: float) -> float:
-    """angle − 2π·k, k the nearest integer: in [-π, π]."""
-    return angle - 2.0 * math.pi * math.floor(angle / (2.0 * math.pi) + 0.5)
+_remainder = _jit(angle_remainder)
 
 
 @_jit

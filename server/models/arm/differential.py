@@ -22,14 +22,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
-from server.models import kernels
-from server.models.errors import ModelInputError, require_positive
-from server.models.geometric import ForwardModel, check_configuration, forward
-from server.models.pinocchio_model import engine
+from server.models.core.errors import ModelInputError, require_positive
+from server.models.arm.geometric import ForwardModel, check_configuration, forward
+from server.models.engine import jacobian_from_frames, pseudo_inverse as _pseudo_inverse, tool_pose_and_jacobian
 from server.models.robot import Robot
-from server.models.spatial import Orientation, REPRESENTATIONS, matrix_to, rot_x, rot_y, rot_z, skew
+from server.models.core.spatial import Orientation, REPRESENTATIONS, matrix_to, rot_x, rot_y, rot_z, skew
 
 #: Task name → rows of [v_x, v_y, v_z, ω_x, ω_y, ω_z] it keeps.
 TASKS: dict[str, tuple[int, ...]] = {
@@ -43,24 +41,11 @@ TASKS: dict[str, tuple[int, ...]] = {
 RANK_TOL = 1e-8
 #: Radius reported for a force-ellipsoid axis along which J has no rank (the structure bears any force).
 FORCE_RADIUS_CAP = 1e9
-#: pinocchio's name for "world axes, at the frame's origin": [v; ω] as in the course.
-_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 #: Finite-difference step of the manipulability gradient, rad or m.
 GRADIENT_STEP = 1e-6
 
 
 # --- geometric Jacobian ---------------------------------------------------------------------
-
-def jacobian_from_frames(sigma: np.ndarray, frames: np.ndarray, point: np.ndarray, body: int) -> np.ndarray:
-    """[J_P; J_O] (6, n) of the world point ``point`` fixed to body ``body`` (1..n), from the frames
-    world→R_i of the forward model (``frames[i-1]`` is R_i) and σ (n,) (0 revolute, 1 prismatic): the
-    column formula above, ``kernels.jacobian_columns``."""
-    J = np.empty((6, frames.shape[0]))
-    kernels.jacobian_columns(np.asarray(sigma, dtype=float), np.ascontiguousarray(frames[:, :3, 2]),
-                             np.ascontiguousarray(frames[:, :3, 3]), float(point[0]), float(point[1]),
-                             float(point[2]), int(body), J)
-    return J
-
 
 def point_jacobian(robot: Robot, q, body: int, point=(0.0, 0.0, 0.0)) -> np.ndarray:
     """Geometric Jacobian (6, n), world frame, of a point fixed to body ``body`` (1..n, the body carrying
@@ -100,27 +85,13 @@ def tool_jacobian(robot: Robot, fm: ForwardModel) -> np.ndarray:
     return jacobian_from_frames(robot.sigma, fm.frames, fm.T[:3, 3], robot.dof)
 
 
-def tool_pose_and_jacobian(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(world → tool T (4, 4), world-axes tool Jacobian J (6, n)) at a checked q, in one compiled pass
-    (``kernels.tool_pose_jacobian``: the DHM product and the column formula of :func:`tool_jacobian`; the
-    tests hold it equal to this function, to pinocchio and to finite differences)."""
-    ch = kernels.chain(robot)
-    T, J = np.eye(4), np.empty((6, robot.dof))
-    kernels.tool_pose_jacobian(ch.C, ch.base, ch.tool, q, T, J)
-    return T, J
-
-
 def geometric_jacobian(robot: Robot, q, frame: int | str | None = None) -> np.ndarray:
     """Geometric Jacobian (6, n) of the tool point O_{n+1} and the tool body: world axes, or R_b's axes
-    when ``frame`` names R_b (0..n, n+1/"tool"), see :func:`tool_pose_and_jacobian`. In world axes,
-    pinocchio's own call is the fastest (its model is the same DHM chain, see ``pinocchio_model``)."""
+    when ``frame`` names R_b (0..n, n+1/"tool") (``engine.tool_pose_and_jacobian``)."""
     q = check_configuration(robot, q)
-    if frame is None or frame == "world":
-        pr = engine(robot)
-        with pr.lock:
-            J = pin.computeFrameJacobian(pr.model, pr.data, q, pr.tool_frame_id, _WORLD_ALIGNED)
-        return J if J.ndim == 2 else J.reshape(6, 1)         # pinocchio gives (6,) for a single joint
     T, J = tool_pose_and_jacobian(robot, q)
+    if frame is None or frame == "world":
+        return J
     if frame == "tool" or frame == robot.dof + 1:
         return project(J, T[:3, :3])
     return project(J, frame_rotation(robot, forward(robot, q), frame))
@@ -388,7 +359,7 @@ class MDIResult:
 
 def pseudo_inverse(J: np.ndarray) -> np.ndarray:
     """J⁺ = V·Σ⁺·Uᵀ (SVD; singular values under the rank tolerance are dropped)."""
-    return kernels.pseudo_inverse(np.ascontiguousarray(J, dtype=float), RANK_TOL)
+    return _pseudo_inverse(J, RANK_TOL)
 
 
 def damped_inverse(J: np.ndarray, damping: float) -> np.ndarray:

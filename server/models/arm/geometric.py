@@ -1,28 +1,27 @@
 """Forward geometric model (MGD, chapter 3): T_{i-1,i}(q_i), T_{0,i}, the tool frame R_{n+1}, X.
 
-The DHM product is written once, in ``server.models.kernels.append_joint`` (compiled by numba):
+The DHM product is written once, in ``server.models.engine.kernels.append_joint`` (compiled by numba):
 right-multiplying a frame by ``T_{i-1,i} = Rot(x, α_{i-1})·Trans(x, a_{i-1})·Rot(z, θ_i)·Trans(z, r_i)``
-only mixes its columns (x, y, z axes and origin). This module builds T_{i-1,i}, the frames R_i and the
-batch MGD with it; the single tool pose also runs on pinocchio (the same chain), held equal by the tests.
+only mixes its columns (x, y, z axes and origin). This module checks q at its edge and builds T_{i-1,i},
+the frames R_i, the tool pose and the batch MGD with the engine (``server.models.engine``); the tests hold
+them equal to pinocchio's own chain and to hand-derived cases.
 
 Frames: "world" is the reference of every result; the robot's base transform places R_0 in it
 (identity for the DHM presets, so world = R_0 there). ``frames[i]`` is world → R_{i+1}.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-import pinocchio as pin
 
-from server.models import kernels
-from server.models.errors import ModelInputError
-from server.models.limits import MAX_BATCH, MAX_MAGNITUDE
-from server.models.pinocchio_model import engine
+from server.models import engine
+from server.models.engine import dhm_transform  # T_{i-1,i}: the MGD's elementary transform
+from server.models.core.errors import ModelInputError
+from server.models.core.limits import MAX_BATCH, MAX_MAGNITUDE
 from server.models.robot import Robot
-from server.models.spatial import Orientation, matrix_to
+from server.models.core.spatial import Orientation, matrix_to
 
 @dataclass(frozen=True)
 class ForwardModel:
@@ -86,21 +85,9 @@ def check_configurations(robot: Robot, Q: Sequence[Sequence[float]], field: str 
     return arr
 
 
-# --- the DHM product (compiled: server.models.kernels.append_joint) ------------------------------
-
-def dhm_transform(a: float, alpha: float, r: float, theta: float) -> np.ndarray:
-    """T_{i-1,i} = Rot(x, α_{i-1})·Trans(x, a_{i-1})·Rot(z, θ_i)·Trans(z, r_i), 4×4."""
-    out = np.empty((1, 4, 4))
-    kernels.joint_transforms(np.array([[math.cos(alpha), math.sin(alpha), a, theta, r, 0.0]]), np.zeros(1), out)
-    return out[0]
-
-
 def joint_transforms(robot: Robot, q: Sequence[float]) -> np.ndarray:
     """T_{i-1,i}(q_i) for i = 1..n, shape (n, 4, 4)."""
-    q = check_configuration(robot, q)
-    out = np.empty((robot.dof, 4, 4))
-    kernels.joint_transforms(kernels.chain(robot).C, q, out)
-    return out
+    return engine.joint_transforms(robot, check_configuration(robot, q))
 
 
 def forward(robot: Robot, q: Sequence[float]) -> ForwardModel:
@@ -116,26 +103,13 @@ def forward(robot: Robot, q: Sequence[float]) -> ForwardModel:
 
 
 def tool_transform(robot: Robot, q: Sequence[float]) -> np.ndarray:
-    """world → tool frame R_{n+1} at q (4×4): base · T_{0,n}(q) · tool.
-
-    The fast path for one pose (inverse models, trajectories): pinocchio evaluates the same chain
-    (its model is the DHM table, see server.models.pinocchio_model); the tests hold it equal to
-    :func:`forward`, the course's product.
-    """
-    q = check_configuration(robot, q)
-    pr = engine(robot)
-    with pr.lock:
-        pin.forwardKinematics(pr.model, pr.data, q)
-        return pin.updateFramePlacement(pr.model, pr.data, pr.tool_frame_id).homogeneous
+    """world → tool frame R_{n+1} at q (4×4): base · T_{0,n}(q) · tool (the fast path for one pose)."""
+    return engine.tool_pose(robot, check_configuration(robot, q))
 
 
 def forward_batch(robot: Robot, Q: Sequence[Sequence[float]]) -> np.ndarray:
     """world → tool frame for each row of Q (m, n) → (m, 4, 4) (one compiled loop over the configurations)."""
-    Q = check_configurations(robot, Q)
-    ch = kernels.chain(robot)
-    out = np.empty((Q.shape[0], 4, 4))
-    kernels.tool_poses(ch.C, ch.base, ch.tool, np.ascontiguousarray(Q), out)
-    return out
+    return engine.tool_poses(robot, check_configurations(robot, Q))
 
 
 def operational_coordinates(T: np.ndarray, representation: str = "rpy") -> tuple[np.ndarray, Orientation]:

@@ -20,19 +20,40 @@ from typing import TYPE_CHECKING, NamedTuple
 import numba
 import numpy as np
 
-from server.models.equations import _remainder
+from server.models.core import spatial
 
 if TYPE_CHECKING:
     from server.models.robot import Robot
 
-#: Codes of the numeric MGI methods in :func:`iterate` (see ``inverse_geometric`` for the formulas).
-METHOD_CODES = {"newton": 0, "gradient": 1, "pinv": 2, "dls": 3}
+#: Codes of the numeric MGI methods in :func:`iterate` (see ``arm.inverse_geometric`` for the formulas).
+NEWTON, GRADIENT, PINV, DLS = 0, 1, 2, 3
+METHOD_CODES = {"newton": NEWTON, "gradient": GRADIENT, "pinv": PINV, "dls": DLS}
 #: How :func:`iterate` ended an attempt.
 CONVERGED, EXHAUSTED, STALLED, NOT_FINITE = 0, 1, 2, 3
 #: An attempt stalls when ‖e‖ has not dropped by 0.1 % for this many iterations in a row.
 STALL_ITERATIONS = 8
 
-_jit = numba.njit(cache=True, fastmath=False)
+#: Compile a function of plain Python and numpy (cached in ``__pycache__``).
+compiled = numba.njit(cache=True, fastmath=False)
+_jit = compiled
+
+#: The rigid-body tools of ``core.spatial`` that the kernels call, compiled.
+rotation_log = compiled(spatial.rotation_log)
+remainder = compiled(spatial.angle_remainder)
+
+
+class Iteration(NamedTuple):
+    """The settings of one numeric MGI attempt (:func:`iterate`): ``method`` a code of METHOD_CODES,
+    stop at ‖e‖ ≤ ``tolerance`` or after ``budget`` steps; the DLS damping λ = gain·min(‖e‖, 1)² + damping;
+    ``max_step`` caps a revolute step (rad); singular values under ``rank_tol``·max(1, σ_1) count as 0."""
+
+    method: int
+    tolerance: float
+    budget: int
+    gain: float
+    damping: float
+    max_step: float
+    rank_tol: float
 
 
 class Chain(NamedTuple):
@@ -166,40 +187,6 @@ def jacobian_columns(sigma, axes, origins, px, py, pz, body, J):
 # --- task error ---------------------------------------------------------------------------------
 
 @_jit
-def rotation_log(R, out):
-    """out (3,) ← θ·u with R = Rot(u, θ), θ ∈ [0, π] (the inverse of Rodrigues' formula).
-
-    v = vee(R − Rᵀ)/2 = sin θ·u and cos θ = (tr R − 1)/2 give θ = atan2(‖v‖, cos θ) at any angle; u = v/‖v‖
-    while sin θ is not small against 1 − cos θ; near θ = π, where v vanishes, u comes from the
-    symmetric part R + Rᵀ = 2 cos θ·I + 2(1 − cos θ)·u·uᵀ (its largest diagonal term), signed by v."""
-    vx = 0.5 * (R[2, 1] - R[1, 2])
-    vy = 0.5 * (R[0, 2] - R[2, 0])
-    vz = 0.5 * (R[1, 0] - R[0, 1])
-    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
-    s = math.sqrt(vx * vx + vy * vy + vz * vz)
-    theta = math.atan2(s, c)
-    if c > -0.9:
-        f = theta / s if s > 1e-8 else 1.0 + s * s / 6.0      # θ/sin θ, its series near 0
-        out[0], out[1], out[2] = f * vx, f * vy, f * vz
-        return
-    k = 1.0 - c
-    d0, d1, d2 = R[0, 0] - c, R[1, 1] - c, R[2, 2] - c     # k·u_i²
-    if d0 >= d1 and d0 >= d2:
-        u0 = math.sqrt(d0 * k)
-        u1, u2 = 0.5 * (R[0, 1] + R[1, 0]) * k / u0, 0.5 * (R[0, 2] + R[2, 0]) * k / u0
-    elif d1 >= d2:
-        u1 = math.sqrt(d1 * k)
-        u0, u2 = 0.5 * (R[0, 1] + R[1, 0]) * k / u1, 0.5 * (R[1, 2] + R[2, 1]) * k / u1
-    else:
-        u2 = math.sqrt(d2 * k)
-        u0, u1 = 0.5 * (R[0, 2] + R[2, 0]) * k / u2, 0.5 * (R[1, 2] + R[2, 1]) * k / u2
-    norm = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)             # (k·u_i)/‖k·u‖ = u_i
-    if u0 * vx + u1 * vy + u2 * vz < 0.0:
-        norm = -norm
-    out[0], out[1], out[2] = theta * u0 / norm, theta * u1 / norm, theta * u2 / norm
-
-
-@_jit
 def pose_error(T, T_d, e):
     """e (6,) ← [p_d − p; θ·u], θ·u = log(R_d·Rᵀ) the remaining rotation in world axes; T, T_d world
     → tool (the top 3 rows are read)."""
@@ -278,20 +265,20 @@ def _dls_step(J, e, lam, rank_tol):
 @_jit
 def _step(method, J, e, err, gain, damping, rank_tol):
     """The joint step of one iteration (codes of METHOD_CODES)."""
-    if method == 3:                                        # dls, λ = gain·min(‖e‖, 1)² + damping
+    if method == DLS:                                      # λ = gain·min(‖e‖, 1)² + damping
         c = min(err, 1.0)
         return _dls_step(J, e, gain * c * c + damping, rank_tol)
-    if method == 0 and J.shape[0] == J.shape[1]:           # newton: J⁻¹e, J⁺e where J is singular
+    if method == NEWTON and J.shape[0] == J.shape[1]:      # J⁻¹e, J⁺e where J is singular
         try:
             return np.linalg.solve(J, e)
         except Exception:
             return pseudo_inverse(J, rank_tol) @ e
-    if method == 1:                                        # gradient: α·Jᵀe, α the best step along Jᵀe
+    if method == GRADIENT:                                 # α·Jᵀe, α the best step along Jᵀe
         g = J.T @ e
         Jg = J @ g
         denom = Jg @ Jg
         return g * ((e @ Jg) / denom) if denom > 0.0 else g
-    return pseudo_inverse(J, rank_tol) @ e                      # pinv (and newton on a non-square J)
+    return pseudo_inverse(J, rank_tol) @ e                 # PINV (and NEWTON on a non-square J)
 
 
 @_jit
@@ -308,9 +295,9 @@ def project_limits(q, lo, hi, wraps):
 
 
 @_jit
-def iterate(C, base, tool, lo, hi, wraps, T_d, rows, method, q0, tolerance, budget,
-            gain, damping, max_step, rank_tol, history):
-    """One attempt of the numeric MGI from q0 (within the limits), at most ``budget`` steps: at each
+def iterate(chain, T_d, rows, q0, settings, history):
+    """One attempt of the numeric MGI on ``chain`` (a :class:`Chain`) from q0 (within the limits), with the
+    :class:`Iteration` ``settings``, at most ``settings.budget`` steps: at each
     iteration e = task rows of pose_error, stop when ‖e‖ ≤ tolerance, else q ← project(q + dq), the step
     scaled so that no revolute joint turns more than ``max_step`` (rad) and no prismatic joint moves more
     than max(``max_step``, ‖e‖) (m: a longer move is never useful, a shorter cap would make a long stroke
@@ -318,6 +305,8 @@ def iterate(C, base, tool, lo, hi, wraps, T_d, rows, method, q0, tolerance, budg
 
     Returns (q, ‖e‖, steps, status): q the converged configuration (status CONVERGED) or the best one
     met; status EXHAUSTED (budget spent), STALLED (‖e‖ not dropping) or NOT_FINITE."""
+    C, base, tool, lo, hi, wraps = chain
+    method, tolerance, budget, gain, damping, max_step, rank_tol = settings
     n, m = q0.size, rows.size
     q = q0.copy()
     best, best_err = q0.copy(), np.inf
@@ -356,68 +345,3 @@ def iterate(C, base, tool, lo, hi, wraps, T_d, rows, method, q0, tolerance, budg
         q += dq
         project_limits(q, lo, hi, wraps)
     return best, best_err, budget, EXHAUSTED
-
-
-# --- closed-form MGI: the candidates' checks ----------------------------------------------------
-
-@_jit
-def _within_limits(q, q_ref, C, lo, hi, out):
-    """out ← q with each revolute angle moved by a multiple of 2π into [lo, hi]: the representative
-    closest to q_ref (clipped into the limits) if it is inside, else the next one below, else above;
-    False when some joint cannot be brought inside (1e-9 of slack)."""
-    two_pi = 2.0 * math.pi
-    for i in range(q.size):
-        if C[i, 5] != 0.0:                                 # prismatic: no turn to add
-            out[i] = q[i]
-            if not lo[i] - 1e-9 <= q[i] <= hi[i] + 1e-9:
-                return False
-            continue
-        ref = min(max(q_ref[i], lo[i]), hi[i])
-        base = ref - _remainder(ref - q[i])             # q_i + 2πk, the one nearest ref
-        for v in (base, base - two_pi, base + two_pi):
-            if lo[i] - 1e-9 <= v <= hi[i] + 1e-9:
-                out[i] = min(max(v, lo[i]), hi[i])
-                break
-        else:
-            return False
-    return True
-
-
-@_jit
-def select_solutions(C, base, tool, lo, hi, Q, T_d, rows, q_ref, tolerance):
-    """The closed-form candidates Q (m, n) that reach T_d (task error ≤ tolerance), brought within the
-    limits, without repeats, sorted by their distance to q_ref.
-
-    Returns (S (k, n), errors (k,), reaching): ``reaching`` counts the candidates that reach T_d (within
-    the limits or not)."""
-    m, n = Q.shape
-    T = np.empty((3, 4))
-    e = np.empty(6)
-    kept = np.empty((m, n))
-    errors = np.empty(m)
-    count, reaching = 0, 0
-    q_in = np.empty(n)
-    for k in range(m):
-        if not np.isfinite(Q[k]).all():                    # a degenerate equation may give no number
-            continue
-        tool_pose(C, base, tool, Q[k], T)
-        pose_error(T, T_d, e)
-        s = 0.0
-        for i in rows:
-            s += e[i] * e[i]
-        err = math.sqrt(s)
-        if not err <= tolerance:
-            continue
-        reaching += 1
-        if not _within_limits(Q[k], q_ref, C, lo, hi, q_in):
-            continue
-        repeat = False
-        for j in range(count):
-            if np.abs(kept[j] - q_in).max() < 1e-9:
-                repeat = True
-        if not repeat:
-            kept[count] = q_in
-            errors[count] = err
-            count += 1
-    order = np.argsort(np.array([np.linalg.norm(kept[j] - q_ref) for j in range(count)]))
-    return kept[order], errors[order], reaching

@@ -32,14 +32,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from server.models import inverse_closed_form as closed
-from server.models import kernels
-from server.models.differential import RANK_TOL, TASKS, default_task, task_rows
-from server.models.errors import ModelInputError, require_positive
-from server.models.geometric import check_configuration, tool_transform
-from server.models.limits import MAX_ITERATIONS, MAX_MAGNITUDE, MAX_RESTARTS
+from server.models import engine
+from server.models.arm import inverse_closed_form as closed
+from server.models.engine import closed_form, kernels
+from server.models.arm.differential import RANK_TOL, TASKS, default_task, task_rows
+from server.models.core.errors import ModelInputError, require_positive
+from server.models.arm.geometric import check_configuration, tool_transform
+from server.models.core.limits import MAX_ITERATIONS, MAX_MAGNITUDE, MAX_RESTARTS
 from server.models.robot import Robot
-from server.models.spatial import check_rotation, homogeneous, to_matrix
+from server.models.core.spatial import check_rotation, homogeneous, to_matrix
 
 METHODS = ("analytic", "newton", "gradient", "pinv", "dls")
 #: The method used when none is named and the robot has no closed form for the task.
@@ -66,7 +67,8 @@ MAX_TARGET_DISTANCE = MAX_MAGNITUDE
 class IKResult:
     """Answer of the MGI. ``q`` (n,) best configuration; ``solutions`` every solution found (analytic:
     all within limits; numeric: the converged one, or none); ``iterations`` done; ``error`` ‖e‖ of ``q``
-    (m and rad mixed); ``reason`` a sentence; ``history`` ‖e‖ at each numeric iteration, before its step."""
+    (m and rad mixed); ``reason`` a sentence; ``history`` ‖e‖ at each numeric iteration, before its step;
+    ``beyond_limits`` True when the closed form reaches the target only outside the joint limits."""
 
     converged: bool
     q: np.ndarray
@@ -77,16 +79,15 @@ class IKResult:
     history: list[float] = field(default_factory=list)
     method: str = ""
     task: str = "full"
+    beyond_limits: bool = False
 
 
 # --- task error -----------------------------------------------------------------------------
 
 def pose_error(T: np.ndarray, T_target: np.ndarray) -> np.ndarray:
     """e = [p_d − p; θ·u] (6,), θ·u = log(R_d·Rᵀ) the rotation vector of the remaining rotation, world axes
-    (θ ∈ [0, π]; ``kernels.pose_error``, the one the compiled iterations use)."""
-    e = np.empty(6)
-    kernels.pose_error(np.ascontiguousarray(T, dtype=float), np.ascontiguousarray(T_target, dtype=float), e)
-    return e
+    (θ ∈ [0, π]; the one the compiled iterations use)."""
+    return engine.pose_error(T, T_target)
 
 
 def task_error(T: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np.ndarray:
@@ -109,7 +110,7 @@ def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -
     rows = TASKS[task]
     Q = np.array(closed.candidates(robot, form, T_target, q0), dtype=float).reshape(-1, robot.dof)
     ch = kernels.chain(robot)
-    S, errors, reaching = kernels.select_solutions(ch.C, ch.base, ch.tool, ch.lo, ch.hi, Q, T_target,
+    S, errors, reaching = closed_form.select_solutions(ch.C, ch.base, ch.tool, ch.lo, ch.hi, Q, T_target,
                                                    _TASK_ROWS[task], q0, ANALYTIC_CHECK_TOL)
     if not len(S):
         reason = ("out of reach: every solution is beyond the joint limits" if reaching
@@ -118,7 +119,7 @@ def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -
         poses = [q0] + [np.clip(q, robot.q_lower, robot.q_upper) for q in Q if np.isfinite(q).all()]
         errs = [float(np.linalg.norm(task_error(tool_transform(robot, p), T_target, rows))) for p in poses]
         k = int(np.argmin(errs))
-        return IKResult(False, poses[k], [], 0, errs[k], reason, [], "analytic", task)
+        return IKResult(False, poses[k], [], 0, errs[k], reason, [], "analytic", task, beyond_limits=reaching > 0)
     sols = list(S)
     n = len(sols)
     reason = f"{n} solution{'s' if n > 1 else ''} ({form.description})"
@@ -154,9 +155,8 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
             rng = rng or np.random.default_rng(seed)
             start = rng.uniform(robot.q_lower, robot.q_upper)
         budget = min(max_iterations, MAX_ITERATIONS - total)
-        q, err, steps, status = kernels.iterate(ch.C, ch.base, ch.tool, ch.lo, ch.hi, ch.wraps, T_d, rows, code,
-                                                start, tolerance, budget, LM_GAIN, LM_DAMPING, MAX_STEP,
-                                                RANK_TOL, history)
+        settings = kernels.Iteration(code, float(tolerance), int(budget), LM_GAIN, LM_DAMPING, MAX_STEP, RANK_TOL)
+        q, err, steps, status = kernels.iterate(ch, T_d, rows, start, settings, history)
         total += steps
         done.append(history[:steps].copy())
         if err < best_err:

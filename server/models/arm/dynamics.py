@@ -22,7 +22,7 @@ Notes on the printed course: V = gᵀ Σ O_{G_i} m_i has the wrong sign for a g�
 friction line's "− F_S sgn(q̇)" must be "+"; r_kj = Σ_i c_ijk q̇_i sums over i (not j).
 
 Two computations of A(q): :func:`inertia_matrix_lesson` writes the course's sum out (Jacobians of
-:func:`server.models.differential.point_jacobian`); :func:`inertia_matrix` is pinocchio's CRBA (the
+:func:`server.models.arm.differential.point_jacobian`); :func:`inertia_matrix` is pinocchio's CRBA (the
 engine, :class:`DynamicEngine`, used everywhere else; pinocchio returns fresh arrays). ∂A/∂q is exact:
 column j of A is the RNEA at q̇ = 0, q̈ = e_j, g₀ = 0, and pinocchio differentiates the RNEA analytically.
 The module functions validate their input (ModelInputError naming the field) and call the engine.
@@ -35,13 +35,15 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from server.models.differential import jacobian_from_frames, statics
-from server.models.errors import ModelInputError, require_positive
-from server.models.geometric import check_configuration, forward
-from server.models.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
-from server.models.pinocchio_model import build_model, engine
+from server.models.arm.differential import statics
+from server.models.engine import jacobian_from_frames
+from server.models.core.errors import ModelInputError, require_positive
+from server.models.arm.geometric import check_configuration, forward
+from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
+from server.models.engine import pinocchio_model
+from server.models.engine.pinocchio_model import build_model
 from server.models.robot import Robot
-from server.models.trajectory_joint import joint_trajectory, sample_times
+from server.models.arm.trajectory_joint import joint_trajectory, sample_times
 
 #: Default gravity g₀ in the world frame, m/s².
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
@@ -125,14 +127,14 @@ class DynamicEngine:
     """pinocchio's algorithms on one robot, for repeated calls (simulation, control loops): inputs are
     trusted float arrays (n,) and g₀ (3,) — the module functions validate, then call these methods.
 
-    By default the robot's shared model (``server.models.pinocchio_model.engine``, its ``lock`` held
+    By default the robot's shared model (``server.models.engine.pinocchio_model``, its ``lock`` held
     around every use of ``data``); ``private=True`` builds an own model (a long simulation then holds
     no shared lock). Each call sets the gravity g₀ it is given on the model, unless that very array was the
     last one set (g₀ is not copied: do not modify it in place)."""
 
     def __init__(self, robot: Robot, private: bool = False) -> None:
         require_inertia(robot)
-        built = build_model(robot) if private else engine(robot)
+        built = build_model(robot) if private else pinocchio_model(robot)
         self.model, self.data, self.lock = built.model, built.data, built.lock
         self.fv = np.array([j.fv for j in robot.joints])
         self.fs = np.array([j.fs for j in robot.joints])
