@@ -25,9 +25,9 @@ import pinocchio as pin
 from server.models.arm import differential
 from server.models.arm.geometric import tool_transform
 from server.models.arm.inverse_geometric import DEFAULT_NUMERIC, pose_error, solve_ik
+from server.models.core.spatial import rot_z
 from server.models.engine.pinocchio_model import build_model
 from server.models.presets import load_preset
-from server.models.core.spatial import rot_z
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import call_seconds, load_average, write_section  # noqa: E402

@@ -14,6 +14,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from common import load_average, median_seconds, write_section  # noqa: E402
+
 from server.models.arm.geometric import tool_transform  # noqa: E402
 from server.models.presets import load_preset  # noqa: E402
 from server.models.symbolic import run_bounded  # noqa: E402

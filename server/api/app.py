@@ -12,11 +12,10 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from server import __version__
-from server.api.limits import BodySizeLimit
+from server.api.limits import MAX_BODY_BYTES, BodySizeLimit
 from server.api.responses import NumpyJSONResponse
 from server.api.routers import ROUTERS
 from server.models.core.errors import ModelInputError
-from server.api.limits import MAX_BODY_BYTES
 
 _INDEX = re.compile(r"\[(\d+)\]")
 

@@ -21,10 +21,10 @@ import numpy as np
 import yourdfpy
 
 from server.models.core.errors import ModelInputError
-from server.models.engine import dhm_transform
 from server.models.core.limits import MAX_JOINTS, MAX_URDF_BYTES
-from server.models.robot import Joint, Robot, Visual
 from server.models.core.spatial import axis_angle_to_matrix, homogeneous, inverse_transform, transform_to_placement
+from server.models.engine import dhm_transform
+from server.models.robot import Joint, Robot, Visual
 
 _ACTUATED = {"revolute": 0, "continuous": 0, "prismatic": 1}
 _EPS = 1e-9

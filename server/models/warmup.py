@@ -12,11 +12,11 @@ import time
 import numpy as np
 
 from server.models.arm.differential import point_jacobian, pseudo_inverse
-from server.models.engine import tool_pose_and_jacobian
 from server.models.arm.geometric import forward, forward_batch, tool_transform
 from server.models.arm.inverse_geometric import METHODS, pose_error, solve_ik
-from server.models.presets import load_preset
 from server.models.core.spatial import matrix_to
+from server.models.engine import tool_pose_and_jacobian
+from server.models.presets import load_preset
 
 #: Presets whose solves reach every compiled path: a revolute-elbow wrist, a prismatic-arm wrist and a
 #: parallel-axes chain (closed forms), every numeric method.

@@ -172,8 +172,8 @@ def test_overflowing_robot_is_refused_not_answered_with_null(client):
 
 def test_fk_gives_T_0n_without_base_and_tool(client):
     from server.models.arm.geometric import tool_transform
-    from server.models.presets import load_preset
     from server.models.core.spatial import inverse_transform
+    from server.models.presets import load_preset
 
     robot = load_preset("prrrrp")                      # a tool offset: T_0n ≠ T
     q = [0.2, 0.3, -0.4, 0.5, 0.1, 0.05]

@@ -6,8 +6,8 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.api.app import create_app
-from server.models.core import limits
 from server.models.arm.geometric import forward
+from server.models.core import limits
 from server.models.presets import load_preset
 
 

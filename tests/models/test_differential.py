@@ -7,11 +7,11 @@ import pinocchio as pin
 import pytest
 
 from server.models.arm import differential as d
-from server.models.core.errors import ModelInputError
 from server.models.arm.geometric import forward, tool_transform
+from server.models.core.errors import ModelInputError
+from server.models.core.spatial import matrix_to
 from server.models.engine.pinocchio_model import build_model
 from server.models.presets import list_presets, load_preset
-from server.models.core.spatial import matrix_to
 
 PRESETS = [p["id"] for p in list_presets()]
 H = 1e-6

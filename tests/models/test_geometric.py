@@ -7,9 +7,9 @@ import pytest
 
 from server.models.arm import geometric
 from server.models.core.errors import ModelInputError
+from server.models.core.spatial import homogeneous, rot_x, rot_z
 from server.models.engine.pinocchio_model import build_model
 from server.models.presets import list_presets, load_preset
-from server.models.core.spatial import homogeneous, rot_x, rot_z
 
 PRESETS = [p["id"] for p in list_presets()]
 

@@ -8,9 +8,9 @@ import pinocchio as pin
 import pytest
 
 from server.models.arm import inverse_closed_form as closed
+from server.models.arm.differential import TASKS
 from server.models.arm.geometric import tool_transform
 from server.models.arm.inverse_geometric import pose_error, solve_ik
-from server.models.arm.differential import TASKS
 from server.models.core.limits import MAX_ITERATIONS
 from server.models.presets import load_preset
 from server.models.robot import robot_from_dict
@@ -211,8 +211,8 @@ def test_default_method_is_analytic_where_it_exists():
 
 @pytest.mark.parametrize("method", ["analytic", "newton", "gradient", "pinv", "dls"])
 def test_absurd_targets_are_refused_and_far_ones_answer_finite_numbers(method):
-    from server.models.core.errors import ModelInputError
     from server.models.arm.inverse_geometric import MAX_TARGET_DISTANCE, target_from_matrix, target_from_pose
+    from server.models.core.errors import ModelInputError
     robot = load_preset("puma560")
     T = np.eye(4)
     T[0, 3] = 1e300
@@ -232,8 +232,8 @@ def test_absurd_targets_are_refused_and_far_ones_answer_finite_numbers(method):
 
 
 def test_target_from_pose_names_the_orientation_fields():
-    from server.models.core.errors import ModelInputError
     from server.models.arm.inverse_geometric import target_from_pose
+    from server.models.core.errors import ModelInputError
     for representation, value, field in (("rpy", [1.0, 2.0], "target.orientation.value"),
                                          ("axis_angle", [0, 0, 0, 1.0], "target.orientation.value"),
                                          ("spin", [1.0], "target.orientation.representation")):

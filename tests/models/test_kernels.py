@@ -6,11 +6,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from server.models.engine import kernels
 from server.models.arm.geometric import forward, forward_batch, tool_transform
+from server.models.core.spatial import axis_angle_to_matrix
+from server.models.engine import kernels
 from server.models.engine.pinocchio_model import build_model
 from server.models.presets import list_presets, load_preset
-from server.models.core.spatial import axis_angle_to_matrix
 
 PRESETS = [p["id"] for p in list_presets()]
 

@@ -12,9 +12,21 @@ import sympy as sp
 
 from server.models.core.errors import ModelInputError
 from server.models.core.limits import MAX_SIMULATION_STEPS
-from server.models.mobile import (Car, H_inverse, H_matrix, Unicycle, controllability, kinematics, make_controller,
-                                  make_path, make_vehicle, point_position, simulate, simulate_spec,
-                                  steerable_wheel_commands)
+from server.models.mobile import (
+    Car,
+    H_inverse,
+    H_matrix,
+    Unicycle,
+    controllability,
+    kinematics,
+    make_controller,
+    make_path,
+    make_vehicle,
+    point_position,
+    simulate,
+    simulate_spec,
+    steerable_wheel_commands,
+)
 
 UNI = Unicycle(r=0.05, l=0.2)
 CAR = Car(L=1.0, phi_max=0.5)
@@ -161,8 +173,12 @@ def test_unicycle_bracket_is_sin_minus_cos(theta):
     th = sp.Symbol("theta", real=True)
     value = np.array(c.brackets[0].expr.subs(th, theta).evalf(), dtype=float).ravel()
     np.testing.assert_allclose(value, [math.sin(theta), -math.cos(theta), 0.0], atol=1e-14)
-    g = lambda X: UNI.B(X)[:, 0]
-    h = lambda X: UNI.B(X)[:, 1]
+    def g(X):
+        return UNI.B(X)[:, 0]
+
+    def h(X):
+        return UNI.B(X)[:, 1]
+
     np.testing.assert_allclose(_numeric_bracket(g, h, np.array([0.3, 0.1, theta])), value, atol=1e-8)
 
 

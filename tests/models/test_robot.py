@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from server.models.core.errors import ModelInputError
 from server.models.arm.geometric import tool_transform
+from server.models.core.errors import ModelInputError
 from server.models.presets import UnknownRobotError, list_presets, load_preset
 from server.models.robot import robot_from_dict
 

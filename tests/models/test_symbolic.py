@@ -7,8 +7,8 @@ import sympy as sp
 
 from server.models.arm import dynamics
 from server.models.arm.differential import geometric_jacobian
-from server.models.core.errors import ModelInputError
 from server.models.arm.geometric import forward
+from server.models.core.errors import ModelInputError
 from server.models.presets import list_presets, load_preset
 from server.models.symbolic import run_bounded
 from server.models.symbolic.fk import forward_derivation

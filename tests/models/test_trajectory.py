@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
+from server.models.arm.trajectory_cartesian import orientation_law, point_path, task_trajectory
+from server.models.arm.trajectory_joint import PROFILES, joint_trajectory, sample_count
 from server.models.core.errors import ModelInputError
 from server.models.core.limits import MAX_SAMPLES
 from server.models.core.spatial import homogeneous, matrix_to, rot_x, rot_y, rot_z
-from server.models.arm.trajectory_cartesian import orientation_law, point_path, task_trajectory
-from server.models.arm.trajectory_joint import PROFILES, joint_trajectory, sample_count
 
 TOL = 1e-12
 
@@ -182,7 +182,7 @@ def test_limits_continuity_and_end_points(profile, synchronize):
         fd = (s.q[2:] - s.q[:-2]) / (2 * dt)
         assert np.abs(fd - s.qd[1:-1]).max() <= 0.5 * ka.max() * dt + 1e-9
         if not synchronize:
-            for j, a in enumerate(tr.axes):
+            for a in tr.axes:
                 assert a.tf == pytest.approx(a.tf_min)
 
 
@@ -427,8 +427,8 @@ def test_joint_limit_and_singularity_reported():
 
 def test_cartesian_sample_bound():
     from server.models.arm.geometric import tool_transform
-    from server.models.core.limits import MAX_IK_SAMPLES
     from server.models.arm.trajectory_cartesian import sample_joint_path
+    from server.models.core.limits import MAX_IK_SAMPLES
 
     robot = _planar()
     tr = task_trajectory(tool_transform(robot, [0.3, 0.8]), tool_transform(robot, [1.2, 0.4]), vmax=0.3, amax=1.0)

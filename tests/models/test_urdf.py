@@ -3,8 +3,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from server.models.core.errors import ModelInputError
 from server.models.arm.geometric import tool_transform
+from server.models.core.errors import ModelInputError
 from server.models.engine.pinocchio_model import build_model
 from server.models.presets import PRESETS_DIR, list_presets, load_preset
 from server.models.urdf import resolve_package_path, robot_from_urdf, robot_from_urdf_file, robot_to_urdf

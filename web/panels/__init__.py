@@ -33,12 +33,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Callable
 
-from web.panels import geometric, robot
-from web.panels import trajectory
-from web.panels import differential, inverse
-from web.panels import dynamics
-from web.panels import mobile
-from web.panels import derivation
+from web.panels import derivation, differential, dynamics, geometric, inverse, mobile, robot, trajectory
 
 if TYPE_CHECKING:
     import viser

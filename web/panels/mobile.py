@@ -20,12 +20,23 @@ import numpy as np
 import viser
 
 from server.models.core.errors import ModelInputError
-from server.models.mobile import (Car, Circle, Unicycle, Vehicle, check_state, controllability, make_vehicle,
-                                  simulate, simulate_spec, steerable_wheel_commands)
 from server.models.core.spatial import homogeneous, rot_x, rot_z
+from server.models.mobile import (
+    Car,
+    Circle,
+    Unicycle,
+    Vehicle,
+    check_state,
+    controllability,
+    make_vehicle,
+    simulate,
+    simulate_spec,
+    steerable_wheel_commands,
+)
 from web.display import matrix_html, note_html
 from web.i18n import t
-from web.inputs import numbers, points as parse_points
+from web.inputs import numbers
+from web.inputs import points as parse_points
 from web.scene import pose, segments
 
 if TYPE_CHECKING:
@@ -102,7 +113,7 @@ class VehicleDrawing:
                                    wxyz=axle, position=(0.0, y, r))
             self.fronts = [scene.add_frame(f"/mobile/robot/front_{s}", show_axes=False, position=(L, y, 0.0))
                            for s, y in (("right", -w), ("left", w))]
-            for s, y in (("right", -w), ("left", w)):
+            for s in ("right", "left"):
                 scene.add_cylinder(f"/mobile/robot/front_{s}/wheel", radius=r, height=0.5 * r,
                                    color=WHEEL_COLOR, wxyz=axle, position=(0.0, 0.0, r))
             R = vehicle.r_min           # the two tightest circles of the rear-axle midpoint, tangent at C

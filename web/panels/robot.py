@@ -17,8 +17,8 @@ import viser
 
 from server import storage
 from server.models import presets as robot_presets
-from server.models.robot import robot_from_dict
 from server.models.core.errors import ModelInputError
+from server.models.robot import robot_from_dict
 from server.models.urdf import robot_from_urdf, robot_to_urdf
 from web.display import from_display, matrix_html, note_html, to_display
 from web.i18n import t

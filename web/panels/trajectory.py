@@ -17,10 +17,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 import viser
 
-from server.models.core.errors import ModelInputError
 from server.models.arm.geometric import check_within_limits, forward_batch, tool_transform
 from server.models.arm.trajectory_cartesian import CARTESIAN_SAMPLES, sample_joint_path, task_trajectory
 from server.models.arm.trajectory_joint import PROFILES, default_step, robot_joint_trajectory
+from server.models.core.errors import ModelInputError
 from web.display import note_html
 from web.i18n import t
 from web.inputs import numbers, points

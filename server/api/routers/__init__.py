@@ -1,9 +1,4 @@
 """The API's routers, one per model family. Each module exposes ``router`` (a FastAPI APIRouter)."""
-from server.api.routers import fk, robots, rotations
-from server.api.routers import trajectory
-from server.api.routers import differential
-from server.api.routers import dynamics
-from server.api.routers import mobile
-from server.api.routers import symbolic
+from server.api.routers import differential, dynamics, fk, mobile, robots, rotations, symbolic, trajectory
 
 ROUTERS = [robots.router, fk.router, rotations.router, trajectory.router, differential.router, dynamics.router, mobile.router, symbolic.router]

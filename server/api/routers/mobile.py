@@ -12,8 +12,15 @@ from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat
 from server.models.core.limits import MAX_SIMULATION_STEPS, MAX_WAYPOINTS, MAX_WHEELS
-from server.models.mobile import (BROCKETT, control, controllability, kinematics, make_vehicle, simulate_spec,
-                                  steerable_wheel_commands)
+from server.models.mobile import (
+    BROCKETT,
+    control,
+    controllability,
+    kinematics,
+    make_vehicle,
+    simulate_spec,
+    steerable_wheel_commands,
+)
 
 router = APIRouter(prefix="/v1/mobile", tags=["mobile robots"], route_class=OrjsonRoute)
 

@@ -3,23 +3,29 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from fastapi import APIRouter
 import numpy as np
+from fastapi import APIRouter
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
 from server.api.deps import resolve_robot
 from server.api.responses import NumpyJSONResponse
 from server.api.routing import OrjsonRoute
 from server.api.schemas import JointVector, Matrix4, OrientationIn, Representation, RobotRef, Vec3
-from server.models.core.errors import ModelInputError
 from server.models.arm.geometric import tool_transform
 from server.models.arm.inverse_geometric import METHODS
-from server.models.core.limits import MAX_IK_SAMPLES, MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
-from server.models.robot import Robot
-from server.models.core.spatial import matrix_to
-from server.models.arm.trajectory_cartesian import (CARTESIAN_SAMPLES, MAX_VIA_POINTS, initial_configuration,
-                                                    path_pose, sample_joint_path, task_trajectory)
+from server.models.arm.trajectory_cartesian import (
+    CARTESIAN_SAMPLES,
+    MAX_VIA_POINTS,
+    initial_configuration,
+    path_pose,
+    sample_joint_path,
+    task_trajectory,
+)
 from server.models.arm.trajectory_joint import PROFILES, default_step, joint_trajectory, robot_joint_trajectory
+from server.models.core.errors import ModelInputError
+from server.models.core.limits import MAX_IK_SAMPLES, MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
+from server.models.core.spatial import matrix_to
+from server.models.robot import Robot
 
 router = APIRouter(prefix="/v1/trajectories", tags=["trajectories"], route_class=OrjsonRoute)
 

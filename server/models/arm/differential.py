@@ -23,11 +23,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from server.models.core.errors import ModelInputError, require_positive
 from server.models.arm.geometric import ForwardModel, check_configuration, forward
-from server.models.engine import jacobian_from_frames, pseudo_inverse as _pseudo_inverse, tool_pose_and_jacobian
+from server.models.core.errors import ModelInputError, require_positive
+from server.models.core.spatial import REPRESENTATIONS, Orientation, matrix_to, rot_x, rot_y, rot_z, skew
+from server.models.engine import jacobian_from_frames, tool_pose_and_jacobian
+from server.models.engine import pseudo_inverse as _pseudo_inverse
 from server.models.robot import Robot
-from server.models.core.spatial import Orientation, REPRESENTATIONS, matrix_to, rot_x, rot_y, rot_z, skew
 
 #: Task name → rows of [v_x, v_y, v_z, ω_x, ω_y, ω_z] it keeps.
 TASKS: dict[str, tuple[int, ...]] = {

@@ -36,14 +36,13 @@ import numpy as np
 import pinocchio as pin
 
 from server.models.arm.differential import statics
-from server.models.engine import jacobian_from_frames
-from server.models.core.errors import ModelInputError, require_positive
 from server.models.arm.geometric import check_configuration, forward
+from server.models.arm.trajectory_joint import joint_trajectory, sample_times
+from server.models.core.errors import ModelInputError, require_positive
 from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
-from server.models.engine import pinocchio_model
+from server.models.engine import jacobian_from_frames, pinocchio_model
 from server.models.engine.pinocchio_model import build_model
 from server.models.robot import Robot
-from server.models.arm.trajectory_joint import joint_trajectory, sample_times
 
 #: Default gravity g₀ in the world frame, m/s².
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)

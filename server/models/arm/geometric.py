@@ -17,11 +17,12 @@ from typing import Sequence
 import numpy as np
 
 from server.models import engine
-from server.models.engine import dhm_transform  # T_{i-1,i}: the MGD's elementary transform
 from server.models.core.errors import ModelInputError
 from server.models.core.limits import MAX_BATCH, MAX_MAGNITUDE
-from server.models.robot import Robot
 from server.models.core.spatial import Orientation, matrix_to
+from server.models.engine import dhm_transform as dhm_transform  # T_{i-1,i}, the MGD's elementary transform
+from server.models.robot import Robot
+
 
 @dataclass(frozen=True)
 class ForwardModel:

@@ -34,13 +34,13 @@ import numpy as np
 
 from server.models import engine
 from server.models.arm import inverse_closed_form as closed
-from server.models.engine import closed_form, kernels
 from server.models.arm.differential import RANK_TOL, TASKS, default_task, task_rows
-from server.models.core.errors import ModelInputError, require_positive
 from server.models.arm.geometric import check_configuration, tool_transform
+from server.models.core.errors import ModelInputError, require_positive
 from server.models.core.limits import MAX_ITERATIONS, MAX_MAGNITUDE, MAX_RESTARTS
-from server.models.robot import Robot
 from server.models.core.spatial import check_rotation, homogeneous, to_matrix
+from server.models.engine import closed_form, kernels
+from server.models.robot import Robot
 
 METHODS = ("analytic", "newton", "gradient", "pinv", "dls")
 #: The method used when none is named and the robot has no closed form for the task.

@@ -29,15 +29,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from server.models.arm.differential import analyze, default_task, task_rows
-from server.models.engine import tool_pose_and_jacobian
-from server.models.core.errors import ModelInputError, require_positive
 from server.models.arm.geometric import check_configuration, tool_transform
-from server.models.arm.inverse_geometric import (DEFAULT_ITERATIONS, resolve_method, solve_ik, target_from_matrix,
-                                                 target_from_pose)
-from server.models.core.limits import MAX_DURATION, MAX_IK_SAMPLES, MAX_PATH_ITERATIONS
-from server.models.robot import Robot
-from server.models.core.spatial import axis_angle_to_matrix, check_rotation, homogeneous, matrix_to
+from server.models.arm.inverse_geometric import (
+    DEFAULT_ITERATIONS,
+    resolve_method,
+    solve_ik,
+    target_from_matrix,
+    target_from_pose,
+)
 from server.models.arm.trajectory_joint import sample_times, trapezoid_for_duration, trapezoid_law, trapezoid_times
+from server.models.core.errors import ModelInputError, require_positive
+from server.models.core.limits import MAX_DURATION, MAX_IK_SAMPLES, MAX_PATH_ITERATIONS
+from server.models.core.spatial import axis_angle_to_matrix, check_rotation, homogeneous, matrix_to
+from server.models.engine import tool_pose_and_jacobian
+from server.models.robot import Robot
 
 MAX_VIA_POINTS = 100          # via points of one Cartesian path
 _SPEED_ITERATIONS = 200       # rounds of lowering the cruise speeds until the blends fit

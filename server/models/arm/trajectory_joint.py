@@ -35,8 +35,8 @@ from typing import Literal
 
 import numpy as np
 
-from server.models.core.errors import ModelInputError, require_positive
 from server.models.arm.geometric import check_within_limits
+from server.models.core.errors import ModelInputError, require_positive
 from server.models.core.limits import MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 from server.models.robot import Robot
 

@@ -6,8 +6,16 @@ Numeric MGI iterations (:mod:`.kernels`: ``iterate``, ``project_limits``); close
 check (:mod:`.closed_form`); the course's equation types (:mod:`.equations`); dynamics (:mod:`.pinocchio_model`:
 ``pinocchio_model``, ``build_model``). Inputs are checked by the callers (``server.models.arm``).
 """
-from server.models.engine.frames import (dhm_transform, jacobian_from_frames, joint_transforms, pose_error,
-                                         pseudo_inverse, tool_pose, tool_pose_and_jacobian, tool_poses)
+from server.models.engine.frames import (
+                                         dhm_transform,
+                                         jacobian_from_frames,
+                                         joint_transforms,
+                                         pose_error,
+                                         pseudo_inverse,
+                                         tool_pose,
+                                         tool_pose_and_jacobian,
+                                         tool_poses,
+)
 from server.models.engine.pinocchio_model import PinocchioRobot, build_model, pinocchio_model
 
 __all__ = ["PinocchioRobot", "build_model", "dhm_transform", "jacobian_from_frames", "joint_transforms",

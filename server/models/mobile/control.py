@@ -30,8 +30,19 @@ from typing import Sequence
 import numpy as np
 
 from server.models.core.errors import ModelInputError
-from server.models.mobile.kinematics import (Car, H_inverse, MAX_GAIN, MAX_LENGTH, MAX_SPEED, MIN_LENGTH, Vehicle,
-                                             check_magnitude, check_positive, point_position, wrap_angle)
+from server.models.mobile.kinematics import (
+    MAX_GAIN,
+    MAX_LENGTH,
+    MAX_SPEED,
+    MIN_LENGTH,
+    Car,
+    H_inverse,
+    Vehicle,
+    check_magnitude,
+    check_positive,
+    point_position,
+    wrap_angle,
+)
 from server.models.mobile.paths import Line, Path, sample_path
 
 #: Speed (m/s) under which the car keeps its steering angle (φ = atan(L ω / v) is undefined at v = 0).

@@ -16,8 +16,16 @@ import numpy as np
 from server.models.core.errors import ModelInputError, require_positive
 from server.models.core.limits import MAX_SIMULATION_STEPS
 from server.models.mobile.control import Controller, car_input, make_controller, reference_drawing
-from server.models.mobile.kinematics import (Car, MAX_GAIN, Unicycle, Vehicle, car_fields, check_positive,
-                                             check_state, unicycle_fields)
+from server.models.mobile.kinematics import (
+    MAX_GAIN,
+    Car,
+    Unicycle,
+    Vehicle,
+    car_fields,
+    check_positive,
+    check_state,
+    unicycle_fields,
+)
 from server.models.mobile.paths import make_path
 
 #: Default steering servo gain of the car under a controller, 1/s.
