@@ -1,7 +1,11 @@
-"""Saved work: robots saved by the API or the lab, under an id any request accepts.
+"""Saved work, durable and shared: robots saved by the API or the lab, under an id any request accepts.
 
-The models know no storage; the API and the lab both go through this package.
+SQLite in the data directory by default, PostgreSQL when ``ROBOLAB_DATABASE_URL`` is set
+(:mod:`.database`); saved robots (:mod:`.robots`). The models know no storage; the API and the lab both
+go through this package.
 """
-from server.storage.robots import load_robot, save_robot
+from server.storage.robots import (NotOwner, QuotaExceeded, RobotStore, RobotTooLarge, SavedRobot, StorageError,
+                                   default_store, delete_robot, load_robot, save_robot, use_store)
 
-__all__ = ["load_robot", "save_robot"]
+__all__ = ["NotOwner", "QuotaExceeded", "RobotStore", "RobotTooLarge", "SavedRobot", "StorageError",
+           "default_store", "delete_robot", "load_robot", "save_robot", "use_store"]
