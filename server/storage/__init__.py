@@ -4,8 +4,19 @@ SQLite in the data directory by default, PostgreSQL when ``ROBOLAB_DATABASE_URL`
 (:mod:`.database`); saved robots (:mod:`.robots`). The models know no storage; the API and the lab both
 go through this package.
 """
-from server.storage.robots import (NotOwner, QuotaExceeded, RobotStore, RobotTooLarge, SavedRobot, StorageError,
-                                   default_store, delete_robot, load_robot, save_robot, use_store)
+from server.storage.robots import (
+                                   NotOwner,
+                                   QuotaExceeded,
+                                   RobotStore,
+                                   RobotTooLarge,
+                                   SavedRobot,
+                                   StorageError,
+                                   default_store,
+                                   delete_robot,
+                                   load_robot,
+                                   save_robot,
+                                   use_store,
+)
 
 __all__ = ["NotOwner", "QuotaExceeded", "RobotStore", "RobotTooLarge", "SavedRobot", "StorageError",
            "default_store", "delete_robot", "load_robot", "save_robot", "use_store"]
