@@ -6,6 +6,7 @@ the panel shows like any refused input. Units are the field's own (the panel con
 from __future__ import annotations
 
 import re
+from typing import Sequence, cast
 
 import numpy as np
 
@@ -54,3 +55,14 @@ def dhm_rows(text: str, field: str) -> np.ndarray:
             raise ModelInputError(field, f"row {k}: σ is 0 (revolute) or 1 (prismatic)")
         rows.append(row)
     return np.array(rows)
+
+
+def vector(values: np.ndarray) -> Sequence[float]:
+    """An array passed to a model function annotated ``Sequence[float]`` (the models take arrays: they call
+    ``np.asarray``); only the annotation differs, the values are not copied."""
+    return cast("Sequence[float]", values)
+
+
+def rows(values: np.ndarray) -> Sequence[Sequence[float]]:
+    """A (k, m) array passed to a model function annotated ``Sequence[Sequence[float]]`` (see :func:`vector`)."""
+    return cast("Sequence[Sequence[float]]", values)

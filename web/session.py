@@ -15,8 +15,8 @@ What a session holds
     ``drawing``   the app's ``web.scene.RobotDrawing`` of the robot at q (read its ``size`` and
                   ``axes_length`` to scale your own glyphs; do not move it yourself).
     ``stage``     the lab's ``web.presenter.Stage`` (presenter mode), None outside a lab server.
-    ``trajectory_view``, ``mobile_view``  set by those panels: what they show (the result, the marker,
-                  the run), read by the UI tests to compare the page with the models.
+    ``trajectory_view``, ``mobile_view``  set by those panels' ``build`` (None before): what they show (the
+                  result, the marker, the run), read by the UI tests to compare the page with the models.
 
 How panels talk to each other
     A panel never calls another panel. It changes the shared state with ``set_robot(robot)`` or
@@ -54,6 +54,8 @@ if TYPE_CHECKING:
     import viser
 
     from server.models.robot import Robot
+    from web.panels.mobile.view import MobileView
+    from web.panels.trajectory import TrajectoryView
     from web.presenter import Stage
     from web.scene import RobotDrawing
 
@@ -82,6 +84,10 @@ class LabSession:
         self._layers: dict[str, viser.FrameHandle] = {}
         #: Counts the GUI builds: a replay loop started by one build stops when it changes (a rebuild).
         self.gui_generation = 0
+        #: What the Trajectory panel shows (its result, time and marker); the UI tests read it.
+        self.trajectory_view: TrajectoryView | None = None
+        #: What the Mobile panel shows (vehicle, run, frame, drawing); the panel's rebuild and the UI tests read it.
+        self.mobile_view: MobileView | None = None
 
     def set_robot(self, robot: Robot, q: np.ndarray | None = None) -> None:
         """Replace the robot and set q (default: its home configuration); fire the robot callbacks."""
@@ -122,6 +128,10 @@ class LabSession:
         self._robot_callbacks.clear()
         self._q_callbacks.clear()
         self.gui_generation += 1
+
+    def layer_keys(self) -> tuple[str, ...]:
+        """The keys of the layers drawn so far (``"robot"`` and each panel's that called :meth:`layer`)."""
+        return tuple(self._layers)
 
     def layer(self, key: str) -> viser.FrameHandle:
         """The scene node ``"/<key>"`` under which panel ``key`` draws; toggle its ``visible``."""

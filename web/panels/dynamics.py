@@ -8,20 +8,20 @@ real time; q(t) and the energy E = K + V are plotted. Every number comes from ``
 """
 from __future__ import annotations
 
-import threading
-import time
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 import viser
+from viser import uplot
 
 from server.models.arm import dynamics
 from server.models.core.errors import ModelInputError
-from web.display import from_display, matrix_html, note_html, to_display
+from web.display import note_html
 from web.i18n import t
-from web.panels.geometric import slider_label
+from web.widgets import JointSliders, MatrixDisplay, Plots, Replay, StatusLine
 
 if TYPE_CHECKING:
+    from server.models.robot import Robot
     from web.session import LabSession
 
 #: |g₀| (m/s²): the magnitude of the model's default gravity.
@@ -31,7 +31,6 @@ GRAVITY_DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "−z": (0.0, 0.0, -G0), "−y": (0.0, -G0, 0.0), "−x": (-G0, 0.0, 0.0),
     "+x": (G0, 0.0, 0.0), "+y": (0.0, G0, 0.0), "+z": (0.0, 0.0, G0), "0": (0.0, 0.0, 0.0),
 }
-CONTROLLERS = ("zero", "gravity", "pd", "computed_torque", "constant")
 SIM_STEP = 1e-3          # s, integration step of the lab's simulations
 REPLAY_FPS = 25.0        # frames per second of the replay
 PART_COLORS = ("#1c7ed6", "#f76707", "#2f9e44", "#ae3ec9")   # inertial, Coriolis, gravity, friction
@@ -61,240 +60,214 @@ def bar_data(parts: np.ndarray) -> tuple[np.ndarray, ...]:
     return (np.array(xs), *np.concatenate(ys, axis=1))
 
 
-def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
-    """Add the Dynamics panel into ``tab``."""
-    gui = session.client.gui
-    state: dict = {"sliders": [], "rates": [], "folder": None, "bars": None, "plots": [], "goal": None,
-                   "stop": threading.Event()}
+class DynamicsPanel:
+    """The Dynamics panel of one session: its widgets, and the wiring of them to ``server.models.arm.dynamics``."""
 
-    with tab:
-        gravity = gui.add_dropdown(t(session, "dynamics.gravity"), tuple(GRAVITY_DIRECTIONS), initial_value="−z",
-                                   order=_ORDER_OPTIONS)
-        friction = gui.add_checkbox(t(session, "dynamics.friction"), True, order=_ORDER_OPTIONS)
-        show_3d = gui.add_checkbox(t(session, "dynamics.show"), False, order=_ORDER_OPTIONS)
-        note = gui.add_html("", order=_ORDER_NOTE)
-        terms_html = gui.add_html("", order=_ORDER_TERMS)
-        sim_folder = gui.add_folder(t(session, "dynamics.simulation"), order=_ORDER_SIM)
-        with sim_folder:
-            controller = gui.add_dropdown(t(session, "dynamics.controller"), CONTROLLERS, initial_value="zero")
-            gui.add_html(note_html(t(session, "dynamics.controllers")))
-            duration = gui.add_number(t(session, "dynamics.duration"), 3.0, min=0.1, max=20.0, step=0.1)
-            goal_button = gui.add_button(t(session, "dynamics.set_goal"))
-            goal_html = gui.add_html("")
-            simulate_button = gui.add_button(t(session, "dynamics.simulate"))
-            stop_button = gui.add_button(t(session, "dynamics.stop"))
-            sim_status = gui.add_html("")
+    def __init__(self, session: LabSession, tab: viser.GuiTabHandle) -> None:
+        self.session, self.tab = session, tab
+        gui = self.gui = session.client.gui
+        self.sliders: JointSliders | None = None
+        self.rates: list[viser.GuiVector2Handle] = []
+        self.bars: viser.GuiUplotHandle | None = None
+        self.plots = Plots(gui, tab)
+        self.goal = session.robot.q_home()
+        self.replay = Replay(session, 1.0 / REPLAY_FPS)
+        with tab:
+            self.gravity = gui.add_dropdown(t(session, "dynamics.gravity"), tuple(GRAVITY_DIRECTIONS),
+                                            initial_value="−z", order=_ORDER_OPTIONS)
+            self.friction = gui.add_checkbox(t(session, "dynamics.friction"), True, order=_ORDER_OPTIONS)
+            self.show_3d = gui.add_checkbox(t(session, "dynamics.show"), False, order=_ORDER_OPTIONS)
+            self.note = gui.add_html("", order=_ORDER_NOTE)
+            self.terms = MatrixDisplay(gui, order=_ORDER_TERMS)
+            with gui.add_folder(t(session, "dynamics.simulation"), order=_ORDER_SIM):
+                self.controller = gui.add_dropdown(t(session, "dynamics.controller"), dynamics.CONTROL_KINDS,
+                                                   initial_value="zero")
+                gui.add_html(note_html(t(session, "dynamics.controllers")))
+                self.duration = gui.add_number(t(session, "dynamics.duration"), 3.0, min=0.1, max=20.0, step=0.1)
+                self.goal_button = gui.add_button(t(session, "dynamics.set_goal"))
+                self.goal_html = MatrixDisplay(gui)
+                self.simulate_button = gui.add_button(t(session, "dynamics.simulate"))
+                self.stop_button = gui.add_button(t(session, "dynamics.stop"))
+                self.sim_status = StatusLine(gui, "dynamics-sim-status")
+        self._wire()
 
-    def gravity_vector() -> np.ndarray:
-        return np.array(GRAVITY_DIRECTIONS[gravity.value])
+    def _wire(self) -> None:
+        session = self.session
+        self.gravity.on_update(lambda _: self._locked(self.draw_gravity, self.refresh))
+        self.friction.on_update(lambda _: self.refresh())
+        self.show_3d.on_update(lambda _: setattr(session.layer("dynamics"), "visible", self.show_3d.value))
+        self.simulate_button.on_click(lambda _: self.simulate())
+        self.stop_button.on_click(lambda _: self.replay.stop())
+        self.goal_button.on_click(lambda _: self._locked(self.set_goal))
+        self.on_robot(session)
+        session.on_robot_change(self.on_robot)
+        session.on_q_change(self.on_q)
 
-    def rates() -> tuple[np.ndarray, np.ndarray]:
-        values = np.array([r.value for r in state["rates"]], dtype=float).reshape(-1, 2)
+    def _locked(self, *steps: Callable[[], None]) -> None:
+        with self.session.lock:
+            for step in steps:
+                step()
+
+    def gravity_vector(self) -> np.ndarray:
+        return np.array(GRAVITY_DIRECTIONS[self.gravity.value])
+
+    def state_rates(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q̇, q̈) as typed, SI units."""
+        values = np.array([r.value for r in self.rates], dtype=float).reshape(-1, 2)
         return values[:, 0], values[:, 1]
 
     # --- widgets that depend on the robot ---------------------------------------------------------
 
-    def build_state_inputs(s: LabSession) -> None:
-        if state["folder"] is not None:
-            state["folder"].remove()
-        with tab:
-            folder = gui.add_folder(t(s, "dynamics.state"), order=_ORDER_STATE)
-        sliders, rate_inputs = [], []
-        with folder:
-            for i, (joint, lower, upper, value) in enumerate(
-                    zip(s.robot.joints, s.robot.q_lower, s.robot.q_upper, s.q), start=1):
-                prismatic = joint.is_prismatic
-                low, high = to_display(lower, not prismatic), to_display(upper, not prismatic)
-                slider = gui.add_slider(slider_label(i, prismatic), min=low, max=high,
-                                        step=(high - low) / 720 if prismatic else 0.5,
-                                        initial_value=float(np.clip(to_display(value, not prismatic), low, high)))
-                slider.on_update(lambda _, index=i - 1, p=prismatic: on_slider(index, p))
-                rate = gui.add_vector2(rate_label(i, prismatic), (0.0, 0.0), step=0.01)
-                rate.on_update(lambda _: refresh(session))
-                sliders.append(slider)
-                rate_inputs.append(rate)
-        state["folder"], state["sliders"], state["rates"] = folder, sliders, rate_inputs
+    def build_state_inputs(self) -> None:
+        """The q_i sliders, each followed by its q̇_i, q̈_i input."""
+        if self.sliders is not None:
+            self.sliders.remove()
+        self.rates = []
 
-    def build_plots(s: LabSession) -> None:
-        for handle in [state["bars"], *state["plots"]]:
-            if handle is not None:
-                handle.remove()
+        def add_rate(i: int, prismatic: bool) -> None:
+            rate = self.gui.add_vector2(rate_label(i + 1, prismatic), (0.0, 0.0), step=0.01)
+            rate.on_update(lambda _: self.refresh())
+            self.rates.append(rate)
+
+        self.sliders = JointSliders(self.session, self.tab, t(self.session, "dynamics.state"), _ORDER_STATE,
+                                    after_each=add_rate)
+
+    def build_plots(self) -> None:
+        """The τ bar chart and the (hidden until a simulation) q(t) and energy charts."""
+        s, gui = self.session, self.gui
+        if self.bars is not None:
+            self.bars.remove()
+        self.plots.clear()
         n = s.robot.dof
         names = [t(s, f"dynamics.part.{p}") for p in ("inertial", "coriolis", "gravity", "friction")]
-        with tab:
-            state["bars"] = gui.add_uplot(
-                bar_data(np.zeros((4, n))),
-                ({"label": "x"}, *({"label": name, "stroke": color, "fill": color + "99", "fillTo": 0.0,
-                                    "width": 1.0, "points": {"show": False}}
-                                   for name, color in zip(names, PART_COLORS))),
+        bar_series: list[uplot.Series] = [{"label": name, "stroke": color, "fill": color + "99", "fillTo": 0.0,
+                                           "width": 1.0, "points": {"show": False}}
+                                          for name, color in zip(names, PART_COLORS)]
+        with self.tab:
+            self.bars = gui.add_uplot(
+                bar_data(np.zeros((4, n))), ({"label": "x"}, *bar_series),
                 title=t(s, "dynamics.bars"), scales={"x": {"time": False, "range": (0.5, n + 0.5)}},
                 axes=({"splits": tuple(float(j) for j in range(1, n + 1)),
                        "values": tuple(f"q{j}" for j in range(1, n + 1))}, {"label": "N·m | N"}),
                 aspect=1.6, order=_ORDER_BARS)
-            empty = (np.array([0.0, 1.0]),)
-            q_plot = gui.add_uplot(
-                empty + tuple(np.zeros(2) for _ in range(n)),
-                ({"label": "t (s)"}, *({"label": f"q{j + 1}", "stroke": JOINT_COLORS[j % len(JOINT_COLORS)],
-                                        "width": 1.5} for j in range(n))),
-                title=t(s, "dynamics.q_plot"), scales={"x": {"time": False}}, aspect=1.6, order=_ORDER_PLOTS,
-                visible=False)
-            e_plot = gui.add_uplot(
-                empty + (np.zeros(2),) * 3,
-                ({"label": "t (s)"}, {"label": "E = K + V", "stroke": "#e03131", "width": 2.0},
-                 {"label": "K", "stroke": "#1c7ed6", "width": 1.0}, {"label": "V", "stroke": "#2f9e44", "width": 1.0}),
-                title=t(s, "dynamics.energy_plot"), scales={"x": {"time": False}}, aspect=1.6,
-                order=_ORDER_PLOTS, visible=False)
-        state["plots"] = [q_plot, e_plot]
+        empty = np.array([0.0, 1.0])
+        self.plots.add(t(s, "dynamics.q_plot"), empty, [np.zeros(2)] * n, [f"q{j + 1}" for j in range(n)],
+                       colors=JOINT_COLORS, width=1.5, legend=False, aspect=1.6, order=_ORDER_PLOTS, visible=False)
+        self.plots.add(t(s, "dynamics.energy_plot"), empty, [np.zeros(2)] * 3, ["E = K + V", "K", "V"],
+                       colors=("#e03131", "#1c7ed6", "#2f9e44"), width=(2.0, 1.0, 1.0), legend=False, aspect=1.6,
+                       order=_ORDER_PLOTS, visible=False)
 
     # --- display of the dynamic model at the current state --------------------------------------------
 
-    def refresh(s: LabSession) -> None:
+    def refresh(self) -> None:
+        """τ and its parts, A, C, g at (q, q̇, q̈), or the model's reason for refusing them."""
+        s = self.session
         with s.lock:
-            if len(state["rates"]) != s.robot.dof:
+            if len(self.rates) != s.robot.dof or self.bars is None:
                 return
-            qd, qdd = rates()
+            qd, qdd = self.state_rates()
             try:
-                terms = dynamics.dynamic_terms(s.robot, s.q, qd, qdd, gravity_vector(), friction.value)
+                terms = dynamics.dynamic_terms(s.robot, s.q, qd, qdd, self.gravity_vector(), self.friction.value)
             except ModelInputError as exc:
-                note.content = note_html(exc.reason, level="error", testid="dynamics-error")
-                terms_html.content = ""
-                state["bars"].visible = False
-                simulate_button.disabled = True
+                self.note.content = note_html(exc.reason, level="error", testid="dynamics-error")
+                self.terms.clear()
+                self.bars.visible = False
+                self.simulate_button.disabled = True
                 return
-            note.content = ""
-            state["bars"].visible = True
-            simulate_button.disabled = False
+            self.note.content = ""
+            self.bars.visible = True
+            self.simulate_button.disabled = False
             parts = np.vstack([terms.inertial, terms.coriolis, terms.g, terms.friction])
-            state["bars"].data = bar_data(parts)
+            self.bars.data = bar_data(parts)
             digits = 4 if s.robot.dof <= 4 else 3
-            terms_html.content = "".join([
-                matrix_html(terms.tau, t(s, "dynamics.tau"), testid="dynamics-tau", digits=digits),
-                matrix_html(parts, t(s, "dynamics.parts"), testid="dynamics-parts", digits=digits),
-                matrix_html(terms.A, "A(q)", testid="dynamics-A", digits=digits),
-                matrix_html(terms.C, "C(q, q̇)", testid="dynamics-C", digits=digits),
-                matrix_html(terms.g, "g(q)", testid="dynamics-g", digits=digits),
-            ])
+            m = MatrixDisplay.matrix
+            self.terms.show(m(terms.tau, t(s, "dynamics.tau"), testid="dynamics-tau", digits=digits),
+                            m(parts, t(s, "dynamics.parts"), testid="dynamics-parts", digits=digits),
+                            m(terms.A, "A(q)", testid="dynamics-A", digits=digits),
+                            m(terms.C, "C(q, q̇)", testid="dynamics-C", digits=digits),
+                            m(terms.g, "g(q)", testid="dynamics-g", digits=digits))
 
-    def draw_gravity(s: LabSession) -> None:
+    def draw_gravity(self) -> None:
+        """The arrow g₀ beside the robot's base, under the "dynamics" layer."""
+        s = self.session
         size = s.drawing.size if s.drawing is not None else 1.0
-        g0 = gravity_vector()
-        s.layer("dynamics").visible = show_3d.value
+        g0 = self.gravity_vector()
+        s.layer("dynamics").visible = self.show_3d.value
         norm = float(np.linalg.norm(g0))
         centre = s.robot.base[:3, 3] + np.array([-0.6, -0.6, 0.4]) * size    # beside the base, clear of the arm
         half = 0.2 * size * (g0 / norm if norm > 0 else np.zeros(3))
         start, end = centre - half, centre + half
         s.client.scene.add_arrows("/dynamics/gravity", np.array([[start, end]]), (200, 40, 40),
-                                          shaft_radius=0.01 * size, head_radius=0.025 * size,
-                                          head_length=0.06 * size, visible=norm > 0)
-        s.client.scene.add_label("/dynamics/gravity_label", "g₀", position=tuple(end), visible=norm > 0)
+                                  shaft_radius=0.01 * size, head_radius=0.025 * size,
+                                  head_length=0.06 * size, visible=norm > 0)
+        s.client.scene.add_label("/dynamics/gravity_label", "g₀", position=(float(end[0]), float(end[1]),
+                                                                             float(end[2])), visible=norm > 0)
 
-    def show_goal(s: LabSession) -> None:
-        goal_html.content = matrix_html(state["goal"], t(s, "dynamics.goal"), testid="dynamics-goal")
+    def set_goal(self) -> None:
+        self.goal = self.session.q.copy()
+        self.show_goal()
+
+    def show_goal(self) -> None:
+        self.goal_html.show(MatrixDisplay.matrix(self.goal, t(self.session, "dynamics.goal"), testid="dynamics-goal"))
 
     # --- simulation ------------------------------------------------------------------------------------
 
-    def control(s: LabSession, qd: np.ndarray, qdd: np.ndarray) -> dynamics.Control:
-        kind = controller.value
+    def control(self, qd: np.ndarray, qdd: np.ndarray) -> dynamics.Control:
+        s, kind = self.session, self.controller.value
         if kind == "constant":
-            tau = dynamics.inverse_dynamics(s.robot, s.q, qd, qdd, gravity_vector(), friction.value)
+            tau = dynamics.inverse_dynamics(s.robot, s.q, qd, qdd, self.gravity_vector(), self.friction.value)
             return dynamics.Control(kind, tau=tau)
         if kind in ("pd", "computed_torque"):
-            return dynamics.Control(kind, q_ref=state["goal"], gravity_compensation=True)
+            return dynamics.Control(kind, q_ref=self.goal, gravity_compensation=True)
         return dynamics.Control(kind)
 
-    def replay(s: LabSession, robot, sim: dynamics.Simulation, stop: threading.Event) -> None:
-        """Set q(t) on the session in real time (until the end, Stop, another robot or a GUI rebuild)."""
-        start, built = time.monotonic(), s.gui_generation
-        frame = 1.0 / REPLAY_FPS
-        while not stop.is_set():
-            elapsed = time.monotonic() - start
-            k = min(int(np.searchsorted(sim.t, elapsed)), len(sim.t) - 1)
-            with s.lock:
-                if s.robot is not robot or s.gui_generation != built:
-                    return
-                s.set_q(sim.q[k])
-            if k == len(sim.t) - 1:
-                return
-            stop.wait(frame)
-
-    @simulate_button.on_click
-    def _simulate(_: viser.GuiEvent) -> None:
-        with session.lock:
-            state["stop"].set()
-            stop = state["stop"] = threading.Event()
-            qd, qdd = rates()
+    def simulate(self) -> None:
+        """Integrate from (q, q̇) under the controller, plot q(t) and E(t), replay q(t) in real time."""
+        s = self.session
+        with s.lock:
+            self.replay.stop()
+            qd, qdd = self.state_rates()
             try:
-                sim = dynamics.simulate(session.robot, session.q, qd, float(duration.value), SIM_STEP,
-                                        control(session, qd, qdd), gravity_vector(), friction.value)
+                sim = dynamics.simulate(s.robot, s.q, qd, float(self.duration.value), SIM_STEP,
+                                        self.control(qd, qdd), self.gravity_vector(), self.friction.value)
             except ModelInputError as exc:
-                sim_status.content = note_html(exc.reason, level="error", testid="dynamics-sim-status")
+                self.sim_status.show(exc.reason, "error")
                 return
-            done = t(session, "dynamics.sim_done", n=len(sim.t))
-            level, text = ("warning", sim.reason) if sim.diverged else ("info", done)
-            sim_status.content = note_html(text, level=level, testid="dynamics-sim-status")
+            done = t(s, "dynamics.sim_done", n=len(sim.t))
+            self.sim_status.show(*((sim.reason, "warning") if sim.diverged else (done, "info")))
             every = max(1, len(sim.t) // 1000)
-            q_plot, e_plot = state["plots"]
+            q_plot, e_plot = self.plots.handles
             q_plot.data = (sim.t[::every], *sim.q[::every].T)
             e_plot.data = (sim.t[::every], sim.energy[::every], sim.kinetic[::every], sim.potential[::every])
             q_plot.visible = e_plot.visible = True
-            robot = session.robot
-        threading.Thread(target=replay, args=(session, robot, sim, stop), daemon=True).start()
+            robot = s.robot
+            self.replay.start(lambda now: self.replay_frame(robot, sim, now), float(sim.t[-1]))
 
-    @stop_button.on_click
-    def _stop(_: viser.GuiEvent) -> None:
-        state["stop"].set()
-
-    @goal_button.on_click
-    def _goal(_: viser.GuiEvent) -> None:
-        with session.lock:
-            state["goal"] = session.q.copy()
-            show_goal(session)
+    def replay_frame(self, robot: Robot, sim: dynamics.Simulation, now: float) -> bool:
+        """Set q(now) on the session; False (the replay ends) once another robot is shown."""
+        if self.session.robot is not robot:
+            return False
+        self.session.set_q(sim.q[min(int(np.searchsorted(sim.t, now)), len(sim.t) - 1)])
+        return True
 
     # --- wiring --------------------------------------------------------------------------------------
 
-    def on_slider(index: int, prismatic: bool) -> None:
-        with session.lock:
-            sliders = state["sliders"]
-            if index >= len(sliders) or len(sliders) != session.robot.dof:
-                return
-            q = session.q.copy()
-            q[index] = from_display(sliders[index].value, not prismatic)
-            session.set_q(q)
+    def on_robot(self, s: LabSession) -> None:
+        self.replay.stop()
+        self.goal = s.robot.q_home()
+        self.build_state_inputs()
+        self.build_plots()
+        self.show_goal()
+        self.sim_status.clear()
+        self.draw_gravity()
+        self.refresh()
 
-    def sync_sliders(s: LabSession) -> None:
-        for slider, joint, value in zip(state["sliders"], s.robot.joints, s.q):
-            shown = to_display(value, not joint.is_prismatic)
-            if abs(slider.value - shown) > 1e-9:
-                slider.value = shown
+    def on_q(self, s: LabSession) -> None:
+        if self.sliders is not None:
+            self.sliders.sync()
+        self.refresh()
 
-    @gravity.on_update
-    def _gravity(_: viser.GuiEvent) -> None:
-        with session.lock:
-            draw_gravity(session)
-            refresh(session)
 
-    @friction.on_update
-    def _friction(_: viser.GuiEvent) -> None:
-        refresh(session)
-
-    @show_3d.on_update
-    def _show(_: viser.GuiEvent) -> None:
-        session.layer("dynamics").visible = show_3d.value
-
-    def on_robot(s: LabSession) -> None:
-        state["stop"].set()
-        state["goal"] = s.robot.q_home()
-        build_state_inputs(s)
-        build_plots(s)
-        show_goal(s)
-        sim_status.content = ""
-        draw_gravity(s)
-        refresh(s)
-
-    def on_q(s: LabSession) -> None:
-        sync_sliders(s)
-        refresh(s)
-
-    on_robot(session)
-    session.on_robot_change(on_robot)
-    session.on_q_change(on_q)
+def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
+    """Add the Dynamics panel into ``tab``."""
+    DynamicsPanel(session, tab)

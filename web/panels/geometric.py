@@ -14,27 +14,23 @@ import viser
 
 from server.models.arm import geometric
 from server.models.core import spatial
-from web.display import from_display, matrix_html, note_html, to_display
+from web.display import matrix_html, note_html
 from web.i18n import t
+from web.inputs import vector
 from web.scene import frame_name
+from web.widgets import JointSliders
 
 if TYPE_CHECKING:
     from web.session import LabSession
 
 # GUI order inside the tab: sliders first, then the results.
 _ORDER_SLIDERS, _ORDER_HOME, _ORDER_REPRESENTATION, _ORDER_RESULTS, _ORDER_TRANSFORMS = 1, 2, 3, 4, 5
-_SLIDER_STEPS = 720  # slider resolution over the prismatic range
-
-
-def slider_label(i: int, prismatic: bool) -> str:
-    """Label of the slider of joint i (1-based): "q1 (°)" or "q3 (m)"."""
-    return f"q{i} ({'m' if prismatic else '°'})"
 
 
 def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     """Add the Geometric panel into ``tab``."""
     gui = session.client.gui
-    state: dict = {"sliders": [], "folder": None, "syncing": False}
+    state: dict[str, JointSliders | None] = {"sliders": None}
     representations = {t(session, f"rep.{name}"): name for name in spatial.REPRESENTATIONS}
 
     with tab:
@@ -51,53 +47,12 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             transforms = gui.add_html("")
 
     def build_sliders(s: LabSession) -> None:
-        if state["folder"] is not None:
-            state["folder"].remove()
-        with tab:
-            folder = gui.add_folder(t(s, "geometric.joints"), order=_ORDER_SLIDERS)
-        sliders = []
-        with folder:
-            for i, (joint, lower, upper, value) in enumerate(
-                zip(s.robot.joints, s.robot.q_lower, s.robot.q_upper, s.q), start=1
-            ):
-                prismatic = joint.is_prismatic
-                low, high = to_display(lower, not prismatic), to_display(upper, not prismatic)
-                step = (high - low) / _SLIDER_STEPS if prismatic else 0.5
-                digits = 3 if prismatic else 0
-                slider = gui.add_slider(
-                    slider_label(i, prismatic), min=low, max=high, step=step,
-                    initial_value=float(np.clip(to_display(value, not prismatic), low, high)),
-                    marks=((low, f"{low:.{digits}f}"), (high, f"{high:.{digits}f}")),
-                )
-                slider.on_update(lambda _, index=i - 1, p=prismatic: on_slider(index, p))
-                sliders.append(slider)
-        state["folder"], state["sliders"] = folder, sliders
-
-    def on_slider(index: int, prismatic: bool) -> None:
-        if state["syncing"]:  # our own echo of a q set elsewhere
-            return
-        with session.lock:
-            sliders = state["sliders"]
-            if index >= len(sliders) or len(sliders) != session.robot.dof:
-                return
-            if abs(sliders[index].value - to_display(session.q[index], not prismatic)) <= 1e-6:
-                return
-            q = session.q.copy()
-            q[index] = from_display(sliders[index].value, not prismatic)
-            session.set_q(q)
-
-    def sync_sliders(s: LabSession) -> None:
-        state["syncing"] = True
-        try:
-            for slider, joint, value in zip(state["sliders"], s.robot.joints, s.q):
-                shown = to_display(value, not joint.is_prismatic)
-                if abs(slider.value - shown) > 1e-6:
-                    slider.value = shown
-        finally:
-            state["syncing"] = False
+        if state["sliders"] is not None:
+            state["sliders"].remove()
+        state["sliders"] = JointSliders(s, tab, t(s, "geometric.joints"), _ORDER_SLIDERS, marks=True)
 
     def show_results(s: LabSession) -> None:
-        model = geometric.forward(s.robot, s.q)
+        model = geometric.forward(s.robot, vector(s.q))
         T_0n = model.T_0n
         position, orientation = geometric.operational_coordinates(model.T, representations[representation.value])
         n = s.robot.dof
@@ -128,7 +83,8 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         show_results(s)
 
     def on_q(s: LabSession) -> None:
-        sync_sliders(s)
+        if state["sliders"] is not None:
+            state["sliders"].sync()
         show_results(s)
 
     on_robot(session)
@@ -148,7 +104,7 @@ def _orientation_html(session: LabSession, orientation: spatial.Orientation) -> 
         if name in ("bryant", "euler_zxz", "rpy"):
             block += matrix_html(np.degrees(value.reshape(-1)), "(°)", digits=2)
         elif name == "axis_angle":
-            block += matrix_html([math.degrees(value[3])], "θ (°)", digits=2)
+            block += matrix_html(np.array([math.degrees(value[3])]), "θ (°)", digits=2)
     if orientation.singular:
         block += note_html(f"{t(session, 'geometric.singular')}: {orientation.note}", level="warning",
                            testid="geometric-singular")

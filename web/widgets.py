@@ -1,0 +1,244 @@
+"""The lab's shared widgets: panels are built from these and only wire them to model calls.
+
+- :func:`set_value` assigns a GUI input's value (one place for viser's mistyped setter).
+- :class:`JointSliders` the q_i sliders of a robot (° or m), with the one echo guard of the lab.
+- :class:`Replay` the one animation loop: a bounded thread calling a frame function in real time.
+- :class:`Plots` and :func:`line_series` uPlot charts of curves over time (x is not a date).
+- :class:`MatrixDisplay` an HTML block of matrices and notes (``web.display.matrix_html`` / ``note_html``).
+- :class:`StatusLine` a one-line message with a ``data-testid`` (what the UI tests read).
+"""
+from __future__ import annotations
+
+import threading
+import time
+from typing import TYPE_CHECKING, Any, Callable, Sequence
+
+import numpy as np
+import viser
+from viser import uplot
+
+from web.display import from_display, matrix_html, note_html, to_display
+
+if TYPE_CHECKING:
+    from web.session import LabSession
+
+#: A slider whose value is this close (° or m) to the shown q is an echo, not a user's move.
+SLIDER_ECHO = 1e-6
+#: Slider resolution over a prismatic joint's range (a revolute joint moves by 0.5°).
+SLIDER_STEPS = 720
+#: Colours of successive curves of a chart.
+CURVE_COLORS = ("#1c7ed6", "#e03131", "#2f9e44", "#f08c00", "#9c36b5", "#0c8599", "#5c940d", "#d6336c")
+#: x is a time in seconds, not a date (uPlot's default).
+TIME_SCALE: dict[str, uplot.Scale] = {"x": {"time": False}}
+
+
+def set_value(handle: viser.GuiInputHandle[Any], value: object) -> None:
+    """``handle.value = value``; runs the handle's ``on_update`` callbacks synchronously (viser's rule)."""
+    handle.value = value  # type: ignore[misc]  # viser 1.1.1 types the property without its setter
+
+
+def slider_label(i: int, prismatic: bool) -> str:
+    """Label of the slider of joint i (1-based): "q1 (°)" or "q3 (m)"."""
+    return f"q{i} ({'m' if prismatic else '°'})"
+
+
+class JointSliders:
+    """One slider per joint of the session's robot in a folder: a user's move sets q (``session.set_q``),
+    :meth:`sync` copies q into the sliders. Revolute joints in degrees, prismatic in metres, within the limits.
+
+    ``after_each(i, prismatic)`` adds widgets after slider i (0-based) in the folder; ``marks`` labels the ends.
+    """
+
+    def __init__(self, session: LabSession, tab: viser.GuiTabHandle, title: str, order: float, *,
+                 marks: bool = False, after_each: Callable[[int, bool], None] | None = None) -> None:
+        self.session = session
+        self.syncing = False          # True while sync() writes q into the sliders: their callbacks are echoes
+        gui = session.client.gui
+        with tab:
+            self.folder = gui.add_folder(title, order=order)
+        self.sliders: list[viser.GuiSliderHandle[float]] = []
+        robot = session.robot
+        with self.folder:
+            for i, (joint, lower, upper, value) in enumerate(zip(robot.joints, robot.q_lower, robot.q_upper,
+                                                                 session.q)):
+                self.sliders.append(self._add(gui, i, joint.is_prismatic, lower, upper, value, marks))
+                if after_each is not None:
+                    after_each(i, joint.is_prismatic)
+
+    def _add(self, gui: viser.GuiApi, i: int, prismatic: bool, lower: float, upper: float, value: float,
+             marks: bool) -> viser.GuiSliderHandle[float]:
+        low, high = to_display(lower, not prismatic), to_display(upper, not prismatic)
+        digits = 3 if prismatic else 0
+        slider = gui.add_slider(
+            slider_label(i + 1, prismatic), min=low, max=high,
+            step=(high - low) / SLIDER_STEPS if prismatic else 0.5,
+            initial_value=float(np.clip(to_display(value, not prismatic), low, high)),
+            marks=((low, f"{low:.{digits}f}"), (high, f"{high:.{digits}f}")) if marks else None,
+        )
+        slider.on_update(lambda _: self._moved(i, prismatic))
+        return slider
+
+    def _moved(self, index: int, prismatic: bool) -> None:
+        if self.syncing:  # our own echo of a q set elsewhere
+            return
+        session = self.session
+        with session.lock:
+            if index >= len(self.sliders) or len(self.sliders) != session.robot.dof:
+                return
+            value = float(self.sliders[index].value)
+            if abs(value - to_display(session.q[index], not prismatic)) <= SLIDER_ECHO:
+                return
+            q = session.q.copy()
+            q[index] = from_display(value, not prismatic)
+            session.set_q(q)
+
+    def sync(self) -> None:
+        """Show the session's q in the sliders (no callback of theirs sets q back)."""
+        session = self.session
+        self.syncing = True
+        try:
+            for slider, joint, value in zip(self.sliders, session.robot.joints, session.q):
+                shown = to_display(value, not joint.is_prismatic)
+                if abs(slider.value - shown) > SLIDER_ECHO:
+                    set_value(slider, shown)
+        finally:
+            self.syncing = False
+
+    def remove(self) -> None:
+        """Remove the folder and its sliders (before building those of a new robot)."""
+        self.folder.remove()
+        self.sliders = []
+
+
+#: Called once per frame of a replay with the time t (s) to show; returns False to end the replay.
+FrameFunction = Callable[[float], "bool | None"]
+
+
+class Replay:
+    """The lab's one animation loop: a daemon thread calls ``frame(t)`` every ``period`` s of wall time.
+
+    t runs from ``start_at`` to ``duration`` (s of the shown motion) at ``speed`` times real time; the loop is
+    bounded (one pass), runs each frame under ``session.lock``, and ends at ``duration``, when ``frame``
+    returns False or raises (the browser tab went away), on :meth:`stop`, on the next :meth:`start`, or when the
+    GUI is rebuilt (``session.gui_generation`` changes: the rebuilt panel's Stop could not reach it).
+    """
+
+    def __init__(self, session: LabSession, period: float) -> None:
+        self.session, self.period = session, period
+        self._stop = threading.Event()
+        self._stop.set()
+
+    @property
+    def playing(self) -> bool:
+        """True while a replay runs."""
+        return not self._stop.is_set()
+
+    def stop(self) -> None:
+        """End the running replay (it stops before its next frame)."""
+        self._stop.set()
+
+    def start(self, frame: FrameFunction, duration: float, *, start_at: float = 0.0, speed: float = 1.0,
+              on_end: Callable[[], None] | None = None) -> None:
+        """Stop any running replay and start one; ``on_end()`` runs when it reaches its end (not when stopped)."""
+        self.stop()
+        stop = self._stop = threading.Event()
+        threading.Thread(target=self._run, args=(stop, frame, duration, start_at, speed, on_end),
+                         daemon=True, name="replay").start()
+
+    def _run(self, stop: threading.Event, frame: FrameFunction, duration: float, start_at: float, speed: float,
+             on_end: Callable[[], None] | None) -> None:
+        session, built = self.session, self.session.gui_generation
+        t0 = time.monotonic()
+        try:
+            for _ in range(int(max(duration - start_at, 0.0) / speed / self.period) + 2):   # bounded: one pass
+                now = min(start_at + (time.monotonic() - t0) * speed, duration)
+                with session.lock:
+                    if stop.is_set() or session.gui_generation != built:
+                        return
+                    if frame(now) is False:
+                        return
+                if now >= duration:
+                    break
+                stop.wait(self.period)
+            if on_end is not None and not stop.is_set():
+                on_end()
+        except Exception:  # the browser tab went away
+            return
+        finally:
+            stop.set()
+
+
+def line_series(names: Sequence[str], colors: Sequence[str] = CURVE_COLORS,
+                width: float | Sequence[float] = 2.0) -> tuple[uplot.Series, ...]:
+    """uPlot series: the x series "t (s)", then one line per name (colours cycled, one width or one each)."""
+    widths = [float(width)] * len(names) if isinstance(width, (int, float)) else [float(w) for w in width]
+    lines: list[uplot.Series] = [{"label": name, "stroke": colors[j % len(colors)], "width": w}
+                                 for j, (name, w) in enumerate(zip(names, widths))]
+    return ({"label": "t (s)"}, *lines)
+
+
+class Plots:
+    """The uPlot charts a panel shows in its tab, replaced together (:meth:`clear` then :meth:`add`)."""
+
+    def __init__(self, gui: viser.GuiApi, tab: viser.GuiTabHandle) -> None:
+        self.gui, self.tab = gui, tab
+        self.handles: list[viser.GuiUplotHandle] = []
+
+    def add(self, title: str, t_s: np.ndarray, columns: Sequence[np.ndarray], names: Sequence[str], *,
+            unit: str | None = None, extra_axes: Sequence[uplot.Axis] = (), colors: Sequence[str] = CURVE_COLORS,
+            width: float | Sequence[float] = 2.0, legend: bool = True, height: int | None = None,
+            aspect: float = 1.0, order: float | None = None, visible: bool = True) -> viser.GuiUplotHandle:
+        """A chart of ``columns`` (one curve each, named) over the times ``t_s`` (s); ``unit`` labels y."""
+        data = (np.asarray(t_s, dtype=float), *(np.asarray(c, dtype=float) for c in columns))
+        axes: tuple[uplot.Axis, ...] | None = None
+        if unit is not None:
+            axes = ({"label": "t (s)"}, {"label": unit}, *extra_axes)
+        with self.tab:
+            handle = self.gui.add_uplot(data, line_series(names, colors, width), title=title, scales=TIME_SCALE,
+                                        axes=axes, legend={"show": True} if legend else None, height=height,
+                                        aspect=aspect, order=order, visible=visible)
+        self.handles.append(handle)
+        return handle
+
+    def clear(self) -> None:
+        """Remove every chart."""
+        for handle in self.handles:
+            handle.remove()
+        self.handles = []
+
+
+class MatrixDisplay:
+    """An HTML block of matrices (``web.display.matrix_html``) and notes, replaced as a whole."""
+
+    def __init__(self, gui: viser.GuiApi, order: float | None = None) -> None:
+        self.handle = gui.add_html("", order=order)
+
+    def show(self, *blocks: str) -> None:
+        """Show these blocks (``matrix_html`` / ``note_html`` strings, see :meth:`matrix`), one under the other."""
+        self.handle.content = "".join(blocks)
+
+    @staticmethod
+    def matrix(M: Any, title: str = "", *, digits: int | Sequence[int] = 4, testid: str | None = None,
+               headers: Sequence[str] | None = None) -> str:
+        """The block of M (a matrix, a vector or a list of numbers) for :meth:`show`."""
+        return matrix_html(np.asarray(M, dtype=float), title, digits=digits, testid=testid, headers=headers)
+
+    def clear(self) -> None:
+        """Show nothing."""
+        self.handle.content = ""
+
+
+class StatusLine:
+    """A one-line message under ``data-testid=testid``: info, warning or error (a refusal's reason)."""
+
+    def __init__(self, gui: viser.GuiApi, testid: str, order: float | None = None) -> None:
+        self.testid = testid
+        self.handle = gui.add_html("", order=order)
+
+    def show(self, text: str, level: str = "info", extra: str = "") -> None:
+        """Show ``text`` at ``level`` ("info", "warning", "error"), followed by the HTML ``extra``."""
+        self.handle.content = note_html(text, level=level, testid=self.testid) + extra
+
+    def clear(self) -> None:
+        """Show nothing."""
+        self.handle.content = ""
