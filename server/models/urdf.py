@@ -21,10 +21,10 @@ import numpy as np
 import yourdfpy
 
 from server.models.core.errors import ModelInputError
-from server.models.core.limits import MAX_JOINTS, MAX_URDF_BYTES
+from server.models.core.limits import MAX_JOINTS, MAX_MAGNITUDE, MAX_URDF_BYTES, MAX_URDF_ELEMENTS
 from server.models.core.spatial import axis_angle_to_matrix, homogeneous, inverse_transform, transform_to_placement
 from server.models.engine import dhm_transform
-from server.models.robot import Joint, Robot, Visual
+from server.models.robot import Joint, Robot, Visual, robot_from_dict
 
 _ACTUATED = {"revolute": 0, "continuous": 0, "prismatic": 1}
 _EPS = 1e-9
@@ -60,29 +60,19 @@ def robot_from_urdf(text: str, base_dir: Path | None = None, tool_link: str | No
         raise ModelInputError("urdf", f"a URDF document is at most {MAX_URDF_BYTES} bytes")
     try:
         root = ElementTree.fromstring(text)
-    except ElementTree.ParseError as exc:
-        raise ModelInputError("urdf", f"not well-formed XML: {exc}") from exc
+    except (ElementTree.ParseError, ValueError) as exc:
+        raise ModelInputError("urdf", f"not well-formed XML: {str(exc)[:200]}") from exc
     if root.tag != "robot" or not root.get("name"):
         raise ModelInputError("urdf", "a URDF document is a <robot name=\"...\"> element")
     try:
         urdf = yourdfpy.URDF.load(io.BytesIO(text.encode()), load_meshes=False, build_scene_graph=False,
                                   build_collision_scene_graph=False, load_collision_meshes=False)
     except Exception as exc:  # yourdfpy raises many kinds of errors on bad XML
-        raise ModelInputError("urdf", f"not a readable URDF document: {exc}") from exc
+        raise ModelInputError("urdf", f"not a readable URDF document: {str(exc)[:200]}") from exc
     model = urdf.robot
     links = {link.name: link for link in model.links}
-    children: dict[str, list] = {}
-    for joint in model.joints:
-        if joint.type not in _ACTUATED and joint.type != "fixed":
-            raise ModelInputError("urdf", f"joint {joint.name!r} is {joint.type}: only revolute, continuous, "
-                                  "prismatic and fixed joints make a serial chain")
-        if joint.mimic is not None:
-            raise ModelInputError("urdf", f"joint {joint.name!r} mimics another joint: not a serial chain")
-        children.setdefault(joint.parent, []).append(joint)
-    child_links = {j.child for j in model.joints}
-    roots = [link.name for link in model.links if link.name not in child_links]
-    if len(roots) != 1:
-        raise ModelInputError("urdf", f"a URDF tree has one root link, found {len(roots)}")
+    root_link, children = _tree(model, links)
+    roots = [root_link]
     chain = _longest_chain(roots[0], children)
     actuated = [j for j in chain if j.type in _ACTUATED]
     if not 1 <= len(actuated) <= MAX_JOINTS:
@@ -109,9 +99,91 @@ def robot_from_urdf(text: str, base_dir: Path | None = None, tool_link: str | No
     joints = [_with_inertia(joints[k], [links[name] for name, b in body_of.items() if b == k + 1],
                             frames[k], pose) for k in range(len(joints))]
     visuals = tuple(_visuals(links, body_of, [base, *frames], pose, base_dir))
-    return Robot(name=model.name or "urdf", joints=tuple(joints), base=base,
-                 tool=inverse_transform(frames[-1]) @ pose[tool_name], source="urdf",
-                 description=f"URDF chain {roots[0]} → {tool_name}", visuals=visuals)
+    robot = Robot(name=model.name or "urdf", joints=tuple(joints), base=base,
+                  tool=inverse_transform(frames[-1]) @ pose[tool_name], source="urdf",
+                  description=f"URDF chain {_short(roots[0])} → {_short(tool_name)}", visuals=visuals)
+    try:  # the checks an inline robot passes: finite and bounded numbers, PSD inertias, names
+        robot_from_dict(robot.to_dict())
+    except ModelInputError as exc:
+        raise ModelInputError("urdf", f"converted to DHM, {exc.field}: {exc.reason}") from exc
+    return robot
+
+
+def _short(name: str) -> str:
+    """A name as quoted in a message: at most 40 characters of it."""
+    return name if len(name) <= 40 else name[:40] + "…"
+
+
+def _tree(model, links: dict) -> tuple[str, dict[str, list]]:
+    """(the root link, link name → the joints below it) of a URDF that is one tree of declared links with
+    finite, bounded numbers; raises ModelInputError (a cycle, a second parent, an undeclared link, …)."""
+    if len(links) > MAX_URDF_ELEMENTS or len(model.joints) > MAX_URDF_ELEMENTS:
+        raise ModelInputError("urdf", f"a URDF document has at most {MAX_URDF_ELEMENTS} links and as many joints")
+    children: dict[str, list] = {}
+    parent_of: dict[str, str] = {}
+    for joint in model.joints:
+        name = _short(str(joint.name))
+        if joint.type not in _ACTUATED and joint.type != "fixed":
+            raise ModelInputError("urdf", f"joint {name!r} is {_short(str(joint.type))}: only revolute, continuous, "
+                                  "prismatic and fixed joints make a serial chain")
+        if joint.mimic is not None:
+            raise ModelInputError("urdf", f"joint {name!r} mimics another joint: not a serial chain")
+        for end in (joint.parent, joint.child):
+            if end not in links:
+                raise ModelInputError("urdf", f"joint {name!r} names the link {_short(str(end))!r}, "
+                                      "which the document does not declare")
+        if joint.child in parent_of:
+            raise ModelInputError("urdf", f"link {_short(joint.child)!r} is the child of two joints: not a tree")
+        parent_of[joint.child] = joint.parent
+        _check_joint_numbers(joint, name)
+        children.setdefault(joint.parent, []).append(joint)
+    for link in links.values():
+        _check_inertial(link)
+    roots = [name for name in links if name not in parent_of]
+    if len(roots) != 1:
+        raise ModelInputError("urdf", f"a URDF tree has one root link, found {len(roots)}")
+    reached, stack = {roots[0]}, [roots[0]]
+    while stack:
+        for joint in children.get(stack.pop(), []):
+            if joint.child in reached:
+                raise ModelInputError("urdf", f"joint {_short(joint.name)!r} closes a loop: not a tree")
+            reached.add(joint.child)
+            stack.append(joint.child)
+    if len(reached) != len(links):
+        raise ModelInputError("urdf", "some links hang in a loop that the root does not reach: not a tree")
+    return roots[0], children
+
+
+def _finite(values, what: str) -> np.ndarray:
+    arr = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(arr)) or (arr.size and np.abs(arr).max() > MAX_MAGNITUDE):
+        raise ModelInputError("urdf", f"{what}: the numbers must be finite and within ±{MAX_MAGNITUDE:g} (SI units)")
+    return arr
+
+
+def _check_joint_numbers(joint, name: str) -> None:
+    if joint.origin is not None:
+        _finite(joint.origin, f"joint {name!r}, origin")
+    if joint.type in _ACTUATED:
+        axis = _finite(joint.axis if joint.axis is not None else [1.0, 0.0, 0.0], f"joint {name!r}, axis")
+        if axis.shape != (3,) or np.linalg.norm(axis) < 1e-9:
+            raise ModelInputError("urdf", f"joint {name!r}: its axis must be a non-zero vector of 3 numbers")
+    limit = joint.limit
+    if limit is not None:
+        values = [v for v in (limit.lower, limit.upper, limit.velocity, limit.effort) if v is not None]
+        _finite(values, f"joint {name!r}, limit")
+
+
+def _check_inertial(link) -> None:
+    inertial = link.inertial
+    if inertial is None:
+        return
+    what = f"link {_short(link.name)!r}, inertial"
+    if inertial.mass is not None and _finite(inertial.mass, what) < 0:
+        raise ModelInputError("urdf", f"{what}: the mass must be non-negative")
+    for part in (inertial.origin, inertial.inertia):
+        if part is not None:
+            _finite(part, what)
 
 
 def _origin(joint) -> np.ndarray:
@@ -119,18 +191,23 @@ def _origin(joint) -> np.ndarray:
 
 
 def _longest_chain(root: str, children: dict[str, list]) -> list:
-    """The root-to-leaf joint path with the most actuated joints (ties: the first in the file)."""
-    best: list = []
-    stack = [(root, [])]
-    while stack:
-        link, path = stack.pop()
-        below = children.get(link, [])
-        if not below:
-            if sum(j.type in _ACTUATED for j in path) > sum(j.type in _ACTUATED for j in best):
-                best = path
-        for joint in reversed(below):
-            stack.append((joint.child, path + [joint]))
-    return best
+    """The root-to-leaf joint path with the most actuated joints (ties: the first in the file), in time
+    linear in the size of the tree: the best count below each link, leaves first, then the best path down."""
+    order, stack = [], [root]
+    while stack:                                       # a tree (checked by _tree): each link once
+        link = stack.pop()
+        order.append(link)
+        stack.extend(j.child for j in children.get(link, []))
+    best_below: dict[str, int] = {}
+    for link in reversed(order):
+        best_below[link] = max((best_below[j.child] + (j.type in _ACTUATED) for j in children.get(link, [])),
+                               default=0)
+    path, link = [], root
+    while children.get(link):
+        joint = max(children[link], key=lambda j: best_below[j.child] + (j.type in _ACTUATED))  # first of ties
+        path.append(joint)
+        link = joint.child
+    return path
 
 
 def _farthest_fixed_leaf(start: str, children: dict[str, list], pose: dict) -> str:

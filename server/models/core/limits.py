@@ -10,6 +10,7 @@ MAX_SIMULATION_STEPS = 20_000  # steps of one simulation (each step integrates t
 MAX_ITERATIONS = 10_000     # iterations of one numeric solve
 MAX_RESTARTS = 50           # random restarts of one numeric IK
 MAX_URDF_BYTES = 2_000_000  # size of an uploaded URDF document
+MAX_URDF_ELEMENTS = 1_000   # links, and joints, of one URDF document
 MAX_WAYPOINTS = 1_000       # waypoints of one mobile-robot reference path
 MAX_WHEELS = 32             # wheels of one steerable-wheel robot
 MAX_CHRISTOFFEL_JOINTS = 12 # joints of a robot whose Christoffel symbols (n³ values) are served
