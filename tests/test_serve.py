@@ -1,12 +1,15 @@
 """`robolab serve`, the one command of the README: it compiles the kernels, then serves the REST API and the
 lab from one process, and a solve answers at once."""
 import json
+import signal
 import socket
 import subprocess
 import sys
 import time
 import urllib.request
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 START_TIMEOUT = 180.0           # s: a cold numba cache compiles for ~20 s on this machine
@@ -56,4 +59,35 @@ def test_serve_starts_the_api_and_the_lab_together():
         try:
             proc.wait(timeout=15)
         except subprocess.TimeoutExpired:
+            proc.kill()
+
+
+def test_serve_with_two_api_workers_shares_saved_robots_and_stops_on_sigterm():
+    api, lab = _free_port(), _free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "server.cli", "serve", "--api-port", str(api), "--lab-port",
+                             str(lab), "--workers", "2"],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + START_TIMEOUT
+        while True:
+            try:
+                if _get(f"http://127.0.0.1:{api}/health")[0] == 200:
+                    break
+            except OSError:
+                pass
+            assert proc.poll() is None, proc.stdout.read()
+            assert time.monotonic() < deadline, "robolab serve --workers 2 did not answer /health"
+            time.sleep(0.5)
+        saved = _post(api, "/v1/robots", {"robot": {"name": "RP", "joints": [
+            {"sigma": 0, "a": 0, "alpha": 0, "r": 0.3, "theta": 0},
+            {"sigma": 1, "a": 0.2, "alpha": 1.5707963267948966, "r": 0, "theta": 0}]}})
+        # new connections spread over both processes: every one of them knows the saved id
+        for _ in range(12):
+            assert _post(api, "/v1/fk", {"robot": saved["id"], "q": [0.0, 0.1]})["position"] == \
+                pytest.approx([0.2, -0.1, 0.3])
+        proc.send_signal(signal.SIGTERM)
+        out, _ = proc.communicate(timeout=30)
+        assert proc.returncode == 0 and "stopped" in out
+    finally:
+        if proc.poll() is None:
             proc.kill()
