@@ -83,7 +83,26 @@ def preset_ids() -> list[str]:
 
 
 def load_preset(preset_id: str) -> Robot:
-    """The preset with that id; raises UnknownRobotError."""
+    """The preset with that id; raises UnknownRobotError.
+
+    Examples:
+        The PRRRRP robot of chapter 3: its DHM table gives the course's T_{2,3} (α_2 = π/2, a_2) and
+        T_{4,5} (α_4 = π/2), a_3 between the parallel axes z_3 and z_4, and q_1, q_6 prismatic:
+
+        >>> robot = load_preset("prrrrp")
+        >>> robot.structure, robot.sigma.tolist()
+        ('PRRRRP', [1, 0, 0, 0, 0, 1])
+        >>> a, alpha, r, theta = robot.dhm
+        >>> a.tolist(), [round(x / math.pi, 4) for x in alpha.tolist()]  # a_{i-1} in m, α_{i-1} in units of π
+        ([0.0, 0.0, 0.3, 0.25, 0.0, 0.0], [0.0, 0.0, 0.5, 0.0, 0.5, 0.0])
+        >>> robot.tool[:3, 3].tolist()                            # O_7 at r_7 = 0.1 m on z_6
+        [0.0, 0.0, 0.1]
+        >>> try:
+        ...     load_preset("prrrp")
+        ... except UnknownRobotError as exc:
+        ...     print(exc)
+        unknown robot 'prrrp'
+    """
     if preset_id not in _CACHE:
         if preset_id not in _preset_files():
             raise UnknownRobotError(preset_id)

@@ -254,7 +254,30 @@ def joint_from_dict(d: Mapping[str, Any], field_name: str = "joint") -> Joint:
 
 
 def robot_from_dict(d: Mapping[str, Any], *, id: str | None = None, source: str = "inline") -> Robot:
-    """Validate a JSON robot description (DESIGN.md) → Robot; raises ModelInputError naming the field."""
+    """Validate a JSON robot description (DESIGN.md) → Robot; raises ModelInputError naming the field.
+
+    Examples:
+        The RRP robot of chapter 3 as its DHM table (σ_i, a_{i-1}, α_{i-1}, r_i, θ_i): two revolute joints on
+        parallel z axes, r_1 = 0.129 m, a_1 = 0.120 m, then a prismatic joint along z with a_2 = 0.130 m and
+        q_3 ∈ [−0.15, 0] m (its URDF's limits):
+
+        >>> robot = robot_from_dict({"name": "RRP", "joints": [
+        ...     {"sigma": 0, "r": 0.129},
+        ...     {"sigma": 0, "a": 0.120},
+        ...     {"sigma": 1, "a": 0.130, "q_min": -0.15, "q_max": 0.0}]})
+        >>> robot.structure, robot.dof, [j.name for j in robot.joints]
+        ('RRP', 3, ['q1', 'q2', 'q3'])
+        >>> a, alpha, r, theta = robot.dhm
+        >>> a.tolist(), r.tolist(), robot.q_lower[2].item(), robot.q_upper[2].item()
+        ([0.0, 0.12, 0.13], [0.129, 0.0, 0.0], -0.15, 0.0)
+
+        A σ other than 0 (R) or 1 (P) is refused, naming the field:
+
+        >>> robot_from_dict({"joints": [{"sigma": 2}]})
+        Traceback (most recent call last):
+        ...
+        server.models.core.errors.ModelInputError: joints[0].sigma: σ must be 0 (revolute) or 1 (prismatic), got 2
+    """
     if not isinstance(d, Mapping):
         raise ModelInputError("", "a robot is an object with a 'joints' list")
     joints = d.get("joints")

@@ -55,7 +55,39 @@ def robot_from_urdf_file(path: str | Path, tool_link: str | None = None) -> Robo
 
 
 def robot_from_urdf(text: str, base_dir: Path | None = None, tool_link: str | None = None) -> Robot:
-    """A URDF document (its serial chain with the most actuated joints) → DHM Robot."""
+    """A URDF document (its serial chain with the most actuated joints) → DHM Robot.
+
+    Examples:
+        The RRP robot of chapter 3 §4, its joints as the course writes them (links without their inertial and
+        visual parts). R_0 = R_1 at q = 0, so the base carries the 0.129 m of the first origin and the DHM table
+        keeps a_1 = 0.120 m, a_2 = 0.130 m; at q = (π/2, 0, −0.1) the tool point O_3 (link_3's origin) is at
+        Rot(z, π/2)·(0.120 + 0.130, 0, 0) + (0, 0, 0.129 − 0.1) = (0, 0.25, 0.029):
+
+        >>> text = '''<robot name="RRP">
+        ...   <link name="base_link"/> <link name="link_1"/> <link name="link_2"/> <link name="link_3"/>
+        ...   <joint name="link1_to_base" type="revolute">
+        ...     <parent link="base_link"/> <child link="link_1"/>
+        ...     <origin xyz="0 0 0.129" rpy="0 0 0"/> <axis xyz="0 0 1"/>
+        ...     <limit effort="300" velocity="0.1" lower="-3.14" upper="3.14"/>
+        ...   </joint>
+        ...   <joint name="link2_to_link1" type="revolute">
+        ...     <parent link="link_1"/> <child link="link_2"/>
+        ...     <origin xyz="0.120 0 0" rpy="0 0 0"/> <axis xyz="0 0 1"/>
+        ...     <limit effort="300" velocity="0.1" lower="-3.14" upper="3.14"/>
+        ...   </joint>
+        ...   <joint name="link3_to_link2" type="prismatic">
+        ...     <parent link="link_2"/> <child link="link_3"/>
+        ...     <origin xyz="0.130 0 0"/> <axis xyz="0 0 1"/>
+        ...     <limit effort="300" velocity="0.1" lower="-0.150" upper="0"/>
+        ...   </joint>
+        ... </robot>'''
+        >>> robot = robot_from_urdf(text)
+        >>> robot.structure, robot.dhm[0].tolist(), robot.base[:3, 3].tolist(), robot.q_lower[2].item()
+        ('RRP', [0.0, 0.12, 0.13], [0.0, 0.0, 0.129], -0.15)
+        >>> from server.models.arm.geometric import tool_transform
+        >>> np.round(tool_transform(robot, [math.pi / 2, 0.0, -0.1])[:3, 3], 4) + 0.0
+        array([0.   , 0.25 , 0.029])
+    """
     if len(text.encode()) > MAX_URDF_BYTES:
         raise ModelInputError("urdf", f"a URDF document is at most {MAX_URDF_BYTES} bytes")
     try:

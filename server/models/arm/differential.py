@@ -88,7 +88,23 @@ def tool_jacobian(robot: Robot, fm: ForwardModel) -> np.ndarray:
 
 def geometric_jacobian(robot: Robot, q, frame: int | str | None = None) -> np.ndarray:
     """Geometric Jacobian (6, n) of the tool point O_{n+1} and the tool body: world axes, or R_b's axes
-    when ``frame`` names R_b (0..n, n+1/"tool") (``engine.tool_pose_and_jacobian``)."""
+    when ``frame`` names R_b (0..n, n+1/"tool") (``engine.tool_pose_and_jacobian``).
+
+    Examples:
+        The planar 2R arm of chapter 5 (l_1 = 0.4 m, l_2 = 0.3 m): the revolute columns [z_i × (O_3 − O_i); z_i]
+        give J_P = [[−l_1·s1 − l_2·s12, −l_2·s12], [l_1·c1 + l_2·c12, l_2·c12]] and ω = (q̇_1 + q̇_2)·z_0;
+        at q = (0, π/2):
+
+        >>> from server.models.presets import load_preset
+        >>> robot = load_preset("planar_2r")
+        >>> np.round(geometric_jacobian(robot, [0.0, np.pi / 2]), 4) + 0.0
+        array([[-0.3, -0.3],
+               [ 0.4,  0. ],
+               [ 0. ,  0. ],
+               [ 0. ,  0. ],
+               [ 0. ,  0. ],
+               [ 1. ,  1. ]])
+    """
     q = check_configuration(robot, q)
     T, J = tool_pose_and_jacobian(robot, q)
     if frame is None or frame == "world":
@@ -309,7 +325,24 @@ class JacobianReport:
 def jacobian_report(robot: Robot, q, kind: str = "geometric", frame: int | str | None = None,
                     representation: str = "rpy", task: str | None = None) -> JacobianReport:
     """J(q) of ``kind`` ("geometric": projected in ``frame``, see :func:`frame_rotation`, task rows kept;
-    "analytic": J_a in ``representation``), its analysis and the ellipsoids at the tool point."""
+    "analytic": J_a in ``representation``), its analysis and the ellipsoids at the tool point.
+
+    Examples:
+        The planar 2R arm (l_1 = 0.4 m, l_2 = 0.3 m; task "planar": the rows of x, y): det J = l_1·l_2·sin q_2,
+        so w = √det(J·Jᵀ) = 0.12 at q_2 = π/2, and the arm is singular when stretched out (q_2 = 0), where J
+        cannot move the tool point along the arm, u = (cos q_1, sin q_1):
+
+        >>> from server.models.presets import load_preset
+        >>> robot = load_preset("planar_2r")
+        >>> report = jacobian_report(robot, [0.0, np.pi / 2])
+        >>> report.task, round(report.analysis.det, 4), round(report.analysis.manipulability, 4), report.singular
+        ('planar', 0.12, 0.12, False)
+        >>> report = jacobian_report(robot, [0.3, 0.0])
+        >>> report.analysis.rank, report.singular
+        (1, True)
+        >>> np.round(np.abs(report.analysis.task_directions), 4) + 0.0     # ±(cos 0.3, sin 0.3)
+        array([[0.9553, 0.2955]])
+    """
     if kind not in JACOBIAN_KINDS:
         raise ModelInputError("kind", f"unknown kind {kind!r}; known: " + ", ".join(JACOBIAN_KINDS))
     q = check_configuration(robot, q)
@@ -333,7 +366,17 @@ def jacobian_report(robot: Robot, q, kind: str = "geometric", frame: int | str |
 
 def statics(robot: Robot, q, wrench) -> np.ndarray:
     """τ = Jᵀ·F (n,): the joint efforts (N·m or N) with which the tool exerts, at rest, the wrench
-    F = [f; m] (N, N·m, world axes, moment about O_{n+1}) on the environment (virtual work, ch. 6 §4)."""
+    F = [f; m] (N, N·m, world axes, moment about O_{n+1}) on the environment (virtual work, ch. 6 §4).
+
+    Examples:
+        The planar 2R arm at q = (0, π/2), tool point O_3 = (0.4, 0.3): τ_1 = x·f_y − y·f_x = 0.4·(−10) − 0.3·2
+        and τ_2 = (x − 0.4)·f_y − y·f_x = −0.3·2, the moments of f = (2, −10, 0) N about each axis:
+
+        >>> from server.models.presets import load_preset
+        >>> robot = load_preset("planar_2r")
+        >>> np.round(statics(robot, [0.0, np.pi / 2], [2.0, -10.0, 0.0, 0.0, 0.0, 0.0]), 4) + 0.0
+        array([-4.6, -0.6])
+    """
     F = np.asarray(wrench, dtype=float).reshape(-1)
     if F.shape != (6,) or not np.all(np.isfinite(F)):
         raise ModelInputError("wrench", "a wrench is 6 finite numbers [f_x, f_y, f_z, m_x, m_y, m_z]")
@@ -487,7 +530,19 @@ def solve_mdi(robot: Robot, q, xdot, method: str = "pinv", weights=None, damping
               qdot0=None, task: str | None = None) -> MDIResult:
     """The MDI of ``robot`` at q for the task velocity ẋ (world axes): J the tool Jacobian's ``task`` rows
     (default: from the size of ẋ, ``TASK_OF_SIZE``); ``qdot0`` a vector (n,) or the name of a secondary
-    objective (``SECONDARY_OBJECTIVES``, see :func:`secondary_velocity`). See :func:`mdi_from_jacobian`."""
+    objective (``SECONDARY_OBJECTIVES``, see :func:`secondary_velocity`). See :func:`mdi_from_jacobian`.
+
+    Examples:
+        The planar 2R arm (chapter 6, non-redundant: q̇ = J⁻¹·ẋ) at q = (0, π/2), where
+        J = [[−0.3, −0.3], [0.4, 0]] and J⁻¹ = [[0, 0.3], [−0.4, −0.3]] / 0.12: the tool point moves at
+        ẋ = (0.1, 0) m/s with q̇ = (0, −0.04/0.12) rad/s (only the elbow turns):
+
+        >>> from server.models.presets import load_preset
+        >>> robot = load_preset("planar_2r")
+        >>> mdi = solve_mdi(robot, [0.0, np.pi / 2], [0.1, 0.0], method="inverse")
+        >>> np.round(mdi.qdot, 4) + 0.0, mdi.compatible
+        (array([ 0.    , -0.3333]), True)
+    """
     q = check_configuration(robot, q)
     if task is None:
         size = int(np.size(xdot))

@@ -209,7 +209,25 @@ def dynamic_engine(robot: Robot) -> DynamicEngine:
 
 
 def inertia_matrix(robot: Robot, q) -> np.ndarray:
-    """A(q) (n, n), kg·m² / kg, by pinocchio's composite rigid body algorithm."""
+    """A(q) (n, n), kg·m² / kg, by pinocchio's composite rigid body algorithm.
+
+    Examples:
+        The planar RR robot of chapter 9 (Example 2; ``robots/planar_2r.yaml``: m_1 = 2 kg, m_2 = 1.5 kg,
+        l_1 = 0.4 m, centres of mass at l_c1 = 0.2 m and l_c2 = 0.15 m, I_1 = 0.02712 and I_2 = 0.0115875 kg·m²
+        about them): the Euler–Lagrange sum gives
+        a_11 = I_1 + I_2 + m_1·l_c1² + m_2·(l_1² + l_c2² + 2·l_1·l_c2·c2), a_12 = I_2 + m_2·(l_c2² + l_1·l_c2·c2),
+        a_22 = I_2 + m_2·l_c2²; at q_2 = 0, a_11 = 0.5724575 and a_12 = 0.1353375, at q_2 = π/2, a_11 = 0.3924575
+        and a_12 = a_22 = 0.0453375:
+
+        >>> from server.models.presets import load_preset
+        >>> robot = load_preset("planar_2r")
+        >>> np.round(inertia_matrix(robot, [0.0, 0.0]), 4) + 0.0
+        array([[0.5725, 0.1353],
+               [0.1353, 0.0453]])
+        >>> np.round(inertia_matrix(robot, [0.0, np.pi / 2]), 4) + 0.0
+        array([[0.3925, 0.0453],
+               [0.0453, 0.0453]])
+    """
     return dynamic_engine(robot).inertia(check_configuration(robot, q, "q"))
 
 
@@ -284,7 +302,27 @@ class DynamicTerms:
 
 
 def dynamic_terms(robot: Robot, q, qd, qdd, gravity=None, friction: bool = True, wrench=None) -> DynamicTerms:
-    """τ split into its inertial, centrifugal/Coriolis, gravity, friction and external-wrench parts."""
+    """τ split into its inertial, centrifugal/Coriolis, gravity, friction and external-wrench parts.
+
+    Examples:
+        The planar RR robot of chapter 9 (see :func:`inertia_matrix`) in a vertical plane, g₀ = (0, −9.81, 0),
+        at q = (0, π/2), q̇ = (1, 1) rad/s, q̈ = (1, 0) rad/s². With h = m_2·l_1·l_c2·s2 = 0.09:
+        C = [[−h·q̇_2, −h·(q̇_1 + q̇_2)], [h·q̇_1, 0]], C·q̇ = (−h·(2·q̇_1·q̇_2 + q̇_2²), h·q̇_1²) = (−0.27, 0.09);
+        g = ((m_1·l_c1 + m_2·l_1)·g·c1 + m_2·l_c2·g·c12, m_2·l_c2·g·c12) = (9.81, 0); A·q̈ = (a_11, a_12):
+
+        >>> from server.models.presets import load_preset
+        >>> robot = load_preset("planar_2r")
+        >>> terms = dynamic_terms(robot, [0.0, np.pi / 2], [1.0, 1.0], [1.0, 0.0], gravity=[0.0, -9.81, 0.0])
+        >>> np.round(terms.C, 4) + 0.0
+        array([[-0.09, -0.18],
+               [ 0.09,  0.  ]])
+        >>> for part in (terms.inertial, terms.coriolis, terms.g, terms.tau):
+        ...     print(np.round(part, 4) + 0.0)
+        [0.3925 0.0453]
+        [-0.27  0.09]
+        [9.81 0.  ]
+        [9.9325 0.1353]
+    """
     q = check_configuration(robot, q, "q")
     qd = check_configuration(robot, qd, "qd")
     qdd = check_configuration(robot, qdd, "qdd")
@@ -327,7 +365,18 @@ def require_regular_inertia(robot: Robot, engine_: DynamicEngine, q: np.ndarray)
 
 
 def inverse_dynamics(robot: Robot, q, qd, qdd, gravity=None, friction: bool = True, wrench=None) -> np.ndarray:
-    """τ (n,) for the motion (q, q̇, q̈): pinocchio's RNEA, + friction, − Jᵀ F_e."""
+    """τ (n,) for the motion (q, q̇, q̈): pinocchio's RNEA, + friction, − Jᵀ F_e.
+
+    Examples:
+        The planar RR robot of chapter 9 with the numbers of :func:`dynamic_terms`: τ = A·q̈ + C·q̇ + g
+        = (0.3924575 − 0.27 + 9.81, 0.0453375 + 0.09) N·m:
+
+        >>> from server.models.presets import load_preset
+        >>> robot = load_preset("planar_2r")
+        >>> tau = inverse_dynamics(robot, [0.0, np.pi / 2], [1.0, 1.0], [1.0, 0.0], gravity=[0.0, -9.81, 0.0])
+        >>> np.round(tau, 4) + 0.0
+        array([9.9325, 0.1353])
+    """
     engine_ = dynamic_engine(robot)
     q = check_configuration(robot, q, "q")
     tau = engine_.inverse(q, check_configuration(robot, qd, "qd"), check_configuration(robot, qdd, "qdd"),
@@ -339,7 +388,18 @@ def inverse_dynamics(robot: Robot, q, qd, qdd, gravity=None, friction: bool = Tr
 
 
 def forward_dynamics(robot: Robot, q, qd, tau, gravity=None, friction: bool = True, wrench=None) -> np.ndarray:
-    """q̈ = A⁻¹(τ − C q̇ − g − friction + Jᵀ F_e) (n,), by pinocchio's articulated body algorithm."""
+    """q̈ = A⁻¹(τ − C q̇ − g − friction + Jᵀ F_e) (n,), by pinocchio's articulated body algorithm.
+
+    Examples:
+        The planar RR robot of chapter 9 at rest at q = (0, π/2), its plane horizontal (default g₀ along −z: g = 0),
+        with τ = (1, 0) N·m: q̈ = A⁻¹·τ = (a_22, −a_12) / det A, and a_12 = a_22 makes it
+        (1, −1) / (a_11 − a_12) = ±1 / 0.34712 rad/s²:
+
+        >>> from server.models.presets import load_preset
+        >>> robot = load_preset("planar_2r")
+        >>> np.round(forward_dynamics(robot, [0.0, np.pi / 2], [0.0, 0.0], [1.0, 0.0]), 4) + 0.0
+        array([ 2.8808, -2.8808])
+    """
     engine_ = dynamic_engine(robot)
     q = check_configuration(robot, q, "q")
     tau = check_configuration(robot, tau, "tau")

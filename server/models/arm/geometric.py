@@ -93,7 +93,25 @@ def joint_transforms(robot: Robot, q: Sequence[float]) -> np.ndarray:
 
 def forward(robot: Robot, q: Sequence[float]) -> ForwardModel:
     """The whole forward model at q: each T_{i-1,i}, each frame world → R_i = T_{w,0}·T_{0,1}···T_{i-1,i},
-    and world → R_{n+1}."""
+    and world → R_{n+1}.
+
+    Examples:
+        The PRRRRP robot of chapter 3 (``robots/prrrrp.yaml``: a_2 = 0.3 m, a_3 = 0.25 m, r_7 = 0.1 m on z_6).
+        The course's MGD algorithm gives, with D_3 = s4·q_6 + a_3, D_4 = −c4·q_6, D_7 = c3·D_3 − s3·D_4 + a_2,
+        D_8 = s3·D_3 + c3·D_4: O_6 = (c2·D_7, s2·D_7, D_8 + q_1) and the tool point O_7 =
+        (c2·(D_7 + s34·r_7), s2·(D_7 + s34·r_7), D_8 + q_1 − c34·r_7); here D_7 = 0.4509, D_8 = 0.0802:
+
+        >>> from server.models.presets import load_preset
+        >>> robot = load_preset("prrrrp")
+        >>> fm = forward(robot, [0.2, np.pi / 6, np.pi / 4, -np.pi / 3, np.pi / 2, 0.1])
+        >>> np.round(fm.T_0n[:3, 3], 4) + 0.0     # O_6 (R_0 = world: no base for a preset)
+        array([0.3905, 0.2254, 0.2802])
+        >>> np.round(fm.T, 4) + 0.0               # x_6 = (x_x, x_y, x_z), z_6 = (z_x, z_y, z_z) = (c2·s34, s2·s34, −c34)
+        array([[ 0.5   , -0.8365, -0.2241,  0.3681],
+               [-0.866 , -0.483 , -0.1294,  0.2125],
+               [ 0.    ,  0.2588, -0.9659,  0.1836],
+               [ 0.    ,  0.    ,  0.    ,  1.    ]])
+    """
     transforms = joint_transforms(robot, q)
     frames = np.empty_like(transforms)
     T_0n = np.eye(4)

@@ -264,7 +264,21 @@ def _count(value, field: str, low: int, high: int) -> int:
 def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = None, q0=None,
              tolerance: float = 1e-9, max_iterations: int | None = None, restarts: int = 40,
              task: str | None = None, seed: int = 0) -> IKResult:
-    """The MGI of ``robot`` for the world → tool frame ``target``: see the module docstring."""
+    """The MGI of ``robot`` for the world → tool frame ``target``: see the module docstring.
+
+    Examples:
+        The planar 2R arm (l_1 = 0.4 m, l_2 = 0.3 m, ``robots/planar_2r.yaml``) and the tool point (x, y) = (0.5, 0):
+        cos q_2 = (x² + y² − l_1² − l_2²) / (2·l_1·l_2) = 0, so q_2 = ±π/2, and
+        q_1 = atan2(y, x) − atan2(l_2·sin q_2, l_1 + l_2·cos q_2) = ∓atan(3/4) (a 3-4-5 triangle): two solutions.
+
+        >>> from server.models.presets import load_preset
+        >>> robot = load_preset("planar_2r")
+        >>> result = solve_ik(robot, target_from_pose([0.5, 0.0, 0.0]))
+        >>> result.method, result.task, result.converged
+        ('analytic', 'planar', True)
+        >>> [np.round(q, 4) + 0.0 for q in result.solutions]
+        [array([-0.6435,  1.5708]), array([ 0.6435, -1.5708])]
+    """
     T = target.T if isinstance(target, IKTarget) else target_from_matrix(target).T
     task = task or default_task(robot)
     task_rows(task)

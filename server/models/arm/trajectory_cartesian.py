@@ -295,7 +295,26 @@ def task_trajectory(T_start, T_goal, via=(), vmax: float = 0.1, amax: float = 0.
                     segment_speeds=None) -> TaskTrajectory:
     """Straight lines of the tool point start → via… → goal (V_M m/s, A_M m/s², optional cruise speed per
     segment) with blends, and the orientation R_start → R_goal (ω_M rad/s, ω̇_M rad/s²); both start and end
-    together."""
+    together.
+
+    Examples:
+        Example 1 of chapter 8 §3 (straight line, V_i = V_f = 0): L = ‖P_f − P_i‖ = 0.2 m, V_M = 0.1 m/s,
+        A_M = 0.5 m/s² give t_1 = V_M/A_M = 0.2 s and t_f = L/V_M + V_M/A_M = 2.2 s; the abscissa is
+        u = A_M·t²/2 = 0.0025 m at t = 0.1 s and u = V_M·t − V_M²/(2·A_M) = 0.1 m at t = 1.1 s (half-way):
+
+        >>> T_start = homogeneous(np.eye(3), [0.5, 0.0, 0.3])
+        >>> T_goal = homogeneous(np.eye(3), [0.5, 0.2, 0.3])
+        >>> motion = task_trajectory(T_start, T_goal, vmax=0.1, amax=0.5)
+        >>> round(float(motion.tf), 4), [round(float(t), 4) for t in motion.switching_times]
+        (2.2, [0.0, 0.2, 2.0, 2.2])
+        >>> P, V, _ = motion.path.evaluate([0.1, 1.1, 2.2])
+        >>> np.round(P, 4) + 0.0
+        array([[0.5   , 0.0025, 0.3   ],
+               [0.5   , 0.1   , 0.3   ],
+               [0.5   , 0.2   , 0.3   ]])
+        >>> np.round(V[1], 4) + 0.0                # cruising at V_M along y
+        array([0. , 0.1, 0. ])
+    """
     T_start, T_goal = np.asarray(T_start, dtype=float), np.asarray(T_goal, dtype=float)
     via = np.asarray(via, dtype=float).reshape(-1, 3) if len(via) else np.zeros((0, 3))
     path = point_path(np.vstack([T_start[:3, 3], via, T_goal[:3, 3]]), vmax, amax, blend_distance, segment_speeds)

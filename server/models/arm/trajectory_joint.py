@@ -273,6 +273,24 @@ def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize
 
     Synchronised: every axis ends at the same t_f (the slowest sets it) and, for the trapezoid, shares τ.
     Not synchronised: each axis runs its own minimum-time law and then holds q_f.
+
+    Examples:
+        The two-axis example of chapter 8 §3-2, K_{a1} = K_{a2}, 2·K_{v1} = K_{v2}, Δ_2 = 4·Δ_1, with K_v = (1, 2),
+        K_a = (2, 2), Δ = (1, 4): alone, t_{f1} = K_{v1}/K_{a1} + Δ_1/K_{v1} = 1.5 s and t_{f2} = 1 + 2 = 3 s, so
+        axis 2 sets t_f = 3 s; λ_1 = min(1, K_{v2}·Δ_1 / (K_{v1}·Δ_2)) = 0.5, γ_1 = min(1, K_{a2}·Δ_1 / (K_{a1}·Δ_2))
+        = 0.25, τ = λ_1·K_{v1} / (γ_1·K_{a1}) = 1 s, λ_2 = λ_1·(K_{v1}·Δ_2)/(K_{v2}·Δ_1) = 1, γ_2 = 1:
+
+        >>> motion = joint_trajectory([0.0, 0.0], [1.0, 4.0], kv=[1.0, 2.0], ka=[2.0, 2.0])
+        >>> round(motion.tf, 4), round(motion.tau, 4), motion.case
+        (3.0, 1.0, 'general')
+        >>> [(round(a.tf_min, 4), round(a.lam, 4), round(a.gamma, 4)) for a in motion.axes]
+        [(1.5, 0.5, 0.25), (3.0, 1.0, 1.0)]
+
+        Half-way (t = 1.5 s, on the constant-speed segment) each axis is half-way at its cruise speed λ_j·K_{vj}:
+
+        >>> q, qd, qdd = motion.evaluate(1.5)
+        >>> np.round(q, 4) + 0.0, np.round(qd, 4) + 0.0
+        (array([[0.5, 2. ]]), array([[0.5, 2. ]]))
     """
     if profile not in PROFILES:
         raise ModelInputError("profile", f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")

@@ -360,7 +360,28 @@ def matrix_to(representation: str, R: np.ndarray) -> Orientation:
 
 
 def convert(src: str, value: Sequence[float] | Sequence[Sequence[float]], dst: str) -> Orientation:
-    """Convert an orientation from one representation to another (through the rotation matrix)."""
+    """Convert an orientation from one representation to another (through the rotation matrix).
+
+    Examples:
+        A rotation of θ = 2π/3 about r = (1, 1, 1)/√3 (chapter 2, R(θ, r)): with cθ = −1/2, sθ = √3/2 and
+        r_i = 1/√3, the diagonal terms r_i²(1 − cθ) + cθ vanish and R permutes the axes (x → y → z → x); the
+        quaternion is η = cos(θ/2) = 1/2, ε = sin(θ/2)·r = (1/2, 1/2, 1/2):
+
+        >>> R = convert("axis_angle", [1.0, 1.0, 1.0, 2 * math.pi / 3], "matrix")
+        >>> np.round(R.value, 4) + 0.0
+        array([[0., 0., 1.],
+               [1., 0., 0.],
+               [0., 1., 0.]])
+        >>> np.round(convert("axis_angle", [1.0, 1.0, 1.0, 2 * math.pi / 3], "quaternion").value, 4) + 0.0
+        array([0.5, 0.5, 0.5, 0.5])
+
+        A singular case: Bryant angles with μ = π/2 (t13 = 1), where only t13·λ + ν = Atan2(t21, t22) is
+        defined; λ = 0 is chosen, so ν = 0.3 + 0.2:
+
+        >>> bryant = convert("bryant", [0.3, math.pi / 2, 0.2], "bryant")
+        >>> np.round(bryant.value, 4) + 0.0, bryant.singular
+        (array([0.    , 1.5708, 0.5   ]), True)
+    """
     return matrix_to(dst, to_matrix(src, value))
 
 

@@ -173,7 +173,18 @@ def _model_fields(model: str):
 
 @lru_cache(maxsize=None)
 def controllability(model: str) -> Controllability:
-    """Input fields, the brackets that grow the Lie algebra (breadth first, depth ≤ MAX_BRACKET_DEPTH), its rank."""
+    """Input fields, the brackets that grow the Lie algebra (breadth first, depth ≤ MAX_BRACKET_DEPTH), its rank.
+
+    Examples:
+        The unicycle of chapter 10 §4: g = (cos θ, sin θ, 0), h = (0, 0, 1) and [g, h] = (sin θ, −cos θ, 0) have
+        rank 3 = n (controllable), while rank(g, h) = 2 < 3 fails Brockett's condition:
+
+        >>> unicycle = controllability("unicycle")
+        >>> [(f.name, f.text) for f in unicycle.fields + unicycle.brackets]
+        [('g', ['cos(theta)', 'sin(theta)', '0']), ('h', ['0', '0', '1']), ('[g, h]', ['sin(theta)', '-cos(theta)', '0'])]
+        >>> unicycle.rank, unicycle.dimension, unicycle.controllable, unicycle.brockett_satisfied
+        (3, 3, True, False)
+    """
     state, inputs, columns, A, lengths = _model_fields(model)
     X = _symbols(state)
     names = [f"g{i + 1}" for i in range(len(columns))] if model != "unicycle" else ["g", "h"]

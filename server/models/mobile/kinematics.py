@@ -353,7 +353,21 @@ class Kinematics:
 
 def kinematics(vehicle: Vehicle, X: Sequence[float], inputs: dict,
                point: Sequence[float] | None = None) -> Kinematics:
-    """The kinematic model Ẋ = B(X)·U at X for the given inputs, and optionally the velocity of P = (p, q)."""
+    """The kinematic model Ẋ = B(X)·U at X for the given inputs, and optionally the velocity of P = (p, q).
+
+    Examples:
+        The unicycle of chapter 10 (wheels of r = 0.05 m at ±l = ±0.2 m) heading along y (θ = π/2), its wheels
+        turning at ω_right = 12 and ω_left = 8 rad/s: v = r·(12 + 8)/2 = 0.5 m/s, ω = r·(12 − 8)/(2·l) = 0.5 rad/s,
+        Ẋ = (v·cos θ, v·sin θ, ω). The point P = (p, q) = (0.1, 0) ahead of the axle moves at H(X)·(v, ω) with
+        H = [[cos θ, −(p·sin θ + q·cos θ)], [sin θ, p·cos θ − q·sin θ]], det H = p:
+
+        >>> robot = make_vehicle("unicycle", {"r": 0.05, "l": 0.2})
+        >>> model = kinematics(robot, [0.0, 0.0, math.pi / 2], {"wheel_speeds": [12.0, 8.0]}, point=[0.1, 0.0])
+        >>> round(model.v, 4), round(model.omega, 4), np.round(model.state_dot, 4) + 0.0
+        (0.5, 0.5, array([0. , 0.5, 0.5]))
+        >>> np.round(model.point_velocity, 4) + 0.0, model.det_H
+        (array([-0.05,  0.5 ]), 0.1)
+    """
     X = check_state(vehicle, X)
     U = body_input(vehicle, inputs)
     if isinstance(vehicle, Car):

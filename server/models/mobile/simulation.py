@@ -160,7 +160,21 @@ def simulate(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: float,
              inputs: Sequence[Sequence[float]] | None = None, controller: Controller | None = None,
              inputs_as: str = "U", steering_gain: float = STEERING_GAIN) -> Simulation:
     """Simulate ``vehicle`` from x0 over ``duration`` (s) with step dt (s), from ``inputs`` (rows of U, or of
-    wheel speeds [ω_right, ω_left] with inputs_as="wheel_speeds") or from a ``controller``."""
+    wheel speeds [ω_right, ω_left] with inputs_as="wheel_speeds") or from a ``controller``.
+
+    Examples:
+        The unicycle of chapter 10 driven at v = 0.5 m/s, ω = π/4 rad/s for 2 s from X = (0, 0, 0): a quarter of
+        the circle of radius v/ω = 2/π m, ending at (2/π, 2/π, π/2); the right wheel turns at
+        (v + l·ω)/r = 13.1416 rad/s, the left one at (v − l·ω)/r = 6.8584 rad/s:
+
+        >>> from server.models.mobile.kinematics import make_vehicle
+        >>> robot = make_vehicle("unicycle", {"r": 0.05, "l": 0.2})
+        >>> run = simulate(robot, [0.0, 0.0, 0.0], dt=0.01, duration=2.0, inputs=[[0.5, math.pi / 4]])
+        >>> len(run.t), np.round(run.states[-1], 4) + 0.0
+        (201, array([0.6366, 0.6366, 1.5708]))
+        >>> np.round(run.wheel_speeds[0], 4) + 0.0
+        array([13.1416,  6.8584])
+    """
     n = step_count(dt, duration)
     X = check_state(vehicle, x0, "x0").tolist()
     if (inputs is None) == (controller is None):
