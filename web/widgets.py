@@ -177,6 +177,19 @@ def line_series(names: Sequence[str], colors: Sequence[str] = CURVE_COLORS,
     return ({"label": "t (s)"}, *lines)
 
 
+def switch_axis(t_f: float, switches: Sequence[float], color: str) -> uplot.Axis:
+    """A top axis marking the switching times (s) as dashed lines, each labelled unless it crowds the previous."""
+    span = max(t_f, 1e-9)
+    shown: list[str] = []
+    last = -np.inf
+    for x in switches:
+        shown.append(f"{x:.3g}" if x - last > 0.06 * span else "")
+        last = x if shown[-1] else last
+    return {"scale": "x", "side": 0, "splits": tuple(switches), "values": tuple(shown), "stroke": color,
+            "grid": {"show": True, "stroke": color, "dash": (6, 4), "width": 1.5},
+            "ticks": {"show": True, "stroke": color}}
+
+
 class Plots:
     """The uPlot charts a panel shows in its tab, replaced together (:meth:`clear` then :meth:`add`)."""
 

@@ -75,11 +75,11 @@ def test_pressing_play_moves_the_robot(lab_page, ui):
     assert ui.png_difference(before, ui.canvas_png(page)) > 0.05   # the 3D view changed
     # halfway through: the robot on the law at t, the marker at its tool point
     view = session.trajectory_view
-    traj = view["result"]["traj"]
+    traj = view.result.traj
     ui.type_into(page, "t (s)", f"{float(traj.tf) / 2:.4f}")
-    ui.wait_until(lambda: 0 < view["t"] < traj.tf, "the panel to show a time halfway")
-    ui.wait_until(lambda: np.allclose(session.q, traj.evaluate([view["t"]])[0][0], atol=1e-9),
+    ui.wait_until(lambda: 0 < view.t < traj.tf, "the panel to show a time halfway")
+    ui.wait_until(lambda: np.allclose(session.q, traj.evaluate([view.t])[0][0], atol=1e-9),
                   "the robot on the law at the time shown")
-    tool = np.array(view["tool"].position)
+    tool = np.array(view.tool.position)
     np.testing.assert_allclose(tool, tool_transform(session.robot, session.q)[:3, 3], atol=1e-6)
 
