@@ -113,7 +113,9 @@ class Robot:
     @cached_property
     def dhm(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The DHM table as arrays over the joints: (a_{i-1}, α_{i-1}, r_i, θ_i), constant parts."""
-        return tuple(np.array([getattr(j, k) for j in self.joints], dtype=float) for k in ("a", "alpha", "r", "theta"))
+        a, alpha, r, theta = (np.array([getattr(j, k) for j in self.joints], dtype=float)
+                              for k in ("a", "alpha", "r", "theta"))
+        return a, alpha, r, theta
 
     @cached_property
     def q_shape(self) -> tuple[int]:
@@ -234,12 +236,15 @@ def joint_from_dict(d: Mapping[str, Any], field_name: str = "joint") -> Joint:
     values = {k: _finite(d.get(k, 0.0), f"{field_name}.{k}") for k in ("a", "alpha", "r", "theta")}
     optional = {k: (None if d.get(k) is None else _finite(d[k], f"{field_name}.{k}"))
                 for k in ("q_min", "q_max", "qd_max", "qdd_max", "mass")}
-    if optional["q_min"] is not None and optional["q_max"] is not None and optional["q_min"] >= optional["q_max"]:
+    q_min, q_max = optional["q_min"], optional["q_max"]
+    if q_min is not None and q_max is not None and q_min >= q_max:
         raise ModelInputError(f"{field_name}.q_min", "q_min must be smaller than q_max")
     for key in ("qd_max", "qdd_max"):
-        if optional[key] is not None and optional[key] <= 0:
+        limit = optional[key]
+        if limit is not None and limit <= 0:
             raise ModelInputError(f"{field_name}.{key}", "must be positive")
-    if optional["mass"] is not None and optional["mass"] < 0:
+    mass = optional["mass"]
+    if mass is not None and mass < 0:
         raise ModelInputError(f"{field_name}.mass", "must be non-negative")
     friction = {k: _finite(d.get(k, 0.0), f"{field_name}.{k}") for k in ("fv", "fs")}
     for key, value in friction.items():
@@ -250,7 +255,8 @@ def joint_from_dict(d: Mapping[str, Any], field_name: str = "joint") -> Joint:
     name = d.get("name") or ""
     if not isinstance(name, str) or len(name) > 64:
         raise ModelInputError(f"{field_name}.name", "a name is a string of at most 64 characters")
-    return Joint(sigma=int(sigma), **values, **optional, com=com, inertia=inertia, **friction, name=name)
+    return Joint(sigma=int(sigma), **values, q_min=q_min, q_max=q_max, qd_max=optional["qd_max"],
+                 qdd_max=optional["qdd_max"], mass=mass, com=com, inertia=inertia, **friction, name=name)
 
 
 def robot_from_dict(d: Mapping[str, Any], *, id: str | None = None, source: str = "inline") -> Robot:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from server.models import engine
 from server.models.core.errors import ModelInputError
@@ -38,7 +39,7 @@ _FLOAT64 = np.dtype(np.float64)
 _MAX_SQUARED = MAX_MAGNITUDE ** 2
 
 
-def check_configuration(robot: Robot, q: Sequence[float], field: str = "q") -> np.ndarray:
+def check_configuration(robot: Robot, q: npt.ArrayLike, field: str = "q") -> np.ndarray:
     """q as a float array of the robot's dof, finite; raises ModelInputError otherwise."""
     try:
         arr = q if type(q) is np.ndarray and q.dtype is _FLOAT64 else np.asarray(q, dtype=float)
@@ -52,15 +53,15 @@ def check_configuration(robot: Robot, q: Sequence[float], field: str = "q") -> n
     return arr
 
 
-def check_within_limits(robot: Robot, q: Sequence[float], field: str = "q") -> np.ndarray:
+def check_within_limits(robot: Robot, q: npt.ArrayLike, field: str = "q") -> np.ndarray:
     """q checked as by :func:`check_configuration` and within the joint limits [q_min, q_max] (rad or m)."""
-    q = check_configuration(robot, q, field)
-    outside = (q < robot.q_lower - 1e-12) | (q > robot.q_upper + 1e-12)
+    arr = check_configuration(robot, q, field)
+    outside = (arr < robot.q_lower - 1e-12) | (arr > robot.q_upper + 1e-12)
     if outside.any():
         j = int(np.argmax(outside))
-        raise ModelInputError(field, f"q{j + 1} = {q[j]:.4g} is outside its limits "
+        raise ModelInputError(field, f"q{j + 1} = {arr[j]:.4g} is outside its limits "
                                      f"[{robot.q_lower[j]:.4g}, {robot.q_upper[j]:.4g}] (rad or m)")
-    return q
+    return arr
 
 
 def _check_values(arr: np.ndarray, field: str) -> None:
@@ -71,7 +72,7 @@ def _check_values(arr: np.ndarray, field: str) -> None:
         raise ModelInputError(field, f"joint values must be within ±{MAX_MAGNITUDE:g} (rad or m)")
 
 
-def check_configurations(robot: Robot, Q: Sequence[Sequence[float]], field: str = "q") -> np.ndarray:
+def check_configurations(robot: Robot, Q: Sequence[Sequence[float]] | np.ndarray, field: str = "q") -> np.ndarray:
     """A batch of configurations (m, n), 1 ≤ m ≤ MAX_BATCH, finite."""
     if not isinstance(Q, np.ndarray):
         for i, row in enumerate(Q):
@@ -86,12 +87,12 @@ def check_configurations(robot: Robot, Q: Sequence[Sequence[float]], field: str 
     return arr
 
 
-def joint_transforms(robot: Robot, q: Sequence[float]) -> np.ndarray:
+def joint_transforms(robot: Robot, q: npt.ArrayLike) -> np.ndarray:
     """T_{i-1,i}(q_i) for i = 1..n, shape (n, 4, 4)."""
     return engine.joint_transforms(robot, check_configuration(robot, q))
 
 
-def forward(robot: Robot, q: Sequence[float]) -> ForwardModel:
+def forward(robot: Robot, q: npt.ArrayLike) -> ForwardModel:
     """The whole forward model at q: each T_{i-1,i}, each frame world → R_i = T_{w,0}·T_{0,1}···T_{i-1,i},
     and world → R_{n+1}.
 
@@ -121,12 +122,12 @@ def forward(robot: Robot, q: Sequence[float]) -> ForwardModel:
     return ForwardModel(transforms, frames, frames[-1] @ robot.tool, T_0n)
 
 
-def tool_transform(robot: Robot, q: Sequence[float]) -> np.ndarray:
+def tool_transform(robot: Robot, q: npt.ArrayLike) -> np.ndarray:
     """world → tool frame R_{n+1} at q (4×4): base · T_{0,n}(q) · tool (the fast path for one pose)."""
     return engine.tool_pose(robot, check_configuration(robot, q))
 
 
-def forward_batch(robot: Robot, Q: Sequence[Sequence[float]]) -> np.ndarray:
+def forward_batch(robot: Robot, Q: Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:
     """world → tool frame for each row of Q (m, n) → (m, 4, 4) (one compiled loop over the configurations)."""
     return engine.tool_poses(robot, check_configurations(robot, Q))
 

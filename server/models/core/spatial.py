@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from server.models.core.errors import ModelInputError
 
@@ -113,7 +114,7 @@ def rot_z(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def homogeneous(R: np.ndarray, p: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
+def homogeneous(R: np.ndarray, p: npt.ArrayLike = (0.0, 0.0, 0.0)) -> np.ndarray:
     """T = [[R, p], [0, 1]], 4×4."""
     T = np.eye(4)
     T[:3, :3] = R
@@ -127,13 +128,13 @@ def inverse_transform(T: np.ndarray) -> np.ndarray:
     return homogeneous(R.T, -R.T @ p)
 
 
-def skew(v: Sequence[float]) -> np.ndarray:
+def skew(v: Sequence[float] | np.ndarray) -> np.ndarray:
     """Pre-product matrix: skew(a) @ b = a × b."""
     x, y, z = v
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
-def placement_to_transform(xyz: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
+def placement_to_transform(xyz: npt.ArrayLike, rpy: Sequence[float] | np.ndarray) -> np.ndarray:
     """URDF origin {xyz, rpy} → 4×4 transform (rpy = [roll, pitch, yaw], fixed axes)."""
     return homogeneous(rpy_to_matrix(rpy), xyz)
 
@@ -145,25 +146,25 @@ def transform_to_placement(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 # --- representation → matrix -------------------------------------------------------------------
 
-def bryant_to_matrix(angles: Sequence[float]) -> np.ndarray:
+def bryant_to_matrix(angles: Sequence[float] | np.ndarray) -> np.ndarray:
     """(λ, μ, ν) → Rot(x, λ)·Rot(y, μ)·Rot(z, ν)."""
     lam, mu, nu = angles
     return rot_x(lam) @ rot_y(mu) @ rot_z(nu)
 
 
-def euler_zxz_to_matrix(angles: Sequence[float]) -> np.ndarray:
+def euler_zxz_to_matrix(angles: Sequence[float] | np.ndarray) -> np.ndarray:
     """(ψ, θ, φ) → Rot(z, ψ)·Rot(x, θ)·Rot(z, φ)."""
     psi, theta, phi = angles
     return rot_z(psi) @ rot_x(theta) @ rot_z(phi)
 
 
-def rpy_to_matrix(angles: Sequence[float]) -> np.ndarray:
+def rpy_to_matrix(angles: Sequence[float] | np.ndarray) -> np.ndarray:
     """[roll γ, pitch β, yaw α] → Rot(z, α)·Rot(y, β)·Rot(x, γ)."""
     gamma, beta, alpha = angles
     return rot_z(alpha) @ rot_y(beta) @ rot_x(gamma)
 
 
-def axis_angle_to_matrix(value: Sequence[float]) -> np.ndarray:
+def axis_angle_to_matrix(value: Sequence[float] | np.ndarray) -> np.ndarray:
     """[r_x, r_y, r_z, θ] → R(θ, r) (Rodrigues); the axis is normalised, any axis goes with θ = 0."""
     axis, theta = np.asarray(value[:3], dtype=float), float(value[3])
     scale = float(np.abs(axis).max())
@@ -177,7 +178,7 @@ def axis_angle_to_matrix(value: Sequence[float]) -> np.ndarray:
     return c * np.eye(3) + (1.0 - c) * np.outer(r, r) + s * skew(r)
 
 
-def quaternion_to_matrix(value: Sequence[float]) -> np.ndarray:
+def quaternion_to_matrix(value: npt.ArrayLike) -> np.ndarray:
     """[η, ε_x, ε_y, ε_z] → R(η, ε); the quaternion is normalised first."""
     quat = np.asarray(value, dtype=float)
     scale = float(np.abs(quat).max())
@@ -192,7 +193,7 @@ def quaternion_to_matrix(value: Sequence[float]) -> np.ndarray:
     ])
 
 
-def partial_cosines_to_matrix(value: Sequence[float]) -> np.ndarray:
+def partial_cosines_to_matrix(value: Sequence[float] | np.ndarray) -> np.ndarray:
     """[x_n; z_n] (6 values) → R = [x_n, z_n × x_n, z_n]; x_n and z_n must be orthonormal."""
     x, z = np.asarray(value[:3], dtype=float), np.asarray(value[3:], dtype=float)
     if abs(np.linalg.norm(x) - 1) > ORTHONORMAL_TOL or abs(np.linalg.norm(z) - 1) > ORTHONORMAL_TOL:
@@ -322,14 +323,14 @@ def matrix_to_quaternion(R: np.ndarray) -> Orientation:
     # 4ε_xε_y = t21 + t12, 4ε_xε_z = t13 + t31, 4ε_yε_z = t32 + t23.
     d = 4.0 * big
     if k == 0:
-        quat = [big, (R[2, 1] - R[1, 2]) / d, (R[0, 2] - R[2, 0]) / d, (R[1, 0] - R[0, 1]) / d]
+        components = [big, (R[2, 1] - R[1, 2]) / d, (R[0, 2] - R[2, 0]) / d, (R[1, 0] - R[0, 1]) / d]
     elif k == 1:
-        quat = [(R[2, 1] - R[1, 2]) / d, big, (R[1, 0] + R[0, 1]) / d, (R[0, 2] + R[2, 0]) / d]
+        components = [(R[2, 1] - R[1, 2]) / d, big, (R[1, 0] + R[0, 1]) / d, (R[0, 2] + R[2, 0]) / d]
     elif k == 2:
-        quat = [(R[0, 2] - R[2, 0]) / d, (R[1, 0] + R[0, 1]) / d, big, (R[2, 1] + R[1, 2]) / d]
+        components = [(R[0, 2] - R[2, 0]) / d, (R[1, 0] + R[0, 1]) / d, big, (R[2, 1] + R[1, 2]) / d]
     else:
-        quat = [(R[1, 0] - R[0, 1]) / d, (R[0, 2] + R[2, 0]) / d, (R[2, 1] + R[1, 2]) / d, big]
-    quat = np.array(quat)
+        components = [(R[1, 0] - R[0, 1]) / d, (R[0, 2] + R[2, 0]) / d, (R[2, 1] + R[1, 2]) / d, big]
+    quat = np.array(components)
     if quat[0] < 0.0:
         quat = -quat
     quat /= np.linalg.norm(quat)
