@@ -33,21 +33,27 @@ def _post(port: int, path: str, payload: dict) -> dict:
         return json.loads(r.read())
 
 
-def test_serve_starts_the_api_and_the_lab_together():
+def _serve(*options: str) -> tuple[subprocess.Popen, int, int]:
+    """Start `robolab serve` on free ports and wait until /health answers: (process, API port, lab port)."""
     api, lab = _free_port(), _free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "server.cli", "serve", "--api-port", str(api), "--lab-port", str(lab)],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen([sys.executable, "-m", "server.cli", "serve", "--api-port", str(api), "--lab-port", str(lab),
+                             *options], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + START_TIMEOUT
+    while True:
+        try:
+            if _get(f"http://127.0.0.1:{api}/health")[0] == 200:
+                return proc, api, lab
+        except OSError:
+            pass
+        if proc.poll() is not None or time.monotonic() > deadline:
+            proc.kill()
+            raise AssertionError(f"robolab serve {' '.join(options)} did not answer /health:\n{proc.stdout.read()}")
+        time.sleep(0.5)
+
+
+def test_serve_starts_the_api_and_the_lab_together():
+    proc, api, lab = _serve()
     try:
-        deadline = time.monotonic() + START_TIMEOUT
-        while True:
-            try:
-                if _get(f"http://127.0.0.1:{api}/health")[0] == 200:
-                    break
-            except OSError:
-                pass
-            assert proc.poll() is None, proc.stdout.read()
-            assert time.monotonic() < deadline, "robolab serve did not answer /health"
-            time.sleep(0.5)
         status, page = _get(f"http://127.0.0.1:{lab}/")
         assert status == 200 and b"<html" in page.lower()
         assert _get(f"http://127.0.0.1:{api}/docs")[0] == 200
@@ -63,21 +69,8 @@ def test_serve_starts_the_api_and_the_lab_together():
 
 
 def test_serve_with_two_api_workers_shares_saved_robots_and_stops_on_sigterm():
-    api, lab = _free_port(), _free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "server.cli", "serve", "--api-port", str(api), "--lab-port",
-                             str(lab), "--workers", "2"],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc, api, _ = _serve("--workers", "2")
     try:
-        deadline = time.monotonic() + START_TIMEOUT
-        while True:
-            try:
-                if _get(f"http://127.0.0.1:{api}/health")[0] == 200:
-                    break
-            except OSError:
-                pass
-            assert proc.poll() is None, proc.stdout.read()
-            assert time.monotonic() < deadline, "robolab serve --workers 2 did not answer /health"
-            time.sleep(0.5)
         saved = _post(api, "/v1/robots", {"robot": {"name": "RP", "joints": [
             {"sigma": 0, "a": 0, "alpha": 0, "r": 0.3, "theta": 0},
             {"sigma": 1, "a": 0.2, "alpha": 1.5707963267948966, "r": 0, "theta": 0}]}})
