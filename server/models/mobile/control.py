@@ -43,7 +43,7 @@ from server.models.mobile.kinematics import (
     point_position,
     wrap_angle,
 )
-from server.models.mobile.paths import Line, Path, sample_path
+from server.models.mobile.paths import Line, Path, PathPoint, sample_path
 
 #: Speed (m/s) under which the car keeps its steering angle (φ = atan(L ω / v) is undefined at v = 0).
 CAR_STANDSTILL = 1e-6
@@ -205,7 +205,7 @@ class PurePursuit:
     kind = "pure_pursuit"
     _s: float | None = field(default=None, repr=False)
     _arrived: bool = field(default=False, repr=False)
-    _end: object = field(default=None, repr=False)
+    _end: PathPoint | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         check_speed(self.speed)
@@ -285,7 +285,8 @@ def make_controller(vehicle: Vehicle, spec: dict, path: Path | None) -> Controll
         if "goal" not in opts or len(opts["goal"]) != 3:
             raise ModelInputError("controller.goal", "posture needs a goal [x, y, θ] (m, rad)")
         opts.pop("speed", None)
-        return Posture(goal=tuple(float(g) for g in opts.pop("goal")), **opts)
+        x, y, theta = (float(g) for g in opts.pop("goal"))
+        return Posture(goal=(x, y, theta), **opts)
     if path is None:
         raise ModelInputError("controller.reference", f"the {kind} controller needs a reference path")
     if "speed" not in opts:

@@ -148,6 +148,8 @@ def _model_fields(model: str):
     kinematics."""
     theta, phi = sp.Symbol("theta", real=True), sp.Symbol("phi", real=True)
     L, r = sp.Symbol("L", positive=True), sp.Symbol("r", positive=True)
+    state: tuple[str, ...]
+    inputs: tuple[str, ...]
     if model == "unicycle":
         state, inputs, rows = ("x", "y", "theta"), ("v", "omega"), unicycle_fields(theta, sp.cos, sp.sin)
         A = sp.Matrix([[-sp.sin(theta)], [sp.cos(theta)], [0]])                     # no lateral sliding

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -111,11 +111,11 @@ class Unicycle:
         check_positive(self.r, "params.r", "the wheel radius r")
         check_positive(self.l, "params.l", "the half-track l")
 
-    def B(self, X: Sequence[float]) -> np.ndarray:
+    def B(self, X: Sequence[float] | np.ndarray) -> np.ndarray:
         """B(X), 3×2: Ẋ = B(X)·(v, ω)."""
         return np.array(unicycle_fields(X[2]), dtype=float)
 
-    def state_dot(self, X: Sequence[float], U: Sequence[float]) -> tuple[float, ...]:
+    def state_dot(self, X: Sequence[float] | np.ndarray, U: Sequence[float]) -> tuple[float, ...]:
         """Ẋ = (ẋ, ẏ, θ̇) for U = (v [m/s], ω [rad/s])."""
         return _times(unicycle_fields(X[2]), U[0], U[1])
 
@@ -166,7 +166,7 @@ class Car:
         """Minimum turning radius of the rear-axle midpoint, r_min = L / tan φ_max (m)."""
         return self.L / math.tan(self.phi_max)
 
-    def B(self, X: Sequence[float]) -> np.ndarray:
+    def B(self, X: Sequence[float] | np.ndarray) -> np.ndarray:
         """B(X), 4×2: Ẋ = B(X)·(u_1, u_2)."""
         return np.array(car_fields(X[2], X[3], self.L), dtype=float)
 
@@ -184,7 +184,7 @@ class Car:
             return np.clip(phi, -self.phi_max, self.phi_max)
         return min(max(phi, -self.phi_max), self.phi_max)
 
-    def state_dot(self, X: Sequence[float], U: Sequence[float]) -> tuple[float, ...]:
+    def state_dot(self, X: Sequence[float] | np.ndarray, U: Sequence[float]) -> tuple[float, ...]:
         """Ẋ = (ẋ, ẏ, θ̇, φ̇) for U = (v [m/s], φ̇ [rad/s]), φ taken within ±φ_max. The caller bounds φ̇ with
         ``steering_rate`` (``kinematics`` and ``simulate`` do) and keeps the integrated φ in bounds."""
         return _times(car_fields(X[2], self.clamp_steering(X[3]), self.L), U[0], U[1])
@@ -207,6 +207,7 @@ Vehicle = Unicycle | Car
 
 def make_vehicle(model: str, params: dict) -> Vehicle:
     """The vehicle named ``model`` ("unicycle" or "car") with its parameters (raises ModelInputError)."""
+    cls: type[Unicycle] | type[Car]
     if model == "unicycle":
         allowed, required = {"r", "l"}, ("r", "l")
         cls = Unicycle
@@ -221,10 +222,11 @@ def make_vehicle(model: str, params: dict) -> Vehicle:
     for name in required:
         if params.get(name) is None:
             raise ModelInputError(f"params.{name}", f"the {model} needs {name}")
-    return cls(**{k: (None if v is None else float(v)) for k, v in params.items()})
+    values: dict[str, Any] = {k: (None if v is None else float(v)) for k, v in params.items()}
+    return cls(**values)
 
 
-def check_state(vehicle: Vehicle, X: Sequence[float], field: str = "state") -> np.ndarray:
+def check_state(vehicle: Vehicle, X: Sequence[float] | np.ndarray, field: str = "state") -> np.ndarray:
     """X as a float array of the vehicle's dimension, finite, with |φ| ≤ φ_max for the car."""
     X = np.asarray(X, dtype=float)
     n = len(vehicle.state_names)
@@ -239,7 +241,7 @@ def check_state(vehicle: Vehicle, X: Sequence[float], field: str = "state") -> n
 
 # --- a body point and H(X) ----------------------------------------------------------------------------------
 
-def point_position(X: Sequence[float], p: float, q: float) -> np.ndarray:
+def point_position(X: Sequence[float] | np.ndarray, p: float, q: float) -> np.ndarray:
     """World position of the body point P = (p, q) given in the robot frame (m)."""
     c, s = math.cos(X[2]), math.sin(X[2])
     return np.array([X[0] + p * c - q * s, X[1] + p * s + q * c])
@@ -351,7 +353,7 @@ class Kinematics:
         return None if self.det_H is None else self.det_H != 0.0
 
 
-def kinematics(vehicle: Vehicle, X: Sequence[float], inputs: dict,
+def kinematics(vehicle: Vehicle, X: Sequence[float] | np.ndarray, inputs: dict,
                point: Sequence[float] | None = None) -> Kinematics:
     """The kinematic model Ẋ = B(X)·U at X for the given inputs, and optionally the velocity of P = (p, q).
 

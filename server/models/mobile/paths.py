@@ -175,7 +175,7 @@ class Polyline:
         k = int(np.argmin(dist))
         return int(idx[k]), float(u[k]), float(dist[k])
 
-    def project(self, xy: Sequence[float], s_hint: float | None = None) -> Projection:
+    def project(self, xy: Sequence[float] | np.ndarray, s_hint: float | None = None) -> Projection:
         xy = np.asarray(xy, dtype=float)
         n = len(self.seg)
         if s_hint is None or n <= 2 * SEARCH_SEGMENTS:

@@ -103,10 +103,10 @@ def _open_loop(vehicle: Vehicle, X0: list[float], U: np.ndarray, dt: float) -> t
     th = theta[:-1]
     stages = (th, th + h * k1, th + h * k2, th + dt * k3)
     rows = [unicycle_fields(s, np.cos, np.sin) for s in stages]           # ẋ, ẏ per unit v at each stage
-    columns = [X0[0], X0[1]]
+    columns: list[np.ndarray] = []                                      # x(t_k), y(t_k)
     for axis in (0, 1):
         a, b, c, d = (v * r[axis][0] for r in rows)
-        columns[axis] = np.cumsum(np.concatenate([[X0[axis]], dt / 6 * (a + 2 * b + 2 * c + d)]))
+        columns.append(np.cumsum(np.concatenate([[X0[axis]], dt / 6 * (a + 2 * b + 2 * c + d)])))
     states = np.column_stack([columns[0], columns[1], theta] + ([phi] if isinstance(vehicle, Car) else []))
     return states, applied, saturated
 
@@ -182,6 +182,7 @@ def simulate(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: float,
     rows = None if inputs is None else _input_rows(vehicle, inputs, n, inputs_as)
     t = np.arange(n + 1) * dt
     if controller is None:
+        assert rows is not None      # exactly one of inputs and controller is given (checked above)
         with np.errstate(over="ignore", invalid="ignore"):
             states, applied, saturated = _open_loop(vehicle, X, rows, dt)
             U_all = np.vstack([applied, applied[-1:]])
