@@ -31,7 +31,7 @@ def test_coincident_frames_share_one_label():
 @pytest.mark.parametrize("theta", [0.0, 0.7, -2.5, 3.5])
 def test_yaw_pose_is_the_spatial_quaternion_of_rot_z(theta):
     from server.models.core.spatial import rot_z, to_matrix
-    from web.panels.mobile import _yaw
+    from web.panels.mobile.drawing import _yaw
     wxyz = _yaw(theta)
     np.testing.assert_allclose(to_matrix("quaternion", wxyz), rot_z(theta), atol=1e-15)
     # the rotation of x by the unit quaternion (η, ε) about z: (cos θ, sin θ) with cos θ = η² − ε_z², sin θ = 2ηε_z

@@ -29,11 +29,11 @@ def test_choosing_a_controller_and_pressing_run_draws_the_path_and_moves_the_rob
     page.get_by_role("button", name="Run").click()
 
     ui.wait_until(lambda: (v := page.session.mobile_view).sim is not None and v.frame > 0, "the run to start")
-    first = np.array(page.session.mobile_view.drawing["robot"].root.position)
+    first = np.array(page.session.mobile_view.drawing.robot.root.position)
     view = ui.wait_until(lambda: _moved_and_finished(page), "the replay to reach the end", timeout=60)
     sim = view.sim
     # the robot drawn where the model's last state is, near the last waypoint, after having moved
-    root = view.drawing["robot"].root
+    root = view.drawing.robot.root
     np.testing.assert_allclose(root.position[:2], sim.states[-1, :2], atol=1e-9)
     assert np.linalg.norm(sim.states[-1, :2] - [0.0, 1.5]) <= sim.tolerance["distance_to_goal"]
     assert np.linalg.norm(np.array(root.position) - first) > 1.0
