@@ -14,6 +14,7 @@ import math
 import sysconfig
 from dataclasses import replace
 from pathlib import Path
+from typing import cast
 from xml.etree import ElementTree
 from xml.sax.saxutils import escape
 
@@ -28,6 +29,8 @@ from server.models.robot import Joint, Robot, Visual, robot_from_dict
 
 _ACTUATED = {"revolute": 0, "continuous": 0, "prismatic": 1}
 _EPS = 1e-9
+#: A URDF material colour: red, green, blue, alpha (yourdfpy reads the four numbers of ``rgba``).
+_RGBA = tuple[float, float, float, float]
 
 
 def resolve_package_path(uri: str, urdf_dir: Path | None = None) -> Path:
@@ -271,7 +274,8 @@ def _dhm_frames(actuated: list, pose: dict, tool_point: np.ndarray) -> list[np.n
         u = F[:3, :3] @ (axis / np.linalg.norm(axis))
         axes.append((F[:3, 3].copy(), u / np.linalg.norm(u)))
     n = len(axes)
-    origins, xs = [], []
+    origins: list[np.ndarray] = []
+    xs: list[np.ndarray] = []
     for i, (p, u) in enumerate(axes):
         previous = origins[-1] if origins else p
         if i == n - 1:
@@ -367,7 +371,7 @@ def _visuals(links: dict, body_of: dict[str, int], frames: list[np.ndarray], pos
             scale = np.ones(3) if scale is None else np.broadcast_to(np.asarray(scale, dtype=float), (3,)).copy()
             color = visual.material.color.rgba if visual.material is not None and visual.material.color is not None else None
             yield Visual(body=body, mesh=str(path), origin=inverse_transform(frames[body]) @ pose[name] @ origin,
-                         scale=scale, rgba=None if color is None else tuple(float(c) for c in color))
+                         scale=scale, rgba=None if color is None else cast(_RGBA, tuple(float(c) for c in color)))
 
 
 # --- export ------------------------------------------------------------------------------------
@@ -389,10 +393,11 @@ def _align_z(direction: np.ndarray) -> np.ndarray:
 def _link_xml(name: str, joint: Joint | None, segment: np.ndarray | None, radius: float) -> str:
     parts = [f'  <link name="{name}">']
     if joint is not None and joint.has_inertia:
-        I = joint.inertia
+        I, com = joint.inertia, joint.com
+        assert I is not None and com is not None     # has_inertia: mass, com and inertia are all given
         parts += [
             "    <inertial>",
-            f'      <origin xyz="{" ".join(f"{v:.12g}" for v in joint.com)}" rpy="0 0 0"/>',
+            f'      <origin xyz="{" ".join(f"{v:.12g}" for v in com)}" rpy="0 0 0"/>',
             f'      <mass value="{joint.mass:.12g}"/>',
             f'      <inertia ixx="{I[0, 0]:.12g}" ixy="{I[0, 1]:.12g}" ixz="{I[0, 2]:.12g}" '
             f'iyy="{I[1, 1]:.12g}" iyz="{I[1, 2]:.12g}" izz="{I[2, 2]:.12g}"/>',

@@ -31,13 +31,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import pinocchio as pin
 
 from server.models.arm.differential import statics
 from server.models.arm.geometric import check_configuration, forward
-from server.models.arm.trajectory_joint import joint_trajectory, sample_times
+from server.models.arm.trajectory_joint import Profile, joint_trajectory, sample_times
 from server.models.core.errors import ModelInputError, require_positive
 from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
 from server.models.engine import jacobian_from_frames, pinocchio_model
@@ -487,7 +488,8 @@ def _control_law(robot: Robot, engine_: DynamicEngine, control: Control, q0: np.
         if control.gravity_compensation:
             return (lambda k, q, v: kp * (q_ref - q) - kd * v + engine_.gravity(q, g0)), None
         return (lambda k, q, v: kp * (q_ref - q) - kd * v), None
-    reference = joint_trajectory(q0, q_ref, robot.qd_max, robot.qdd_max, control.profile)
+    # joint_trajectory refuses (ModelInputError) a profile name outside PROFILES
+    reference = joint_trajectory(q0, q_ref, robot.qd_max, robot.qdd_max, cast(Profile, control.profile))
     qr, qdr, qddr = reference.evaluate(t)
     return (lambda k, q, v: engine_.inverse(q, v, qddr[k] + kd * (qdr[k] - v) + kp * (qr[k] - q), g0, friction)), qr
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -192,10 +193,16 @@ def point_path(corners, vmax: float, amax: float, blend_distance: float | None =
         a_k = (v_out[k] - v_in[k]) / dT[k] if dT[k] > 0 else np.zeros(3)  # ΔT = 0: straight through
         end = pts[k] + d_out[k] * (dirs[k] if k < len(dirs) else 0.0)
         blends.append(Blend(k, start, end, float(dT[k]), float(d_in[k]), float(d_out[k]), a_k))
-        t0.append(t), p0.append(start), v0.append(v_in[k]), acc.append(a_k)
+        t0.append(t)
+        p0.append(start)
+        v0.append(v_in[k])
+        acc.append(a_k)
         t += dT[k]
         if k < len(dirs):
-            t0.append(t), p0.append(end), v0.append(v_out[k]), acc.append(np.zeros(3))
+            t0.append(t)
+            p0.append(end)
+            v0.append(v_out[k])
+            acc.append(np.zeros(3))
             t += cruise[k]
     if not t <= MAX_DURATION:
         field = "amax" if not np.all(np.isfinite(dT)) or dT.sum() >= cruise.sum() else "vmax"
@@ -265,7 +272,7 @@ class TaskTrajectory:
         return sorted(times)
 
 
-def path_pose(robot: Robot, name: str, q=None, T=None, position=None, orientation=None,
+def path_pose(robot: Robot, name: str, q=None, T=None, position=None, orientation: tuple[str, Any] | None = None,
               R_default: np.ndarray | None = None) -> np.ndarray:
     """The world → tool frame a Cartesian path starts or ends at (4, 4), given by a configuration ``q``, a
     homogeneous ``T``, or a ``position`` (m) with an ``orientation`` (representation, value) — ``R_default``
@@ -278,7 +285,8 @@ def path_pose(robot: Robot, name: str, q=None, T=None, position=None, orientatio
     if orientation is None:
         return homogeneous(R_default if R_default is not None else np.eye(3),
                            target_from_pose(position, field=name).T[:3, 3])
-    return target_from_pose(position, *orientation, field=name).T
+    representation, value = orientation
+    return target_from_pose(position, representation, value, field=name).T
 
 
 def initial_configuration(robot: Robot, q0=None, start_q=None) -> np.ndarray:

@@ -111,7 +111,7 @@ class JointTrajectory:
 
     def evaluate(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """q, q̇, q̈ (m, n) at times t (m,) in s; before 0 the robot is at q_0, after an axis's t_f at q_f."""
-        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, None)
+        t = np.atleast_1d(np.clip(np.asarray(t, dtype=float), 0.0, None))
         d = self.qf - self.q0
         shared = self._law[0].shape[0] == 1
         # one shared law: evaluate it on a column (m, 1) and scale by D; one law per axis: rows (n, m)

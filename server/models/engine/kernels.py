@@ -75,8 +75,8 @@ def chain(robot: Robot) -> Chain:
         C = np.column_stack([np.cos(alpha), np.sin(alpha), a, theta, r, robot.sigma.astype(float)])
         lo, hi = robot.q_lower, robot.q_upper
         wraps = (robot.sigma == 0) & (hi - lo >= 2 * math.pi - 1e-9)
-        return Chain(*(np.ascontiguousarray(v, dtype=float) for v in (C, robot.base, robot.tool, lo, hi)),
-                     np.ascontiguousarray(wraps))
+        C, base, tool, lo, hi = (np.ascontiguousarray(v, dtype=float) for v in (C, robot.base, robot.tool, lo, hi))
+        return Chain(C, base, tool, lo, hi, np.ascontiguousarray(wraps))
     return robot.memo("kernel_chain", build)
 
 

@@ -57,6 +57,7 @@ def build_model(robot: Robot, gravity: np.ndarray | None = None) -> PinocchioRob
                                 np.array([1e6]), np.array([1e6]),
                                 np.array([robot.q_lower[i]]), np.array([robot.q_upper[i]]))
         if joint.has_inertia:
+            assert joint.mass is not None        # has_inertia: mass, com and inertia are all given
             inertia = pin.Inertia(float(joint.mass), np.asarray(joint.com, dtype=float),
                                   np.asarray(joint.inertia, dtype=float))
         else:
