@@ -21,10 +21,11 @@ from web.i18n import t
 from web.panels import PANELS
 from web.presenter import Stage
 from web.scene import RobotDrawing, characteristic_length, frame_camera
-from web.session import LabSession
+from web.session import LabSession, Language
+from web.widgets import set_value
 
 DEFAULT_PRESET = "puma560"
-LANGUAGES = {"English": "en", "Français": "fr"}
+LANGUAGES: dict[str, Language] = {"English": "en", "Français": "fr"}
 BRAND_COLOR = (40, 90, 160)
 # Projector theme: the whole control panel and the scene labels grow by this factor.
 PRESENTATION_ZOOM = 1.4
@@ -146,7 +147,8 @@ def _presenter_controls(session: LabSession, st: Stage) -> None:
         presenting, following = st.presenter is session, session in st.followers
         syncing["on"] = True                       # the switches' callbacks run now: not a user's click
         try:
-            present.value, follow.value = presenting, following
+            set_value(present, presenting)
+            set_value(follow, following)
         finally:
             syncing["on"] = False
         if presenting:
@@ -210,7 +212,13 @@ def _attach_drawing(session: LabSession) -> None:
         session.client.camera.on_update(frame_once)
         frame_once()
     session.on_robot_change(on_robot)
-    session.on_q_change(lambda s: s.drawing.update(s.q) if s.drawing is not None else None)
+    session.on_q_change(_move_drawing)
+
+
+def _move_drawing(session: LabSession) -> None:
+    """Pose the robot's drawing at the session's q."""
+    if session.drawing is not None:
+        session.drawing.update(session.q)
 
 
 def _camera_reported(camera: viser.CameraHandle) -> bool:

@@ -46,7 +46,7 @@ def frame_labels(robot: Robot) -> list[str | None]:
     first = 0                                        # the frame that carries the current group's label
     for i in range(1, n + 2):
         if same[i - 1]:
-            labels[first] += ", " + frame_name(i)
+            labels[first] = f"{labels[first]}, {frame_name(i)}"
             labels.append(None)
         else:
             first = i
@@ -165,6 +165,7 @@ class RobotDrawing:
         for i, joint in enumerate(self.robot.joints, start=1):
             wxyz, position = pose(model.frames[i - 1])
             name = f"{self.prefix}/joint{i}"
+            glyph: viser.SceneNodeHandle
             if joint.is_prismatic:
                 glyph = self.scene.add_box(
                     name, color=PRISMATIC_COLOR, dimensions=(0.05 * s, 0.05 * s, 0.16 * s),
@@ -189,11 +190,11 @@ class RobotDrawing:
             if mesh is None:
                 continue
             vertices, faces = mesh
-            color = (180, 180, 190) if visual.rgba is None else tuple(int(255 * c) for c in visual.rgba[:3])
+            red, green, blue = (180, 180, 190) if visual.rgba is None else (int(255 * c) for c in visual.rgba[:3])
             wxyz, position = pose(self._body_pose(model, visual.body) @ visual.origin)
             handle = self.scene.add_mesh_simple(
                 f"{self.prefix}/mesh{k}", vertices * np.asarray(visual.scale, dtype=np.float32), faces,
-                color=color, opacity=0.85 if self.opacity is None else self.opacity,
+                color=(red, green, blue), opacity=0.85 if self.opacity is None else self.opacity,
                 wxyz=wxyz, position=position,
             )
             self._meshes.append((visual.body, np.asarray(visual.origin), handle))
@@ -225,8 +226,8 @@ class RobotDrawing:
         if self._frames:
             for handle, T in zip(self._frames, [self.robot.base, *model.frames, model.T]):
                 handle.wxyz, handle.position = pose(T)
-        for body, origin, handle in self._meshes:
-            handle.wxyz, handle.position = pose(self._body_pose(model, body) @ origin)
+        for body, origin, mesh in self._meshes:
+            mesh.wxyz, mesh.position = pose(self._body_pose(model, body) @ origin)
         if self._links is not None:
             self._links.points = self._link_points(model)
         return model

@@ -12,6 +12,7 @@ from __future__ import annotations
 import html
 import re
 import threading
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import viser
@@ -62,11 +63,20 @@ def math_html(session: LabSession, kind: str, answer: dict) -> str:
     return f"{style}<div data-testid='derivation-math' data-kind='{kind}' style='{_BOX}'>{''.join(parts)}</div>"
 
 
+@dataclass
+class _Derivation:
+    """The derivation asked last: its number (a newer one makes an older answer stale), kind and LaTeX."""
+
+    generation: int = 0
+    latex: str | None = None
+    kind: str = "fk"
+
+
 def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     """Add the Derivation panel into ``tab``."""
     gui = session.client.gui
     labels = {t(session, f"derivation.model.{k}"): k for k in KINDS}
-    state = {"generation": 0, "latex": None, "kind": "fk"}
+    state = _Derivation()
 
     with tab:
         model = gui.add_dropdown(t(session, "derivation.model"), tuple(labels), initial_value=next(iter(labels)))
@@ -78,7 +88,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         code = gui.add_markdown("")
 
     def show(generation: int, kind: str, answer: dict) -> None:
-        if generation != state["generation"]:
+        if generation != state.generation:
             return                      # a newer derivation was asked for meanwhile
         if answer.get("timed_out") or not answer.get("complete", True):
             status.content = note_html(t(session, "derivation.timed_out", reason=answer.get("reason") or ""),
@@ -90,36 +100,36 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         algorithm = answer.get("algorithm") if kind == "fk" else None
         code.content = (f"**{t(session, 'derivation.algorithm')}**\n\n```python\n{algorithm}```"
                         if algorithm else "")
-        state["latex"] = answer.get("latex")
-        download.disabled = not state["latex"]
+        state.latex = answer.get("latex")
+        download.disabled = not state.latex
 
     def work(generation: int, kind: str, robot, names: list[str]) -> None:
         try:
             answer = run_bounded(kind, robot, symbols=names)
         except ModelInputError as exc:
-            if generation == state["generation"]:
+            if generation == state.generation:
                 status.content = note_html(exc.reason, level="error", testid="derivation-status")
             return
         show(generation, kind, answer)
 
     def recompute(s: LabSession) -> None:
         kind = labels.get(model.value, "fk")
-        state["generation"] += 1
-        state["kind"], state["latex"] = kind, None
+        state.generation += 1
+        state.kind, state.latex = kind, None
         download.disabled = True
         if kind == "dynamics" and s.robot.dof > MAX_SYMBOLIC_DYNAMICS_JOINTS:
             status.content = note_html(t(s, "derivation.too_big"), level="warning", testid="derivation-status")
             body.content, code.content = "", ""
             return
         status.content = note_html(t(s, "derivation.computing"), testid="derivation-status")
-        threading.Thread(target=work, args=(state["generation"], kind, s.robot, parse_symbols(symbols.value)),
+        threading.Thread(target=work, args=(state.generation, kind, s.robot, parse_symbols(symbols.value)),
                          daemon=True, name="derivation").start()
 
     @download.on_click
     def _download(_: viser.GuiEvent) -> None:
-        if state["latex"]:
+        if state.latex:
             name = re.sub(r"[^A-Za-z0-9_]+", "_", session.robot.name).strip("_") or "robot"
-            session.client.send_file_download(f"{state['kind']}_{name}.tex", state["latex"].encode(),
+            session.client.send_file_download(f"{state.kind}_{name}.tex", state.latex.encode(),
                                               save_immediately=True)
 
     derive.on_click(lambda _: recompute(session))

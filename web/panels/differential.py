@@ -17,7 +17,9 @@ from server.models.core import spatial
 from server.models.core.errors import ModelInputError
 from web.display import matrix_html, note_html
 from web.i18n import t
+from web.inputs import vector
 from web.scene import characteristic_length, pose
+from web.widgets import set_value
 
 if TYPE_CHECKING:
     from web.session import LabSession
@@ -57,9 +59,11 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         moment = gui.add_vector3(t(session, "differential.moment"), initial_value=(0.0, 0.0, 0.0), step=0.1)
         torques = gui.add_html("")
 
-    def draw(name: str, ell: differential.Ellipsoid, scale: float, color, visible: bool) -> None:
-        wxyz, center = pose(spatial.homogeneous(_rotation_of_axes(ell.axes), ell.center))
-        radii = tuple(float(max(r * scale, MIN_DRAWN)) for r in ell.radii)
+    def draw(name: str, ell: differential.Ellipsoid, scale: float, color: tuple[int, int, int],
+             visible: bool) -> None:
+        wxyz, center = pose(spatial.homogeneous(_rotation_of_axes(ell.axes), vector(ell.center)))
+        a, b, c = (float(max(r * scale, MIN_DRAWN)) for r in ell.radii)
+        radii = (a, b, c)
         handle = handles.get(name)
         if handle is None:
             handle = scene.add_icosphere(f"/{KEY}/{name}", radius=1.0, color=color, subdivisions=3, opacity=0.45,
@@ -77,13 +81,13 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         scale = FORCE_DRAWN_FRACTION * characteristic_length(s.robot) / max(float(finite.max(initial=1.0)), 1e-9)
         draw("force", frc, scale, FORCE_COLOR, show_force.value)
         html = [
-            matrix_html([info.manipulability, info.condition_number, info.rank], t(s, "differential.indices"),
+            matrix_html(np.array([info.manipulability, info.condition_number, info.rank]), t(s, "differential.indices"),
                         digits=[6, 3, 0], testid="differential-indices", headers=("w", "κ", "rank")),
             matrix_html(info.singular_values, t(s, "differential.sigma"), digits=6, testid="differential-sigma"),
             matrix_html(vel.radii, t(s, "differential.radii"), digits=6, testid="differential-radii"),
         ]
         if info.det is not None:
-            html.append(matrix_html([info.det], "det J", digits=6, testid="differential-det"))
+            html.append(matrix_html(np.array([info.det]), "det J", digits=6, testid="differential-det"))
         if report.singular:
             html.append(note_html(t(s, "differential.singular", rank=info.rank, m=len(report.rows)), level="warning",
                                   testid="differential-singular"))
@@ -112,7 +116,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         layer.visible = show.value
 
     def on_robot(s: LabSession) -> None:
-        task.value = differential.default_task(s.robot)
+        set_value(task, differential.default_task(s.robot))
         update(s)
 
     update(session)

@@ -17,7 +17,9 @@ from server.models.core import spatial
 from server.models.core.errors import ModelInputError
 from web.display import matrix_html, note_html
 from web.i18n import t
+from web.inputs import vector
 from web.scene import characteristic_length, pose
+from web.widgets import set_value
 
 if TYPE_CHECKING:
     from web.session import LabSession
@@ -36,120 +38,137 @@ def _methods(session: LabSession) -> tuple[str, ...]:
     return ("analytic", *numeric) if inverse_geometric.has_closed_form(session.robot) else tuple(numeric)
 
 
-def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
-    """Add the Inverse panel into ``tab``."""
-    gui, scene = session.client.gui, session.client.scene
-    layer = session.layer(KEY)
-    state: dict = {"solutions": [], "index": 0, "busy": False, "gizmo": None}
+class InversePanel:
+    """The Inverse panel of one session: a gizmo on the tool frame, wired to ``inverse_geometric.solve_ik``."""
 
-    with tab:
-        show = gui.add_checkbox(t(session, "inverse.show"), initial_value=True)
-        method = gui.add_dropdown(t(session, "inverse.method"), _methods(session), initial_value=_methods(session)[0])
-        target = gui.add_vector3(t(session, "inverse.target"), initial_value=(0.0, 0.0, 0.0), step=0.001)
-        solve = gui.add_button(t(session, "inverse.solve"))
-        previous = gui.add_button(t(session, "inverse.previous"))
-        following = gui.add_button(t(session, "inverse.next"))
-        status = gui.add_html("")
+    def __init__(self, session: LabSession, tab: viser.GuiTabHandle) -> None:
+        self.session, self.scene = session, session.client.scene
+        self.layer = session.layer(KEY)
+        self.solutions: list[np.ndarray] = []
+        self.index = 0
+        self.busy = False             # True while the panel itself sets q: its own on_q must not forget the solutions
+        self.gizmo: viser.TransformControlsHandle | None = None
+        self.result: inverse_geometric.IKResult | None = None
+        gui = session.client.gui
+        with tab:
+            self.show = gui.add_checkbox(t(session, "inverse.show"), initial_value=True)
+            self.method = gui.add_dropdown(t(session, "inverse.method"), _methods(session),
+                                           initial_value=_methods(session)[0])
+            self.target = gui.add_vector3(t(session, "inverse.target"), initial_value=(0.0, 0.0, 0.0), step=0.001)
+            self.solve = gui.add_button(t(session, "inverse.solve"))
+            self.previous = gui.add_button(t(session, "inverse.previous"))
+            self.following = gui.add_button(t(session, "inverse.next"))
+            self.status = gui.add_html("")
+        self.solve.on_click(lambda _: self.on_solve())
+        self.previous.on_click(lambda _: self.step(-1))
+        self.following.on_click(lambda _: self.step(+1))
+        self.show.on_update(lambda _: setattr(self.layer, "visible", self.show.value))
+        self.place_gizmo(session)
+        session.on_q_change(self.on_q)
+        session.on_robot_change(self.on_robot)
 
-    def tool_T(s: LabSession) -> np.ndarray:
-        return geometric.tool_transform(s.robot, s.q)
+    def show_target(self, position: np.ndarray) -> None:
+        x, y, z = (float(v) for v in np.round(position, 4))
+        set_value(self.target, (x, y, z))
 
-    def place_gizmo(s: LabSession) -> None:
-        T = tool_T(s)
-        wxyz, position = pose(T)
-        gizmo = state["gizmo"]
-        if gizmo is None:
-            gizmo = scene.add_transform_controls(f"/{KEY}/target", scale=0.25 * characteristic_length(s.robot),
-                                                 wxyz=wxyz, position=position)
-            gizmo.on_update(lambda _: on_drag())
-            state["gizmo"] = gizmo
+    def place_gizmo(self, s: LabSession) -> None:
+        """The gizmo on the tool frame at q (created for a new robot)."""
+        wxyz, position = pose(tool_T(s))
+        if self.gizmo is None:
+            self.gizmo = self.scene.add_transform_controls(f"/{KEY}/target",
+                                                           scale=0.25 * characteristic_length(s.robot),
+                                                           wxyz=wxyz, position=position)
+            self.gizmo.on_update(lambda _: self.on_drag())
         else:
-            gizmo.wxyz, gizmo.position = wxyz, position
-        target.value = tuple(float(v) for v in np.round(position, 4))
+            self.gizmo.wxyz, self.gizmo.position = wxyz, position
+        self.show_target(np.asarray(position))
 
-    def gizmo_T() -> np.ndarray:
-        gizmo = state["gizmo"]
-        return spatial.homogeneous(spatial.quaternion_to_matrix(gizmo.wxyz), gizmo.position)
+    def gizmo_T(self) -> np.ndarray:
+        assert self.gizmo is not None
+        return spatial.homogeneous(spatial.quaternion_to_matrix(self.gizmo.wxyz), vector(np.asarray(self.gizmo.position)))
 
-    def show_status(s: LabSession, result: inverse_geometric.IKResult) -> None:
+    def show_status(self, s: LabSession, result: inverse_geometric.IKResult) -> None:
         lines = []
         if result.converged:
             lines.append(note_html(result.reason, testid="inverse-status"))
         else:
             lines.append(note_html(t(s, "inverse.unreached", reason=result.reason), level="warning",
                                    testid="inverse-status"))
-        n = len(state["solutions"])
+        n = len(self.solutions)
         if n:
-            lines.append(note_html(t(s, "inverse.solution", k=state["index"] + 1, n=n), testid="inverse-solution"))
-        lines.append(matrix_html([result.iterations, result.error], t(s, "inverse.figures"),
+            lines.append(note_html(t(s, "inverse.solution", k=self.index + 1, n=n), testid="inverse-solution"))
+        lines.append(matrix_html(np.array([result.iterations, result.error]), t(s, "inverse.figures"),
                                  digits=[0, 10], testid="inverse-figures", headers=("iterations", "‖e‖")))
-        status.content = "".join(lines)
+        self.status.content = "".join(lines)
 
-    def run(T: np.ndarray, restarts: int) -> None:
+    def run(self, T: np.ndarray, restarts: int) -> None:
+        """Solve for the target T from the current q with the chosen method; the robot moves to the answer."""
+        session = self.session
         with session.lock:
-            if state["busy"]:
+            if self.busy:
                 return
-            state["busy"] = True
+            self.busy = True
             try:
-                result = inverse_geometric.solve_ik(session.robot, T, method.value, q0=session.q, restarts=restarts)
+                result = inverse_geometric.solve_ik(session.robot, T, self.method.value, q0=session.q,
+                                                    restarts=restarts)
             except ModelInputError as exc:
-                status.content = note_html(exc.reason, level="error", testid="inverse-status")
-                state["busy"] = False
+                self.status.content = note_html(exc.reason, level="error", testid="inverse-status")
+                self.busy = False
                 return
-            state["solutions"], state["index"], state["result"] = list(result.solutions), 0, result
+            self.solutions, self.index, self.result = list(result.solutions), 0, result
             session.set_q(result.q)
-            state["busy"] = False
-            show_status(session, result)
+            self.busy = False
+            self.show_status(session, result)
 
-    def on_drag() -> None:
-        run(gizmo_T(), DRAG_RESTARTS)
-        with session.lock:
-            target.value = tuple(float(v) for v in np.round(state["gizmo"].position, 4))
+    def on_drag(self) -> None:
+        self.run(self.gizmo_T(), DRAG_RESTARTS)
+        with self.session.lock:
+            if self.gizmo is not None:
+                self.show_target(np.asarray(self.gizmo.position))
 
-    @solve.on_click
-    def _solve(_: viser.GuiEvent) -> None:
-        with session.lock:
-            T = tool_T(session)
-            T[:3, 3] = np.asarray(target.value, dtype=float)
-        run(T, SOLVE_RESTARTS)
-        with session.lock:
-            place_gizmo(session)
+    def on_solve(self) -> None:
+        with self.session.lock:
+            T = tool_T(self.session)
+            T[:3, 3] = np.asarray(self.target.value, dtype=float)
+        self.run(T, SOLVE_RESTARTS)
+        with self.session.lock:
+            self.place_gizmo(self.session)
 
-    def step(delta: int) -> None:
+    def step(self, delta: int) -> None:
+        """Show the previous or next analytic solution."""
+        session = self.session
         with session.lock:
-            sols = state["solutions"]
-            if len(sols) < 2:
+            if len(self.solutions) < 2 or self.result is None:
                 return
-            state["index"] = (state["index"] + delta) % len(sols)
-            state["busy"] = True
-            session.set_q(sols[state["index"]])
-            state["busy"] = False
-            place_gizmo(session)
-            show_status(session, state["result"])
+            self.index = (self.index + delta) % len(self.solutions)
+            self.busy = True
+            session.set_q(self.solutions[self.index])
+            self.busy = False
+            self.place_gizmo(session)
+            self.show_status(session, self.result)
 
-    previous.on_click(lambda _: step(-1))
-    following.on_click(lambda _: step(+1))
+    def on_q(self, s: LabSession) -> None:
+        if not self.busy:
+            self.solutions = []
+            self.place_gizmo(s)
 
-    @show.on_update
-    def _show(_: viser.GuiEvent) -> None:
-        layer.visible = show.value
-
-    def on_q(s: LabSession) -> None:
-        if not state["busy"]:
-            state["solutions"] = []
-            place_gizmo(s)
-
-    def on_robot(s: LabSession) -> None:
+    def on_robot(self, s: LabSession) -> None:
         methods = _methods(s)
-        method.options = methods
-        method.value = methods[0]
-        state["solutions"] = []
-        if state["gizmo"] is not None:
-            state["gizmo"].remove()
-            state["gizmo"] = None
-        place_gizmo(s)
-        status.content = ""
+        self.method.options = methods
+        set_value(self.method, methods[0])
+        self.solutions = []
+        if self.gizmo is not None:
+            self.gizmo.remove()
+            self.gizmo = None
+        self.place_gizmo(s)
+        self.status.content = ""
 
-    place_gizmo(session)
-    session.on_q_change(on_q)
-    session.on_robot_change(on_robot)
+
+def tool_T(s: LabSession) -> np.ndarray:
+    """T world → tool at the session's q."""
+    return geometric.tool_transform(s.robot, vector(s.q))
+
+
+def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
+    """Add the Inverse panel into ``tab``."""
+    InversePanel(session, tab)
