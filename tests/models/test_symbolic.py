@@ -1,6 +1,9 @@
 """Symbolic derivations (server.models.symbolic) against the numeric models and the course's worked example."""
 from __future__ import annotations
 
+import dataclasses
+import pickle
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -10,7 +13,7 @@ from server.models.arm.differential import geometric_jacobian
 from server.models.arm.geometric import forward
 from server.models.core.errors import ModelInputError
 from server.models.presets import list_presets, load_preset
-from server.models.symbolic import run_bounded
+from server.models.symbolic import derive, run_bounded
 from server.models.symbolic.fk import forward_derivation
 from server.models.symbolic.jacobian import jacobian_derivation
 from server.models.symbolic.lagrange import dynamics_derivation
@@ -128,7 +131,7 @@ def test_planar_2r_det_is_l1_l2_sin_q2():
     a1, a2, q2 = (sp.Symbol(n, real=True) for n in ("a1", "a2", "q2"))
     assert d.square and d.rows == (0, 1)
     assert sp.simplify(d.det - a1 * a2 * sp.sin(q2)) == 0          # J = [[∂x/∂q1, ∂x/∂q2], [∂y/∂q1, ∂y/∂q2]]
-    roots = {tuple(s.items())[0] for entry in d.singular for s in entry["solutions"]}
+    roots = {tuple(s.items())[0] for entry in d.singular for s in entry.solutions}
     assert roots == {("q2", "0"), ("q2", "pi")}
 
 
@@ -148,7 +151,7 @@ def test_rrprrr_singularities_are_the_textbook_ones():
     assert d.task == "full"
     q2, q3, q5 = (sp.Symbol(n, real=True) for n in ("q2", "q3", "q5"))
     assert sp.simplify(d.det - q3 ** 2 * sp.sin(q2) * sp.sin(q5)) == 0     # det J = r_3²·s2·s5 (Stanford arm)
-    assert {e["condition"] for e in d.singular} == {"sin(q5) = 0", "sin(q2) = 0", "q3 = 0"}
+    assert {e.condition for e in d.singular} == {"sin(q5) = 0", "sin(q2) = 0", "q3 = 0"}
 
 
 def test_paul_equations_hold_and_are_typed():
@@ -170,7 +173,7 @@ def test_paul_equations_hold_and_are_typed():
 
 def test_paul_type_6_for_the_planar_3r():
     d = paul_equations(load_preset("planar_3r"), 0)
-    assert any(s["type"] == "6" and s["unknowns"] == ["q1", "q2"] for s in d.systems)
+    assert any(s.type == "6" and s.unknowns == ["q1", "q2"] for s in d.systems)
 
 
 def test_symbol_names_are_checked():
@@ -186,18 +189,32 @@ def test_symbol_names_are_checked():
 
 def test_bounded_runner_times_out_then_keeps_serving():
     # PRRRRP: J has rank 5, so its det is the Gram det(J_t·J_tᵀ) of 4 task rows: far beyond 4 s
-    answer = run_bounded("jacobian", load_preset("prrrrp"), timeout=4.0)
-    assert answer["timed_out"] is True and answer["complete"] is False
-    assert "4 s bound" in answer["reason"]
-    assert answer.get("J") is not None and answer["det"] is None      # the part finished in time
-    again = run_bounded("fk", load_preset("planar_2r"))
-    assert again["timed_out"] is False and again["complete"] is True
-    assert again["X"]["x"] == "0.4*c1 + 0.3*c12"
+    bounded = derive("jacobian", load_preset("prrrrp"), timeout=4.0)
+    assert bounded.timed_out is True and bounded.complete is False
+    assert bounded.reason is not None and "4 s bound" in bounded.reason
+    assert bounded.answer is not None and bounded.answer.J and bounded.answer.det is None  # the part finished in time
+    again = derive("fk", load_preset("planar_2r"))
+    assert again.timed_out is False and again.complete is True
+    assert again.answer is not None and again.answer.X["x"] == "0.4*c1 + 0.3*c12"
+
+
+def test_answers_cross_the_pipe_and_keep_the_flat_form():
+    """The worker pickles each answer: every kind comes back equal; run_bounded is the same answer flattened."""
+    robot = load_preset("planar_2r")
+    answers = [forward_derivation(robot).answer(), jacobian_derivation(robot).answer(),
+               dynamics_derivation(robot).answer(), paul_equations(robot, 1).answer()]
+    for answer in answers:
+        assert pickle.loads(pickle.dumps(answer)) == answer
+    flat = run_bounded("fk", robot)
+    bounded = derive("fk", robot)
+    assert bounded.answer == answers[0]
+    assert {k: v for k, v in flat.items() if k != "seconds"} == {
+        **dataclasses.asdict(answers[0]), "timed_out": False, "complete": True, "reason": None}
 
 
 def test_bounded_runner_reraises_input_errors():
     with pytest.raises(ModelInputError) as err:
-        run_bounded("dynamics", load_preset("puma560"))
+        derive("dynamics", load_preset("puma560"))
     assert err.value.field == "robot"
 
 
@@ -223,7 +240,7 @@ def test_each_derivation_refuses_a_robot_over_its_joint_bound():
     from server.models.robot import robot_from_dict
     joints = [{"sigma": 0, "a": 1.0}] * (limits.MAX_SYMBOLIC_JOINTS + 1)
     robot = robot_from_dict({"name": "long", "joints": joints})
-    for derive in (forward_derivation, jacobian_derivation, lambda r: paul_equations(r, 1)):
+    for derivation in (forward_derivation, jacobian_derivation, lambda r: paul_equations(r, 1)):
         with pytest.raises(ModelInputError) as err:
-            derive(robot)
+            derivation(robot)
         assert err.value.field == "robot" and str(limits.MAX_SYMBOLIC_JOINTS) in err.value.reason

@@ -8,8 +8,22 @@
 - :mod:`.paul`      Paul's method: the matrix equation of a split p, its equations and their types
 - :mod:`.render`    plain text, LaTeX, presentation MathML
 - :mod:`.bounds`    the joint bound of each derivation (a larger robot is refused before any work)
-- :mod:`.bounded`   :func:`run_bounded`, the time-bounded worker every caller goes through
+- :mod:`.answers`   what the derivations answer, as plain data (sympy-free, pickled across the workers' pipes)
+- :mod:`.bounded`   :func:`derive`, the time-bounded worker every caller goes through (:func:`run_bounded`: the
+                    same answer as one flat dict, the lab's form)
 """
-from server.models.symbolic.bounded import run_bounded
+from server.models.symbolic.answers import (
+    BoundedAnswer,
+    DynamicsAnswer,
+    ForwardAnswer,
+    Intermediate,
+    JacobianAnswer,
+    PaulAnswer,
+    PaulEquationAnswer,
+    PaulSystem,
+    SingularConfiguration,
+)
+from server.models.symbolic.bounded import derive, run_bounded
 
-__all__ = ["run_bounded"]
+__all__ = ["BoundedAnswer", "DynamicsAnswer", "ForwardAnswer", "Intermediate", "JacobianAnswer", "PaulAnswer",
+           "PaulEquationAnswer", "PaulSystem", "SingularConfiguration", "derive", "run_bounded"]

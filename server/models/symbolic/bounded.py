@@ -3,10 +3,11 @@
 Each worker is a long-lived ``python -m server.models.symbolic.worker`` subprocess that has imported
 sympy and this package once; it runs one derivation at a time. A derivation is a generator of
 answers, each complete so far (the Jacobian before its determinant); the caller gets the last one
-received. Beyond the bound the worker is killed (and replaced by a fresh one) and the answer says so:
-``timed_out: True`` with a ``reason``. The caller (the API, the lab) never waits longer than the
-bound, and at most :data:`~server.models.core.limits.MAX_SYMBOLIC_WORKERS` derivations run at once.
-Malformed input (:class:`ModelInputError`) is re-raised in the caller.
+received, an answer dataclass of :mod:`.answers` (pickled through the pipe). Beyond the bound the worker
+is killed (and replaced by a fresh one) and the answer says so: ``timed_out`` with a ``reason``. The
+caller (the API, the lab) never waits longer than the bound, and at most
+:data:`~server.models.core.limits.MAX_SYMBOLIC_WORKERS` derivations run at once. Malformed input
+(:class:`ModelInputError`) is re-raised in the caller.
 """
 from __future__ import annotations
 
@@ -15,13 +16,15 @@ import subprocess
 import sys
 import threading
 import time
+from dataclasses import asdict
 from multiprocessing.connection import Connection
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, overload
 
 from server.models.core import limits
 from server.models.core.errors import ModelInputError
 from server.models.robot import Robot
+from server.models.symbolic.answers import BoundedAnswer, DynamicsAnswer, ForwardAnswer, JacobianAnswer, PaulAnswer
 from server.models.symbolic.bounds import require_size
 
 _ROOT = Path(__file__).resolve().parents[3]
@@ -76,28 +79,55 @@ def _replace(worker: _Worker) -> None:
     _give_back(_Worker())   # a fresh worker starts importing now, ready for the next derivation
 
 
-def run_bounded(task: str, robot: Robot, timeout: float | None = None, **kwargs: Any) -> dict[str, Any]:
-    """Run derivation ``task`` ("fk", "jacobian", "dynamics", "paul") of ``robot``; returns its last
-    answer (a dict) plus ``timed_out`` (bool), ``complete`` (bool), ``reason`` (str | None) and
-    ``seconds`` (wall time). ``timeout`` (s) defaults to, and is capped by, limits.SYMBOLIC_TIMEOUT_S.
-    A robot over the derivation's joint bound (:data:`~server.models.symbolic.bounds.JOINT_BOUNDS`) is refused
-    (ModelInputError) before a worker is taken."""
+@overload
+def derive(task: Literal["fk"], robot: Robot, timeout: float | None = None,
+           **kwargs: Any) -> BoundedAnswer[ForwardAnswer]: ...
+@overload
+def derive(task: Literal["jacobian"], robot: Robot, timeout: float | None = None,
+           **kwargs: Any) -> BoundedAnswer[JacobianAnswer]: ...
+@overload
+def derive(task: Literal["dynamics"], robot: Robot, timeout: float | None = None,
+           **kwargs: Any) -> BoundedAnswer[DynamicsAnswer]: ...
+@overload
+def derive(task: Literal["paul"], robot: Robot, timeout: float | None = None,
+           **kwargs: Any) -> BoundedAnswer[PaulAnswer]: ...
+@overload
+def derive(task: str, robot: Robot, timeout: float | None = None, **kwargs: Any) -> BoundedAnswer[Any]: ...
+
+
+def derive(task: str, robot: Robot, timeout: float | None = None, **kwargs: Any) -> BoundedAnswer[Any]:
+    """Run derivation ``task`` ("fk", "jacobian", "dynamics", "paul") of ``robot`` (``kwargs``: its
+    ``symbols``, Paul's ``p``) under the bound: its last answer (ForwardAnswer, JacobianAnswer, DynamicsAnswer,
+    PaulAnswer; None when none came in time), whether it timed out or is complete, why not, and the wall time.
+    ``timeout`` (s) defaults to, and is capped by, limits.SYMBOLIC_TIMEOUT_S. A robot over the derivation's
+    joint bound (:data:`~server.models.symbolic.bounds.JOINT_BOUNDS`) is refused (ModelInputError) before a
+    worker is taken."""
     require_size(task, robot)
     cap = limits.SYMBOLIC_TIMEOUT_S
     bound = cap if timeout is None else min(float(timeout), cap)
     start = time.monotonic()
     if not _SLOTS.acquire(timeout=bound):
-        return {"timed_out": True, "complete": False, "seconds": round(time.monotonic() - start, 3),
-                "reason": f"all {limits.MAX_SYMBOLIC_WORKERS} symbolic workers stayed busy for {bound:g} s"}
+        return BoundedAnswer(None, timed_out=True, complete=False, seconds=round(time.monotonic() - start, 3),
+                             reason=f"all {limits.MAX_SYMBOLIC_WORKERS} symbolic workers stayed busy for {bound:g} s")
     try:
         return _run(task, robot, kwargs, start, bound)
     finally:
         _SLOTS.release()
 
 
-def _run(task: str, robot: Robot, kwargs: dict[str, Any], start: float, bound: float) -> dict[str, Any]:
+def run_bounded(task: str, robot: Robot, timeout: float | None = None, **kwargs: Any) -> dict[str, Any]:
+    """:func:`derive` as one flat dict: the answer's fields (nested answers as dicts) followed by
+    ``timed_out``, ``complete``, ``reason`` and ``seconds``. The form the lab's Derivation panel and
+    bench/bench_symbolic.py still read; new callers use :func:`derive` and its dataclasses."""
+    bounded = derive(task, robot, timeout, **kwargs)
+    answer = {} if bounded.answer is None else asdict(bounded.answer)
+    return {**answer, "timed_out": bounded.timed_out, "complete": bounded.complete, "reason": bounded.reason,
+            "seconds": bounded.seconds}
+
+
+def _run(task: str, robot: Robot, kwargs: dict[str, Any], start: float, bound: float) -> BoundedAnswer[Any]:
     worker = _take()
-    answer: dict[str, Any] = {}
+    answer: Any = None
     status, reason = "timeout", None
     try:
         worker.requests.send((task, robot, kwargs))
@@ -125,5 +155,5 @@ def _run(task: str, robot: Robot, kwargs: dict[str, Any], start: float, bound: f
     if timed_out:
         reason = (f"the derivation exceeded the {bound:g} s bound" +
                   (" (the answer holds the parts finished in time)" if answer else ""))
-    return {**answer, "timed_out": timed_out, "complete": status == "done", "reason": reason,
-            "seconds": round(time.monotonic() - start, 3)}
+    return BoundedAnswer(answer, timed_out=timed_out, complete=status == "done", reason=reason,
+                         seconds=round(time.monotonic() - start, 3))

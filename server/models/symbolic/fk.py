@@ -23,6 +23,7 @@ import sympy as sp
 
 from server.models.robot import Robot
 from server.models.symbolic import render
+from server.models.symbolic.answers import ForwardAnswer, Intermediate
 from server.models.symbolic.bounds import require_size
 from server.models.symbolic.table import SymbolicRobot, symbolic_robot
 
@@ -178,21 +179,21 @@ class ForwardDerivation:
         lines += [f"{name} = {render.text(e)}" for name, e in zip(X_NAMES, self.X)]
         return "\n".join(lines)
 
-    def to_dict(self) -> dict:
-        """The REST answer of POST /v1/symbolic/fk (plain-text expressions, LaTeX, MathML, algorithm)."""
-        return {
-            "transforms": [render.matrix_text(T) for T in self.transforms],
-            "T": render.matrix_text(self.T),
-            "intermediates": [{"name": str(s), "expr": render.text(e), "latex": render.latex(e),
-                               "kind": "D" if str(s).startswith("D") else "abbreviation"}
-                              for s, e in self.intermediates + self.abbreviations()],
-            "X": {name: render.text(e) for name, e in zip(X_NAMES, self.X)},
-            "latex": self.latex(),
-            "mathml": self.mathml(),
-            "text": self.text(),
-            "algorithm": self.algorithm(),
-            "symbols": self.table.values(),
-        }
+    def answer(self) -> ForwardAnswer:
+        """The derivation rendered: plain-text expressions, LaTeX, MathML and the algorithm."""
+        return ForwardAnswer(
+            transforms=[render.matrix_text(T) for T in self.transforms],
+            T=render.matrix_text(self.T),
+            intermediates=[Intermediate(str(s), render.text(e), render.latex(e),
+                                        "D" if str(s).startswith("D") else "abbreviation")
+                           for s, e in self.intermediates + self.abbreviations()],
+            X={name: render.text(e) for name, e in zip(X_NAMES, self.X)},
+            latex=self.latex(),
+            mathml=self.mathml(),
+            text=self.text(),
+            algorithm=self.algorithm(),
+            symbols=self.table.values(),
+        )
 
 
 def _is_identity_rotation(T: sp.Matrix) -> bool:

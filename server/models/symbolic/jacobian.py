@@ -18,10 +18,24 @@ import sympy as sp
 from server.models.arm.differential import TASKS, default_task
 from server.models.robot import Robot
 from server.models.symbolic import render
+from server.models.symbolic.answers import JacobianAnswer, SingularConfiguration
 from server.models.symbolic.bounds import require_size
+from server.models.symbolic.notation import Notation
 from server.models.symbolic.table import SymbolicRobot, frames, inverse_transform, point_columns, symbolic_robot
 
 ROW_NAMES = ("v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z")
+
+
+@dataclass(frozen=True)
+class Singularity:
+    """A factor of det that depends on q (``expr``, with its text ``condition`` and ``latex``) and its roots
+    {joint variable: root} when it involves one joint variable; ``note`` says why not otherwise."""
+
+    condition: str
+    latex: str
+    expr: sp.Expr
+    solutions: list[dict[str, str]] = field(default_factory=list)
+    note: str | None = None
 
 
 @dataclass
@@ -33,7 +47,7 @@ class JacobianDerivation:
     rows: tuple[int, ...]
     square: bool                   # det J_t (True) or det(J_t·J_tᵀ) (False)
     det: sp.Expr | None = None     # simplified, as a function of q (trig); None until computed
-    singular: list[dict] = field(default_factory=list)
+    singular: list[Singularity] = field(default_factory=list)
 
     @property
     def det_of(self) -> str:
@@ -55,7 +69,7 @@ class JacobianDerivation:
         sections = [("Geometric Jacobian (point $O_{n+1}$, axes of $R_0$)", render.latex_align([("J", self.J)])),
                     ("Determinant", self.det_of + "\n" + render.latex_align([(det_name, self.det_course())]))]
         if self.singular:
-            body = "\n".join(f"\\[ {s['latex']} = 0 \\]" for s in self.singular)
+            body = "\n".join(f"\\[ {s.latex} = 0 \\]" for s in self.singular)
             sections.append(("Singular configurations", body))
         return render.latex_document(f"Jacobian of {self.table.robot.name}", sections)
 
@@ -66,25 +80,26 @@ class JacobianDerivation:
             return {"J": [render.math_block("<mi>J</mi>", self.J)], "det": [], "singular": []}
         return {"J": [render.math_block("<mi>J</mi>", self.J)],
                 "det": [render.math_block(det_mi, self.det_course())],
-                "singular": [f'<math display="block"><mrow>{render.mathml(sp.sympify(s["expr"]))}'
+                "singular": [f'<math display="block"><mrow>{render.mathml(s.expr)}'
                              f'<mo>=</mo><mn>0</mn></mrow></math>' for s in self.singular]}
 
-    def to_dict(self) -> dict:
-        """The REST answer of POST /v1/symbolic/jacobian."""
-        return {
-            "J": render.matrix_text(self.J),
-            "det": None if self.det is None else render.text(self.det_course()),
-            "det_q": None if self.det is None else render.text(self.det),
-            "det_of": self.det_of,
-            "task": self.task,
-            "singular_configurations": [{k: v for k, v in s.items() if k != "expr"} for s in self.singular],
-            "latex": self.latex(),
-            "mathml": self.mathml(),
-            "symbols": self.table.values(),
-        }
+    def answer(self) -> JacobianAnswer:
+        """The derivation rendered: plain-text expressions, LaTeX and MathML (det None until computed)."""
+        return JacobianAnswer(
+            J=render.matrix_text(self.J),
+            det=None if self.det is None else render.text(self.det_course()),
+            det_q=None if self.det is None else render.text(self.det),
+            det_of=self.det_of,
+            task=self.task,
+            singular_configurations=[SingularConfiguration(s.condition, s.latex, s.solutions, s.note)
+                                     for s in self.singular],
+            latex=self.latex(),
+            mathml=self.mathml(),
+            symbols=self.table.values(),
+        )
 
 
-def _singularities(notation, det: sp.Expr) -> list[dict]:
+def _singularities(notation: Notation, det: sp.Expr) -> list[Singularity]:
     """One entry per factor of det that depends on q: the factor, and its roots when it involves a single
     joint variable (a factor relating several is stated, not solved)."""
     out = []
@@ -93,17 +108,17 @@ def _singularities(notation, det: sp.Expr) -> list[dict]:
         unknowns = sorted(factor.free_symbols & qset, key=str)
         if not unknowns:
             continue
-        entry: dict = {"condition": f"{render.text(factor)} = 0", "latex": render.latex(factor),
-                       "expr": factor, "solutions": []}
+        condition, latex = f"{render.text(factor)} = 0", render.latex(factor)
         if len(unknowns) == 1:
             try:
                 roots = sp.solve(factor, unknowns[0])
             except (NotImplementedError, ValueError):
                 roots = []
-            entry["solutions"] = [{str(unknowns[0]): render.text(r)} for r in roots if r.is_real is not False]
+            solutions = [{str(unknowns[0]): render.text(r)} for r in roots if r.is_real is not False]
+            out.append(Singularity(condition, latex, factor, solutions))
         else:
-            entry["note"] = "a relation between " + ", ".join(map(str, unknowns)) + " (not solved)"
-        out.append(entry)
+            note = "a relation between " + ", ".join(map(str, unknowns)) + " (not solved)"
+            out.append(Singularity(condition, latex, factor, note=note))
     return out
 
 

@@ -18,6 +18,7 @@ import sympy as sp
 
 from server.models.robot import Robot
 from server.models.symbolic import render
+from server.models.symbolic.answers import DynamicsAnswer
 from server.models.symbolic.bounds import require_size
 from server.models.symbolic.table import SymbolicRobot, exact, frames, point_columns, symbolic_robot
 
@@ -60,20 +61,20 @@ class DynamicsDerivation:
                 "C": [render.math_block(cq, self.C)],
                 "g": [render.math_block("<mi>g</mi><mo>(</mo><mi>q</mi><mo>)</mo>", self.g)]}
 
-    def to_dict(self) -> dict:
-        """The REST answer of POST /v1/symbolic/dynamics."""
+    def answer(self) -> DynamicsAnswer:
+        """The derivation rendered: plain-text expressions, LaTeX and MathML."""
         n = len(self.qd)
-        return {
-            "K": render.text(self.K), "V": render.text(self.V),
-            "A": render.matrix_text(self.A),
-            "christoffel": [[[render.text(self.christoffel[i][j][k]) for k in range(n)] for j in range(n)]
-                            for i in range(n)],
-            "C": render.matrix_text(self.C),
-            "g": [render.text(e) for e in self.g],
-            "latex": self.latex(), "mathml": self.mathml(),
-            "symbols": self.table.values(),
-            "missing_inertia": [i + 1 for i, b in enumerate(self.table.inertial) if b is None],
-        }
+        return DynamicsAnswer(
+            K=render.text(self.K), V=render.text(self.V),
+            A=render.matrix_text(self.A),
+            christoffel=[[[render.text(self.christoffel[i][j][k]) for k in range(n)] for j in range(n)]
+                         for i in range(n)],
+            C=render.matrix_text(self.C),
+            g=[render.text(e) for e in self.g],
+            latex=self.latex(), mathml=self.mathml(),
+            symbols=self.table.values(),
+            missing_inertia=[i + 1 for i, b in enumerate(self.table.inertial) if b is None],
+        )
 
 
 def dynamics_derivation(robot: Robot, symbols: Sequence[str] = ()) -> DynamicsDerivation:

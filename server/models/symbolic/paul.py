@@ -27,6 +27,7 @@ import sympy as sp
 from server.models.core.errors import ModelInputError
 from server.models.robot import Robot
 from server.models.symbolic import render
+from server.models.symbolic.answers import PaulAnswer, PaulEquationAnswer, PaulSystem
 from server.models.symbolic.bounds import require_size
 from server.models.symbolic.notation import Notation
 from server.models.symbolic.table import SymbolicRobot, inverse_transform, symbolic_robot
@@ -73,7 +74,7 @@ class PaulDerivation:
     left: sp.Matrix
     right: sp.Matrix
     equations: list[PaulEquation]
-    systems: list[dict]
+    systems: list[PaulSystem]
 
     def matrix_equation(self) -> str:
         n, p = len(self.table.transforms), self.p
@@ -81,29 +82,34 @@ class PaulDerivation:
         right = f"T{p},{p + 1}" if p == n - 1 else f"T{p},{p + 1}···T{n - 1},{n}"
         return f"{left}U0 = {right}"
 
-    def to_dict(self) -> dict:
-        """The REST answer of POST /v1/symbolic/paul."""
-        return {
-            "p": self.p,
-            "matrix_equation": self.matrix_equation(),
-            "left": render.matrix_text(self.left), "right": render.matrix_text(self.right),
-            "equations": [{
-                "lhs": render.text(e.lhs), "rhs": render.text(e.rhs),
-                "type": e.type, "form": FORMS.get(e.type) if e.type else None,
-                "unknowns": [str(u) for u in e.unknowns], "cell": [e.cell[0] + 1, e.cell[1] + 1],
-                "step": e.step, "known": [str(u) for u in e.known],
-                "with": e.partner,
-                "coefficients": {k: render.text(v) for k, v in e.coefficients.items()},
-                "latex": f"{render.latex(e.lhs)} = {render.latex(e.rhs)}",
-            } for e in self.equations],
-            "systems": self.systems,
-            "symbols": self.table.values(),
-        }
+    def answer(self) -> PaulAnswer:
+        """The derivation rendered as plain text (each equation also in LaTeX); cells are 1-based."""
+        return PaulAnswer(
+            p=self.p,
+            matrix_equation=self.matrix_equation(),
+            left=render.matrix_text(self.left), right=render.matrix_text(self.right),
+            equations=[PaulEquationAnswer(
+                lhs=render.text(e.lhs), rhs=render.text(e.rhs),
+                type=e.type, form=FORMS.get(e.type) if e.type else None,
+                unknowns=[str(u) for u in e.unknowns], cell=[e.cell[0] + 1, e.cell[1] + 1],
+                step=e.step, known=[str(u) for u in e.known],
+                partner=e.partner,
+                coefficients={k: render.text(v) for k, v in e.coefficients.items()},
+                latex=f"{render.latex(e.lhs)} = {render.latex(e.rhs)}",
+            ) for e in self.equations],
+            systems=list(self.systems),
+            symbols=self.table.values(),
+        )
 
 
-def _poly(nt: Notation, f: sp.Expr, unknowns: list[sp.Symbol], robot: Robot) -> dict | None:
-    """f as {monomial: coefficient}, monomials in c_i, s_i (revolute unknowns) and q_j (prismatic)."""
-    gens = []
+#: A polynomial as {monomial: coefficient}, a monomial as ((generator, degree), …).
+Terms = dict[tuple[tuple[sp.Symbol, int], ...], sp.Expr]
+
+
+def _poly(nt: Notation, f: sp.Expr, unknowns: list[sp.Symbol], robot: Robot) -> tuple[Terms, list[sp.Symbol]] | None:
+    """f as {monomial: coefficient} and the generators, monomials in c_i, s_i (revolute unknowns) and q_j
+    (prismatic); None when f is not a polynomial in them."""
+    gens: list[sp.Symbol] = []
     for q in unknowns:
         i = nt.q.index(q) + 1
         gens += [q] if robot.joints[i - 1].is_prismatic else [nt.cos(i), nt.sin(i)]
@@ -237,7 +243,7 @@ def paul_equations(robot: Robot, p: int, symbols: Sequence[str] = ()) -> PaulDer
                 continue
             unknowns = sorted(nt.to_trig(lhs - rhs).free_symbols & qset, key=lambda s: nt.q.index(s))
             equations.append(PaulEquation(lhs, rhs, (r, c), unknowns))
-    systems: list[dict] = []
+    systems: list[PaulSystem] = []
     known: set[sp.Symbol] = set()
     for step in range(1, n + 2):
         solved: set[sp.Symbol] = set()
@@ -261,9 +267,8 @@ def paul_equations(robot: Robot, p: int, symbols: Sequence[str] = ()) -> PaulDer
             elif len(a.unknowns) == 2 and a.type is None and b.type is None:
                 kind = _classify_pair(nt, robot, a, b)
             if kind:
-                systems.append({"type": kind, "form": FORMS[kind], "equations": [ia, ib], "step": step,
-                                "unknowns": [str(u) for u in a.unknowns],
-                                "known": [str(u) for u in a.known]})
+                systems.append(PaulSystem(kind, FORMS[kind], [ia, ib], step, [str(u) for u in a.unknowns],
+                                          [str(u) for u in a.known]))
                 for e, other in ((a, ib), (b, ia)):
                     if e.type is None:
                         e.type, e.partner, e.step = kind, other, step

@@ -179,9 +179,7 @@ def symbolic_robot(robot: Robot, names: Sequence[str] = ()) -> SymbolicRobot:
 
     inertial: list[tuple[sp.Expr, sp.Matrix, sp.Matrix] | None] = []
     for i, joint in enumerate(robot.joints, start=1):
-        if not joint.has_inertia and not any(_NAME.match(x) and _NAME.match(x).group(2) == str(i)
-                                             and _NAME.match(x).group(1) in ("m", "cx", "cy", "cz", *_INERTIA)
-                                             for x in names):
+        if not joint.has_inertia and not any(_names_inertia_of(x, i) for x in names):
             inertial.append(None)
             continue
         mass = cell(f"m{i}", joint.mass or 0.0)
@@ -196,6 +194,12 @@ def symbolic_robot(robot: Robot, names: Sequence[str] = ()) -> SymbolicRobot:
     gravity = cell("g", 9.81)
     return SymbolicRobot(robot, notation, parameters, transforms, tool, np.asarray(robot.base)[:3, :3],
                          inertial, gravity)
+
+
+def _names_inertia_of(name: str, body: int) -> bool:
+    """``name`` is one of the inertial parameters of body ``body`` (m{i}, cx{i} … Iyz{i})."""
+    match = _NAME.match(name)
+    return match is not None and match.group(2) == str(body) and match.group(1) in ("m", "cx", "cy", "cz", *_INERTIA)
 
 
 def _tool_cell(T: np.ndarray, row: int, col: int) -> sp.Expr:
