@@ -10,14 +10,20 @@ from fastapi import FastAPI, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from pydantic import BaseModel, Field
 
 from server import __version__
 from server.api.limits import MAX_BODY_BYTES, BodySizeLimit
-from server.api.responses import NumpyJSONResponse
+from server.api.responses import NumpyJSONResponse, out
 from server.api.routers import ROUTERS
 from server.models.core.errors import ModelInputError
 
 _INDEX = re.compile(r"\[(\d+)\]")
+
+
+class HealthOut(BaseModel):
+    status: str = Field(description='"ok" when the service answers')
+    version: str
 
 
 def _loc(field: str) -> list[str | int]:
@@ -31,7 +37,10 @@ def _loc(field: str) -> list[str | int]:
     return loc
 
 
-async def _model_input_error(_: Request, exc: ModelInputError) -> JSONResponse:
+# Starlette types a handler as taking any Exception; each is registered for its own class only.
+async def _model_input_error(_: Request, exc: Exception) -> JSONResponse:
+    if not isinstance(exc, ModelInputError):
+        raise exc
     return JSONResponse(
         status_code=422,
         content={"detail": [{"loc": _loc(exc.field), "msg": exc.reason, "type": "value_error"}]},
@@ -49,7 +58,9 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
-async def _request_validation_error(_: Request, exc: RequestValidationError) -> JSONResponse:
+async def _request_validation_error(_: Request, exc: Exception) -> JSONResponse:
+    if not isinstance(exc, RequestValidationError):
+        raise exc
     errors = [{k: v for k, v in error.items() if k != "ctx"} for error in exc.errors()]
     return JSONResponse(status_code=422, content={"detail": _json_safe(jsonable_encoder(errors))})
 
@@ -72,10 +83,10 @@ def create_app() -> FastAPI:
 
     app.add_middleware(BodySizeLimit, max_bytes=MAX_BODY_BYTES)
 
-    @app.get("/health", tags=["service"])
-    def health() -> dict[str, str]:
+    @app.get("/health", tags=["service"], response_model=HealthOut)
+    def health() -> NumpyJSONResponse:
         """Liveness probe: the service answers and says its version."""
-        return {"status": "ok", "version": __version__}
+        return NumpyJSONResponse(out(HealthOut, None, status="ok", version=__version__))
 
     for router in ROUTERS:
         app.include_router(router)

@@ -1,11 +1,15 @@
-"""Fast JSON responses: numpy arrays are serialised directly by orjson (no jsonable_encoder pass)."""
+"""Fast JSON responses: numpy arrays are serialised directly by orjson (no jsonable_encoder pass), and the
+content of each is read off the model's result object by the route's declared Out schema (:func:`out`)."""
 from __future__ import annotations
 
-from typing import Any
+from functools import cache
+from types import UnionType
+from typing import Any, Union, get_args, get_origin
 
 import numpy as np
 import orjson
 from fastapi.responses import JSONResponse
+from pydantic import BaseModel
 
 _OPTIONS = orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS
 
@@ -22,11 +26,52 @@ def _fallback(value: Any) -> Any:
 class NumpyJSONResponse(JSONResponse):
     """A JSON response whose content may hold numpy arrays and scalars.
 
-    Routes return it directly, so FastAPI skips its generic encoder; the route's
-    ``response_model`` still documents the shape in OpenAPI.
+    Routes return it directly, so FastAPI skips its generic encoder and its response_model validation (the
+    tests validate every answer against the declared schema instead); the ``response_model`` documents the
+    shape in OpenAPI and :func:`out` builds the content from it.
     """
 
     media_type = "application/json"
 
     def render(self, content: Any) -> bytes:
         return orjson.dumps(content, option=_OPTIONS, default=_fallback)
+
+
+def _held_model(annotation: Any) -> tuple[type[BaseModel] | None, bool]:
+    """The Out schema a field holds (alone, optional, or as a list), and whether it is a list of them."""
+    if get_origin(annotation) in (Union, UnionType):
+        options = [a for a in get_args(annotation) if a is not type(None)]
+        if len(options) != 1:
+            return None, False
+        annotation = options[0]
+    if get_origin(annotation) is list:
+        (item,) = get_args(annotation)
+        return (item, True) if isinstance(item, type) and issubclass(item, BaseModel) else (None, False)
+    return (annotation, False) if isinstance(annotation, type) and issubclass(annotation, BaseModel) else (None, False)
+
+
+@cache
+def _plan(schema: type[BaseModel]) -> tuple[tuple[str, str, type[BaseModel] | None, bool], ...]:
+    """Per field of ``schema``: its name, its JSON key (the alias), the Out schema it holds, if a list of them."""
+    return tuple((name, info.alias or name, *_held_model(info.annotation)) for name, info in schema.model_fields.items())
+
+
+def out(schema: type[BaseModel], source: object, /, **given: Any) -> dict[str, Any]:
+    """The JSON object of ``schema``: each field (under its alias) is ``given[name]`` when given, else the
+    attribute ``name`` of ``source`` (the model's result, a dataclass); a field holding an Out schema is
+    read the same way from the object it gets (a dict is taken as built). The schema is the one list of the
+    fields: a field the source lacks raises AttributeError, a ``given`` name the schema lacks TypeError."""
+    unknown = given.keys() - schema.model_fields.keys()
+    if unknown:
+        raise TypeError(f"{schema.__name__} has no field {', '.join(sorted(unknown))}")
+    content: dict[str, Any] = {}
+    for name, key, held, many in _plan(schema):
+        value = given[name] if name in given else getattr(source, name)
+        if held is not None and value is not None:
+            value = [_built(held, v) for v in value] if many else _built(held, value)
+        content[key] = value
+    return content
+
+
+def _built(schema: type[BaseModel], value: Any) -> Any:
+    return value if isinstance(value, dict) else out(schema, value)

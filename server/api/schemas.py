@@ -1,4 +1,6 @@
-"""Pydantic schemas shared by several routers: the robot reference and its inline description."""
+"""Pydantic schemas shared by several routers: the robot reference and its inline description, and the named
+choices of the models (written out so that type checkers read them; tests/api/test_contract.py holds each
+equal to the model's own tuple)."""
 from __future__ import annotations
 
 from typing import Annotated, Any, Literal
@@ -10,6 +12,20 @@ from server.models.core.limits import MAX_JOINTS
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 #: The orientation representations of server.models.core.spatial.REPRESENTATIONS (kept equal by a test).
 Representation = Literal["matrix", "bryant", "euler_zxz", "rpy", "axis_angle", "quaternion", "partial_cosines"]
+#: The task rows of server.models.arm.differential.TASKS.
+Task = Literal["full", "position_yaw", "position", "planar_pose", "planar"]
+#: The MGI methods of server.models.arm.inverse_geometric.METHODS.
+IKMethod = Literal["analytic", "newton", "gradient", "pinv", "dls"]
+#: The MDI methods and named secondary objectives of server.models.arm.differential.
+MDIMethod = Literal["inverse", "pinv", "weighted", "dls"]
+SecondaryObjective = Literal["joint_limits", "manipulability"]
+#: The joint motion laws of server.models.arm.trajectory_joint.PROFILES.
+Profile = Literal["cubic", "quintic", "trapezoid"]
+#: The joint controllers and integrators of server.models.arm.dynamics.
+ControlKind = Literal["zero", "constant", "gravity", "pd", "computed_torque"]
+Integrator = Literal["rk4", "semi_implicit"]
+#: The mobile robots' controllers of server.models.mobile.control.KINDS.
+MobileControllerKind = Literal["path_following", "tracking", "posture", "pure_pursuit"]
 Vec3 = Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
 Matrix3 = Annotated[list[Vec3], Field(min_length=3, max_length=3)]
 #: A 4×4 homogeneous matrix, row-major.

@@ -7,16 +7,27 @@ from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.deps import resolve_robot
-from server.api.responses import NumpyJSONResponse
+from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
-from server.api.schemas import FiniteFloat, JointVector, Matrix4, OrientationIn, Representation, RobotRef, Vec3
+from server.api.schemas import (
+    FiniteFloat,
+    IKMethod,
+    JointVector,
+    Matrix4,
+    MDIMethod,
+    OrientationIn,
+    Representation,
+    RobotRef,
+    SecondaryObjective,
+    Task,
+    Vec3,
+)
 from server.models.arm import differential as diff
-from server.models.arm.inverse_geometric import METHODS, solve_ik, target_from_matrix, target_from_pose
+from server.models.arm.inverse_geometric import solve_ik, target_from_matrix, target_from_pose
 from server.models.core.limits import MAX_ITERATIONS, MAX_RESTARTS
 
 router = APIRouter(prefix="/v1", tags=["differential"], route_class=OrjsonRoute)
 
-Task = Literal[tuple(diff.TASKS)]
 Matrix = list[list[float]]
 
 
@@ -54,13 +65,9 @@ def jacobian(req: JacobianRequest) -> NumpyJSONResponse:
     """J(q) (geometric, world or R_b axes) or J_a(q), its SVD, rank, κ, w and the velocity ellipsoid."""
     robot = resolve_robot(req.robot)
     rep = diff.jacobian_report(robot, req.q, req.kind, req.frame, req.representation, req.task)
-    info, ell = rep.analysis, rep.velocity
-    return NumpyJSONResponse({
-        "J": rep.J, "singular_values": info.singular_values, "rank": info.rank,
-        "condition_number": info.condition_number, "manipulability": info.manipulability,
-        "singular": rep.singular, "det": info.det, "note": rep.note,
-        "ellipsoid": {"center": ell.center, "axes": ell.axes, "radii": ell.radii},
-    })
+    # J, singular and note are the report's (J_a, its representation singularities); the SVD is the analysis's
+    return NumpyJSONResponse(out(JacobianResponse, rep.analysis, J=rep.J, singular=rep.singular, note=rep.note,
+                                 ellipsoid=rep.velocity))
 
 
 class TargetT(BaseModel):
@@ -78,7 +85,7 @@ class IKRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
     target: TargetT | TargetX
-    method: Literal[METHODS] | None = Field(
+    method: IKMethod | None = Field(
         None, description="analytic | newton | gradient | pinv | dls (default: analytic where it exists, else dls)")
     q0: JointVector | None = Field(None, description="initial guess / preferred configuration")
     tolerance: FiniteFloat = Field(1e-9, gt=0, description="accepted ‖e‖ (m and rad) of a numeric method; "
@@ -109,10 +116,7 @@ def ik(req: IKRequest) -> NumpyJSONResponse:
         target = target_from_pose(req.target.position, None if o is None else o.representation,
                                   None if o is None else o.value, "target")
     res = solve_ik(robot, target, req.method, req.q0, req.tolerance, req.max_iterations, req.restarts, req.task)
-    return NumpyJSONResponse({
-        "converged": res.converged, "q": res.q, "solutions": res.solutions, "iterations": res.iterations,
-        "error": res.error, "reason": res.reason, "history": res.history,
-    })
+    return NumpyJSONResponse(out(IKResponse, res))
 
 
 class MDIRequest(BaseModel):
@@ -121,10 +125,10 @@ class MDIRequest(BaseModel):
     q: JointVector
     xdot: Annotated[list[FiniteFloat], Field(min_length=2, max_length=6)] = Field(
         description="task velocity ẋ: 6 → [v; ω], 4 → [v; ω_z], 3 → v, 2 → (v_x, v_y), world axes")
-    method: Literal[diff.MDI_METHODS] = "pinv"
+    method: MDIMethod = "pinv"
     weights: list[FiniteFloat] | list[list[FiniteFloat]] | None = Field(None, description="W (n) or (n×n)")
     damping: FiniteFloat = Field(0.05, gt=0, description="μ of the damped least squares")
-    qdot0: JointVector | Literal[diff.SECONDARY_OBJECTIVES] | None = Field(
+    qdot0: JointVector | SecondaryObjective | None = Field(
         None, description="q̇_0 of the null-space term (I − K·J)·q̇_0, or a named secondary objective")
     task: Task | None = Field(None, description="rows of [v; ω] (default from the length of ẋ)")
 
@@ -140,7 +144,7 @@ def mdi(req: MDIRequest) -> NumpyJSONResponse:
     """The inverse differential model q̇ = K(q)·ẋ (+ null-space term)."""
     robot = resolve_robot(req.robot)
     res = diff.solve_mdi(robot, req.q, req.xdot, req.method, req.weights, req.damping, req.qdot0, req.task)
-    return NumpyJSONResponse({"qdot": res.qdot, "residual": res.residual, "compatible": res.compatible})
+    return NumpyJSONResponse(out(MDIResponse, res))
 
 
 class StaticsRequest(BaseModel):
@@ -159,4 +163,4 @@ class StaticsResponse(BaseModel):
 def statics(req: StaticsRequest) -> NumpyJSONResponse:
     """Statics τ = Jᵀ(q)·F."""
     robot = resolve_robot(req.robot)
-    return NumpyJSONResponse({"tau": diff.statics(robot, req.q, req.wrench)})
+    return NumpyJSONResponse(out(StaticsResponse, None, tau=diff.statics(robot, req.q, req.wrench)))

@@ -1,17 +1,17 @@
 """Dynamic model (ch. 9): inverse and direct dynamics, Christoffel symbols, simulation."""
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.deps import resolve_robot
-from server.api.responses import NumpyJSONResponse
+from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
-from server.api.schemas import FiniteFloat, JointVector, RobotRef, Vec3
+from server.api.schemas import ControlKind, FiniteFloat, Integrator, JointVector, Profile, RobotRef, Vec3
 from server.models.arm import dynamics
-from server.models.arm.trajectory_joint import PROFILES
 from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
 
 router = APIRouter(prefix="/v1/dynamics", tags=["dynamics"], route_class=OrjsonRoute)
@@ -74,18 +74,19 @@ class ChristoffelResponse(BaseModel):
 
 class ControlIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    kind: Literal[dynamics.CONTROL_KINDS] = Field(
+    kind: ControlKind = Field(
         description="zero: τ = 0; constant: τ = tau; gravity: τ = g(q); pd: τ = K_p (q_ref − q) − K_d q̇ "
                     "(+ g(q) with gravity_compensation); computed_torque: τ = A(q̈_r + K_d ė + K_p e) + C q̇ + g "
                     "+ friction along the trajectory models' motion q0 → q_ref")
-    tau: JointVector | None = Field(None, description="constant: τ, N·m or N")
-    q_ref: JointVector | None = Field(None, description="pd: set point; computed_torque: goal of the reference")
-    kp: Gains | None = Field(None, description="pd: N·m/rad (default ω² a_ii(q0)); computed_torque: s⁻² "
+    tau: JointVector | None = Field(default=None, description="constant: τ, N·m or N")
+    q_ref: JointVector | None = Field(default=None, description="pd: set point; computed_torque: goal of the "
+                                                                 "reference")
+    kp: Gains | None = Field(default=None, description="pd: N·m/rad (default ω² a_ii(q0)); computed_torque: s⁻² "
                                               "(default ω² = 100)")
-    kd: Gains | None = Field(None, description="pd: N·m·s/rad (default 2ω a_ii(q0)); computed_torque: s⁻¹ "
+    kd: Gains | None = Field(default=None, description="pd: N·m·s/rad (default 2ω a_ii(q0)); computed_torque: s⁻¹ "
                                               "(default 2ω = 20)")
-    profile: Literal[PROFILES] = Field("quintic", description="computed_torque reference law")
-    gravity_compensation: bool = Field(False, description="pd: add g(q)")
+    profile: Profile = Field(default="quintic", description="computed_torque reference law")
+    gravity_compensation: bool = Field(default=False, description="pd: add g(q)")
 
 
 class SimulateRequest(BaseModel):
@@ -99,7 +100,7 @@ class SimulateRequest(BaseModel):
     control: ControlIn = Field(default_factory=lambda: ControlIn(kind="zero"))
     gravity: Vec3 = GRAVITY_FIELD
     friction: bool = True
-    integrator: Literal[dynamics.INTEGRATORS] = "rk4"
+    integrator: Integrator = "rk4"
 
 
 class SimulateResponse(BaseModel):
@@ -115,21 +116,29 @@ class SimulateResponse(BaseModel):
     reason: str
 
 
+def _array(values: list[float] | None) -> np.ndarray | None:
+    return None if values is None else np.asarray(values, dtype=float)
+
+
+def _gain(value: float | list[float] | None) -> np.ndarray | float | None:
+    """A gain as dynamics.Control takes it: one number for every joint stays a number."""
+    return value if value is None or isinstance(value, float) else np.asarray(value, dtype=float)
+
+
 @router.post("/inverse", response_model=InverseResponse, description=MATRICES_NOTE)
 def inverse(req: InverseRequest) -> NumpyJSONResponse:
     """τ for (q, q̇, q̈), with A(q), C(q, q̇), g(q) and the friction efforts."""
     robot = resolve_robot(req.robot)
     terms = dynamics.dynamic_terms(robot, req.q, req.qd, req.qdd, req.gravity, req.friction, req.wrench)
-    return NumpyJSONResponse({"tau": terms.tau, "A": terms.A, "C": terms.C, "g": terms.g, "friction": terms.friction,
-                              "inertial": terms.inertial, "coriolis": terms.coriolis, "external": terms.external})
+    return NumpyJSONResponse(out(InverseResponse, terms))
 
 
 @router.post("/forward", response_model=ForwardResponse, description=MATRICES_NOTE)
 def forward(req: ForwardRequest) -> NumpyJSONResponse:
     """q̈ for (q, q̇, τ): the direct dynamic model."""
     robot = resolve_robot(req.robot)
-    return NumpyJSONResponse({"qdd": dynamics.forward_dynamics(robot, req.q, req.qd, req.tau, req.gravity,
-                                                               req.friction, req.wrench)})
+    qdd = dynamics.forward_dynamics(robot, req.q, req.qd, req.tau, req.gravity, req.friction, req.wrench)
+    return NumpyJSONResponse(out(ForwardResponse, None, qdd=qdd))
 
 
 @router.post("/christoffel", response_model=ChristoffelResponse,
@@ -137,7 +146,7 @@ def forward(req: ForwardRequest) -> NumpyJSONResponse:
 def christoffel(req: ChristoffelRequest) -> NumpyJSONResponse:
     """The Christoffel symbols c_ijk(q) of A(q)."""
     robot = resolve_robot(req.robot)
-    return NumpyJSONResponse({"c": dynamics.christoffel(robot, req.q)})
+    return NumpyJSONResponse(out(ChristoffelResponse, None, c=dynamics.christoffel(robot, req.q)))
 
 
 @router.post("/simulate", response_model=SimulateResponse, description=MATRICES_NOTE)
@@ -145,9 +154,8 @@ def simulate(req: SimulateRequest) -> NumpyJSONResponse:
     """Integrate the dynamic model from (q0, q̇0) under a controller, with a fixed step."""
     robot = resolve_robot(req.robot)
     c = req.control
-    control = dynamics.Control(c.kind, c.tau, c.q_ref, c.kp, c.kd, c.profile, c.gravity_compensation)
+    control = dynamics.Control(c.kind, _array(c.tau), _array(c.q_ref), _gain(c.kp), _gain(c.kd), c.profile,
+                               c.gravity_compensation)
     sim = dynamics.simulate(robot, req.q0, req.qd0, req.duration, req.dt, control, req.gravity, req.friction,
                             req.integrator)
-    return NumpyJSONResponse({"t": sim.t, "q": sim.q, "qd": sim.qd, "tau": sim.tau, "energy": sim.energy,
-                              "kinetic": sim.kinetic, "potential": sim.potential, "q_ref": sim.q_ref, "diverged": sim.diverged,
-                              "reason": sim.reason})
+    return NumpyJSONResponse(out(SimulateResponse, sim))

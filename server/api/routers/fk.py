@@ -7,7 +7,7 @@ from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.deps import resolve_robot
-from server.api.responses import NumpyJSONResponse
+from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
 from server.api.schemas import JointVector, Representation, RobotRef
 from server.models.arm.geometric import forward, forward_batch, operational_coordinates
@@ -58,11 +58,7 @@ def fk(req: FKRequest) -> NumpyJSONResponse:
     robot = resolve_robot(req.robot)
     model = forward(robot, req.q)
     position, orientation = operational_coordinates(model.T, req.orientation)
-    return NumpyJSONResponse({
-        "T": model.T, "T_0n": model.T_0n, "frames": model.frames, "transforms": model.transforms, "position": position,
-        "orientation": {"representation": orientation.representation, "value": orientation.value,
-                        "singular": orientation.singular, "note": orientation.note},
-    })
+    return NumpyJSONResponse(out(FKResponse, model, position=position, orientation=orientation))
 
 
 @router.post("/fk/batch", response_model=FKBatchResponse)
@@ -70,4 +66,4 @@ def fk_batch(req: FKBatchRequest) -> NumpyJSONResponse:
     """The tool pose for many configurations at once (vectorised)."""
     robot = resolve_robot(req.robot)
     T = forward_batch(robot, req.q)
-    return NumpyJSONResponse({"positions": T[:, :3, 3], "T": T})
+    return NumpyJSONResponse(out(FKBatchResponse, None, positions=T[:, :3, 3], T=T))

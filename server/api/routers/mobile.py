@@ -3,24 +3,24 @@ steerable-wheel robot. Parameters: unicycle {r, l} (wheel radius, half the dista
 car {L, phi_max} (wheelbase m, steering bound rad; optional phi_dot_max rad/s, r and l for rear wheel speeds)."""
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
-from server.api.responses import NumpyJSONResponse
+from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
-from server.api.schemas import FiniteFloat
+from server.api.schemas import FiniteFloat, MobileControllerKind
 from server.models.core.limits import MAX_SIMULATION_STEPS, MAX_WAYPOINTS, MAX_WHEELS
 from server.models.mobile import (
     BROCKETT,
-    control,
     controllability,
     kinematics,
     make_vehicle,
     simulate_spec,
     steerable_wheel_commands,
 )
+from server.models.mobile.controllability import Field as VectorField
 
 router = APIRouter(prefix="/v1/mobile", tags=["mobile robots"], route_class=OrjsonRoute)
 
@@ -76,13 +76,9 @@ def post_kinematics(req: KinematicsIn) -> NumpyJSONResponse:
     """Ẋ = B(X)·U of the unicycle or the car; wheel speeds ↔ (v, ω); optionally a body point's velocity."""
     vehicle = make_vehicle(req.model, req.params)
     k = kinematics(vehicle, req.state, req.inputs.model_dump(), req.point)
-    point = None
-    if req.point is not None:
-        point = {"position": k.point_position, "velocity": k.point_velocity, "H": k.H, "det_H": k.det_H,
-                 "invertible": k.H_invertible}
-    return NumpyJSONResponse({"state_dot": k.state_dot, "v": k.v, "omega": k.omega, "inputs": list(k.U),
-                              "wheel_speeds": None if k.wheel_speeds is None else list(k.wheel_speeds), "B": k.B,
-                              "r_min": getattr(vehicle, "r_min", None), "point": point})
+    point = None if req.point is None else out(PointOut, k, position=k.point_position, velocity=k.point_velocity,
+                                                invertible=k.H_invertible)
+    return NumpyJSONResponse(out(KinematicsOut, k, inputs=k.U, r_min=getattr(vehicle, "r_min", None), point=point))
 
 
 class ReferenceIn(BaseModel):
@@ -101,7 +97,7 @@ class ReferenceIn(BaseModel):
 
 class ControllerIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    kind: Literal[control.KINDS]
+    kind: MobileControllerKind
     reference: ReferenceIn | None = Field(None, description="the path (not for posture)")
     speed: FiniteFloat | None = Field(None, description="path speed, or the reference vehicle's speed (m/s)")
     goal: Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)] | None = Field(
@@ -157,18 +153,16 @@ def post_simulate(req: SimulateIn) -> NumpyJSONResponse:
     """Fixed-step (RK4) simulation from an input sequence or a controller: path following, tracking of a
     reference vehicle through P and H(X)⁻¹, posture stabilisation (unicycle), pure pursuit."""
     vehicle = make_vehicle(req.model, req.params)
-    controller = None if req.controller is None else req.controller.model_dump(exclude_none=True)
-    if controller and "reference" in controller:
-        controller["reference"] = req.controller.reference.model_dump(exclude_none=True)
+    controller = None
+    if req.controller is not None:
+        controller = req.controller.model_dump(exclude_none=True)
+        if req.controller.reference is not None:
+            controller["reference"] = req.controller.reference.model_dump(exclude_none=True)
     sim = simulate_spec(vehicle, req.x0, req.dt, req.duration, inputs=req.inputs, controller=controller,
                         inputs_as=req.inputs_as)
-    return NumpyJSONResponse({
-        "t": sim.t, "states": sim.states, "inputs": sim.inputs, "wheel_speeds": sim.wheel_speeds,
-        "errors": sim.errors, "tolerance": sim.tolerance, "converged": sim.converged,
-        "state_names": list(vehicle.state_names), "input_names": list(vehicle.input_names),
-        "steering_saturated": sim.steering_saturated,
-        "reference": {"path": sim.reference_path, "points": sim.reference_points},
-    })
+    return NumpyJSONResponse(out(SimulateOut, sim, state_names=vehicle.state_names, input_names=vehicle.input_names,
+                                 reference=out(ReferenceOut, None, path=sim.reference_path,
+                                               points=sim.reference_points)))
 
 
 class ControllabilityIn(BaseModel):
@@ -187,6 +181,19 @@ class FieldOut(BaseModel):
     adds_dimension: bool = Field(description="independent of the fields listed before it")
 
 
+class ConstraintsOut(BaseModel):
+    A: list[list[str]] = Field(description="A(X) as rows of expressions (columns: the constraints A(X)ᵀ·Ẋ = 0)")
+    count: int = Field(description="number of constraints (columns of A(X))")
+    annihilates_fields: bool = Field(description="A(X)ᵀ·B(X) = 0 identically")
+
+
+class BrockettOut(BaseModel):
+    statement: str
+    inputs_rank: int = Field(description="rank(g_1, …, g_m)")
+    satisfied: bool
+    consequence: str = Field(description="what the condition implies for posture stabilisation")
+
+
 class ControllabilityOut(BaseModel):
     model: str
     state_names: list[str]
@@ -197,32 +204,29 @@ class ControllabilityOut(BaseModel):
     dimension: int = Field(description="n, the state dimension")
     controllable: bool
     rank_at_state: int | None
-    constraints: dict = Field(description="A(X) (columns: constraints A(X)ᵀ·Ẋ = 0) and the check A(X)ᵀ·B(X) = 0")
+    constraints: ConstraintsOut = Field(description="A(X) (columns: constraints A(X)ᵀ·Ẋ = 0) and the check "
+                                                    "A(X)ᵀ·B(X) = 0")
     integrable_constraints: int = Field(description="n − p holonomic constraints (Frobenius)")
-    brockett: dict
+    brockett: BrockettOut
     tangent_linearization_controllable: bool
 
 
-def _field_out(f) -> dict:
-    return {"name": f.name, "components": f.text, "latex": f.latex, "adds_dimension": f.adds_dimension}
+def _fields_out(fields: tuple[VectorField, ...]) -> list[dict[str, Any]]:
+    return [out(FieldOut, f, components=f.text) for f in fields]
 
 
 @router.post("/controllability", response_model=ControllabilityOut)
 def post_controllability(req: ControllabilityIn) -> NumpyJSONResponse:
     """Input vector fields, their Lie brackets, the rank test dim Lie(g_i) = n, and Brockett's condition."""
     c = controllability(req.model)
-    return NumpyJSONResponse({
-        "model": c.model, "state_names": list(c.state), "input_names": list(c.inputs),
-        "vector_fields": [_field_out(f) for f in c.fields], "brackets": [_field_out(f) for f in c.brackets],
-        "rank": c.rank, "dimension": c.dimension, "controllable": c.controllable,
-        "rank_at_state": None if req.state is None else c.rank_at(req.state),
-        "constraints": {"A": c.constraints_text, "count": c.constraints.shape[1],
-                        "annihilates_fields": c.constraints_annihilate_fields()},
-        "integrable_constraints": c.integrable_constraints,
-        "brockett": {"statement": BROCKETT, "inputs_rank": c.inputs_rank, "satisfied": c.brockett_satisfied,
-                     "consequence": c.brockett_consequence},
-        "tangent_linearization_controllable": c.tangent_linearization_controllable(),
-    })
+    return NumpyJSONResponse(out(
+        ControllabilityOut, c, state_names=c.state, input_names=c.inputs, vector_fields=_fields_out(c.fields),
+        brackets=_fields_out(c.brackets), rank_at_state=None if req.state is None else c.rank_at(req.state),
+        constraints=out(ConstraintsOut, None, A=c.constraints_text, count=c.constraints.shape[1],
+                        annihilates_fields=c.constraints_annihilate_fields()),
+        brockett=out(BrockettOut, c, statement=BROCKETT, satisfied=c.brockett_satisfied,
+                     consequence=c.brockett_consequence),
+        tangent_linearization_controllable=c.tangent_linearization_controllable()))
 
 
 class WheelsIn(BaseModel):
@@ -256,9 +260,7 @@ class WheelsOut(BaseModel):
 def post_wheels(req: WheelsIn) -> NumpyJSONResponse:
     """Steerable-wheel robot: each wheel's speed and angle (v_i, θ_i) for the body command (θ, v, ω)."""
     w = steerable_wheel_commands(req.wheels, req.theta, req.v, req.omega, req.wheel_radius)
-    return NumpyJSONResponse({
-        "wheels": [{"position": req.wheels[i], "speed": w.speeds[i], "angle": w.angles[i], "velocity": w.velocities[i],
-                    "spin_rate": None if w.spin_rates is None else w.spin_rates[i], "slip": w.slip[i],
-                    "at_icr": bool(w.at_icr[i])} for i in range(len(req.wheels))],
-        "icr": w.icr,
-    })
+    wheels = [out(WheelOut, None, position=req.wheels[i], speed=w.speeds[i], angle=w.angles[i],
+                  velocity=w.velocities[i], spin_rate=None if w.spin_rates is None else w.spin_rates[i],
+                  slip=w.slip[i], at_icr=bool(w.at_icr[i])) for i in range(len(req.wheels))]
+    return NumpyJSONResponse(out(WheelsOut, w, wheels=wheels))

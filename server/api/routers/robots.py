@@ -6,11 +6,12 @@ from fastapi.responses import Response
 from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.deps import resolve_robot
-from server.api.responses import NumpyJSONResponse
+from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
-from server.api.schemas import RobotIn
+from server.api.schemas import JointIn, Placement, RobotIn
 from server.models.core.limits import MAX_URDF_BYTES
 from server.models.presets import UnknownRobotError, list_presets
+from server.models.robot import Robot
 from server.models.urdf import robot_from_urdf, robot_to_urdf
 from server.storage import load_robot, save_robot
 
@@ -35,13 +36,26 @@ class Saved(BaseModel):
     id: str = Field(description="use it as `robot` in any request, like a preset id")
     name: str
     dof: int
-    joints: str
+    joints: str = Field(description='joint types, e.g. "RRPRRR"')
 
 
-def _saved(robot) -> NumpyJSONResponse:
+class RobotOut(BaseModel):
+    """A robot's full description; its name, joints, base and tool are the inline form (RobotIn) accepted back."""
+
+    id: str
+    source: str
+    dof: int
+    structure: str = Field(description='joint types, e.g. "RRPRRR"')
+    description: str
+    name: str
+    joints: list[JointIn] = Field(description="the DHM table (optional cells present only when set)")
+    base: Placement = Field(description="world → R_0")
+    tool: Placement = Field(description="R_n → R_{n+1} (tool frame)")
+
+
+def _saved(robot: Robot) -> NumpyJSONResponse:
     saved = save_robot(robot)
-    return NumpyJSONResponse({"id": saved.id, "name": saved.name, "dof": saved.dof, "joints": saved.structure},
-                             status_code=201)
+    return NumpyJSONResponse(out(Saved, saved, joints=saved.structure), status_code=201)
 
 
 @router.post("", response_model=Saved, status_code=201)
@@ -57,7 +71,7 @@ def save_urdf(urdf: str = Body(..., media_type="application/xml", max_length=MAX
     return _saved(robot_from_urdf(urdf))
 
 
-def _robot(robot_id: str):
+def _robot(robot_id: str) -> Robot:
     try:
         return load_robot(robot_id)
     except UnknownRobotError as exc:
@@ -67,15 +81,14 @@ def _robot(robot_id: str):
 @router.get("", response_model=list[RobotSummary])
 def robots() -> NumpyJSONResponse:
     """The presets of the course: id, name, number of joints, joint types ("RRPRRR"), source."""
-    return NumpyJSONResponse(list_presets())
+    return NumpyJSONResponse([out(RobotSummary, None, **summary) for summary in list_presets()])
 
 
-@router.get("/{robot_id}")
+@router.get("/{robot_id}", response_model=RobotOut)
 def robot(robot_id: str) -> NumpyJSONResponse:
     """The full description (DHM table, limits, inertial parameters, base and tool), usable inline."""
     r = _robot(robot_id)
-    return NumpyJSONResponse({"id": robot_id, "source": r.source, "dof": r.dof, "structure": r.structure,
-                              "description": r.description, **r.to_dict()})
+    return NumpyJSONResponse(out(RobotOut, r, id=robot_id, **r.to_dict()))
 
 
 @router.get("/{robot_id}/urdf", response_class=Response, responses={200: {"content": {"application/xml": {}}}})

@@ -4,7 +4,7 @@ from __future__ import annotations
 from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
-from server.api.responses import NumpyJSONResponse
+from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat, Representation
 from server.models.core.spatial import convert
@@ -32,5 +32,4 @@ class ConvertResponse(BaseModel):
 @router.post("/convert", response_model=ConvertResponse)
 def convert_rotation(req: ConvertRequest) -> NumpyJSONResponse:
     """Convert an orientation; singular cases (Bryant t13 = ±1, Euler t33 = ±1, axis-angle θ = 0 or π) are reported."""
-    out = convert(req.from_, req.value, req.to)
-    return NumpyJSONResponse({"value": out.value, "singular": out.singular, "note": out.note})
+    return NumpyJSONResponse(out(ConvertResponse, convert(req.from_, req.value, req.to)))

@@ -9,11 +9,11 @@ from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
 from server.api.deps import resolve_robot
-from server.api.responses import NumpyJSONResponse
+from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
 from server.api.schemas import RobotRef
 from server.models.core.limits import MAX_JOINTS, MAX_SYMBOLIC_DYNAMICS_JOINTS, MAX_SYMBOLIC_JOINTS, SYMBOLIC_TIMEOUT_S
-from server.models.symbolic import run_bounded
+from server.models.symbolic import BoundedAnswer, SingularConfiguration, derive
 
 router = APIRouter(prefix="/v1/symbolic", tags=["symbolic"], route_class=OrjsonRoute)
 
@@ -47,6 +47,10 @@ class Bounded(BaseModel):
     seconds: float = Field(description="wall time of the derivation, s")
 
 
+# Each answer's fields are absent when no part of it was finished in time (timed_out: true).
+Symbols = Field(None, description="the table cells named in `symbols` → the robot's values")
+
+
 class Intermediate(BaseModel):
     name: str
     expr: str
@@ -54,7 +58,7 @@ class Intermediate(BaseModel):
     kind: str = Field(description='"D" (intermediate variable) or "abbreviation" (c34 = c3·c4 − s3·s4)')
 
 
-class FKSymbolicResponse(Bounded):
+class FKSymbolicAnswer(BaseModel):
     transforms: list[list[list[str]]] | None = Field(None, description="T_{i-1,i}, i = 1…n")
     T: list[list[str]] | None = Field(None, description="T_{0,n} written with the D_i")
     intermediates: list[Intermediate] | None = None
@@ -63,26 +67,51 @@ class FKSymbolicResponse(Bounded):
     mathml: dict[str, list[str]] | None = Field(None, description="presentation MathML blocks")
     text: str | None = None
     algorithm: str | None = Field(None, description="Python source of the MGD algorithm")
+    symbols: dict[str, float] | None = Symbols
 
 
-class JacobianSymbolicResponse(Bounded):
+class FKSymbolicResponse(Bounded, FKSymbolicAnswer):
+    pass
+
+
+class SingularConfigurationOut(BaseModel):
+    condition: str = Field(description='a factor of the determinant set to 0, e.g. "sin(q5) = 0"')
+    latex: str = Field(description="the factor")
+    solutions: list[dict[str, str]] = Field(description="its roots {joint variable: value} (one joint only)")
+    note: str | None = Field(None, description="present for a factor relating several joints (not solved)")
+
+
+class JacobianSymbolicAnswer(BaseModel):
     J: list[list[str]] | None = Field(None, description="6×n, rows [v; ω] of O_{n+1}, axes of R_0")
     det: str | None = Field(None, description="the determinant (course notation)")
+    det_q: str | None = Field(None, description="the determinant as a function of q (trigonometric)")
     det_of: str | None = Field(None, description="which determinant: det J_t or det(J_t·J_tᵀ)")
-    singular_configurations: list[dict[str, Any]] | None = None
+    task: str | None = Field(None, description="the task whose rows give the determinant")
+    singular_configurations: list[SingularConfigurationOut] | None = None
     latex: str | None = None
     mathml: dict[str, list[str]] | None = None
+    symbols: dict[str, float] | None = Symbols
 
 
-class DynamicsSymbolicResponse(Bounded):
+class JacobianSymbolicResponse(Bounded, JacobianSymbolicAnswer):
+    pass
+
+
+class DynamicsSymbolicAnswer(BaseModel):
+    K: str | None = None
+    V: str | None = None
     A: list[list[str]] | None = None
     christoffel: list[list[list[str]]] | None = Field(None, description="christoffel[i][j][k] = c_ijk")
     C: list[list[str]] | None = Field(None, description="C_kj = Σ_i c_ijk q̇_i (q̇_i is qdot_i)")
     g: list[str] | None = None
-    K: str | None = None
-    V: str | None = None
     latex: str | None = None
     mathml: dict[str, list[str]] | None = None
+    symbols: dict[str, float] | None = Symbols
+    missing_inertia: list[int] | None = Field(None, description="bodies (1-based) without inertial parameters")
+
+
+class DynamicsSymbolicResponse(Bounded, DynamicsSymbolicAnswer):
+    pass
 
 
 class PaulEquationOut(BaseModel):
@@ -91,39 +120,77 @@ class PaulEquationOut(BaseModel):
     type: str | None = Field(None, description='course type "1"…"7", "linear" (X·q_j = Y) or null')
     form: str | None = None
     unknowns: list[str]
-    known: list[str] = Field(description="joint variables solved at earlier steps")
+    cell: list[int] = Field(description="(row, column) of the matrix equation, 1-based")
     step: int | None = None
+    known: list[str] = Field(description="joint variables solved at earlier steps")
     with_: int | None = Field(None, alias="with", description="index of the other equation of a system")
+    coefficients: dict[str, str] = Field(description="X, Y, Z … of its type")
+    latex: str
 
 
-class PaulSymbolicResponse(Bounded):
+class PaulSystemOut(BaseModel):
+    type: str
+    form: str
+    equations: list[int] = Field(description="indices in `equations`")
+    step: int
+    unknowns: list[str]
+    known: list[str]
+
+
+class PaulSymbolicAnswer(BaseModel):
+    p: int | None = None
     matrix_equation: str | None = None
+    left: list[list[str]] | None = None
+    right: list[list[str]] | None = None
     equations: list[PaulEquationOut] | None = None
-    systems: list[dict[str, Any]] | None = None
+    systems: list[PaulSystemOut] | None = None
+    symbols: dict[str, float] | None = Symbols
+
+
+class PaulSymbolicResponse(Bounded, PaulSymbolicAnswer):
+    pass
+
+
+def _answer_out(schema: type[BaseModel], bounded: BoundedAnswer[Any], **given: Any) -> NumpyJSONResponse:
+    """The answer's fields (none when no part came in time), then the bound's."""
+    answer = {} if bounded.answer is None else out(schema, bounded.answer, **given)
+    return NumpyJSONResponse({**answer, **out(Bounded, bounded)})
+
+
+def _singular_out(s: SingularConfiguration) -> dict[str, Any]:
+    content = out(SingularConfigurationOut, s)
+    if s.note is None:
+        del content["note"]           # a note only for a relation between several joints, absent otherwise
+    return content
 
 
 @router.post("/fk", response_model=FKSymbolicResponse)
 def symbolic_fk(req: SymbolicRequest) -> NumpyJSONResponse:
     """T_{i-1,i}, T_{0,n} computed from the right with the intermediate variables D_i, X, the MGD algorithm;
     robots of at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
-    return NumpyJSONResponse(run_bounded("fk", resolve_robot(req.robot), symbols=req.symbols))
+    return _answer_out(FKSymbolicAnswer, derive("fk", resolve_robot(req.robot), symbols=req.symbols))
 
 
 @router.post("/jacobian", response_model=JacobianSymbolicResponse)
 def symbolic_jacobian(req: SymbolicRequest) -> NumpyJSONResponse:
     """The symbolic geometric Jacobian, its simplified determinant and the singular configurations; robots of
     at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
-    return NumpyJSONResponse(run_bounded("jacobian", resolve_robot(req.robot), symbols=req.symbols))
+    bounded = derive("jacobian", resolve_robot(req.robot), symbols=req.symbols)
+    singular = [] if bounded.answer is None else [_singular_out(s) for s in bounded.answer.singular_configurations]
+    return _answer_out(JacobianSymbolicAnswer, bounded, singular_configurations=singular)
 
 
 @router.post("/dynamics", response_model=DynamicsSymbolicResponse)
 def symbolic_dynamics(req: SymbolicRequest) -> NumpyJSONResponse:
     """Lagrange: K, V, A(q), the c_ijk, C(q, q̇), g(q); robots of at most 3 joints (else 422)."""
-    return NumpyJSONResponse(run_bounded("dynamics", resolve_robot(req.robot), symbols=req.symbols))
+    return _answer_out(DynamicsSymbolicAnswer, derive("dynamics", resolve_robot(req.robot), symbols=req.symbols))
 
 
 @router.post("/paul", response_model=PaulSymbolicResponse)
 def symbolic_paul(req: PaulRequest) -> NumpyJSONResponse:
     """Paul's method: the matrix equation of split p, its scalar equations and their course types; robots of
     at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
-    return NumpyJSONResponse(run_bounded("paul", resolve_robot(req.robot), p=req.p))
+    bounded = derive("paul", resolve_robot(req.robot), p=req.p)
+    equations = [] if bounded.answer is None else [out(PaulEquationOut, e, with_=e.partner)
+                                                   for e in bounded.answer.equations]
+    return _answer_out(PaulSymbolicAnswer, bounded, equations=equations)

@@ -8,11 +8,10 @@ from fastapi import APIRouter
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
 from server.api.deps import resolve_robot
-from server.api.responses import NumpyJSONResponse
+from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
-from server.api.schemas import JointVector, Matrix4, OrientationIn, Representation, RobotRef, Vec3
+from server.api.schemas import IKMethod, JointVector, Matrix4, OrientationIn, Profile, Representation, RobotRef, Vec3
 from server.models.arm.geometric import tool_transform
-from server.models.arm.inverse_geometric import METHODS
 from server.models.arm.trajectory_cartesian import (
     CARTESIAN_SAMPLES,
     MAX_VIA_POINTS,
@@ -21,7 +20,7 @@ from server.models.arm.trajectory_cartesian import (
     sample_joint_path,
     task_trajectory,
 )
-from server.models.arm.trajectory_joint import PROFILES, default_step, joint_trajectory, robot_joint_trajectory
+from server.models.arm.trajectory_joint import default_step, joint_trajectory, robot_joint_trajectory
 from server.models.core.errors import ModelInputError
 from server.models.core.limits import MAX_IK_SAMPLES, MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 from server.models.core.spatial import matrix_to
@@ -57,7 +56,7 @@ class JointTrajectoryIn(BaseModel):
                                                 "default: the robot's qd_max")
     ka: Bounds | None = Field(None, description="K_a > 0: one value or one per axis, rad/s² or m/s²; "
                                                 "default: the robot's qdd_max")
-    profile: Literal[PROFILES] = "trapezoid"
+    profile: Profile = "trapezoid"
     synchronize: bool = Field(True, description="all axes start and end together (and share τ for the trapezoid)")
     dt: PositiveFloat | None = Field(
         None, description=f"sampling step, s; at most {MAX_SAMPLES} samples and at most {MAX_TRAJECTORY_VALUES} "
@@ -105,13 +104,8 @@ def joint(req: JointTrajectoryIn) -> NumpyJSONResponse:
         traj = joint_trajectory(req.q0, req.qf, req.kv, req.ka, req.profile, req.synchronize)
     dt = req.dt if req.dt is not None else default_step(traj.tf)
     s = traj.sample(dt)
-    return NumpyJSONResponse({
-        "tf": traj.tf, "tau": traj.tau, "profile": traj.profile, "synchronized": traj.synchronized,
-        "case": traj.case, "switching_times": traj.switching_times, "dt": dt,
-        "t": s.t, "q": s.q, "qd": s.qd, "qdd": s.qdd,
-        "axes": [{"lambda": a.lam, "gamma": a.gamma, "tf_min": a.tf_min, "triangular": a.triangular,
-                  "tau": a.tau, "tf": a.tf, "delta": a.delta} for a in traj.axes],
-    })
+    return NumpyJSONResponse(out(JointTrajectoryOut, traj, dt=dt, t=s.t, q=s.q, qd=s.qd, qdd=s.qdd,
+                                 axes=[out(AxisOut, a, lambda_=a.lam) for a in traj.axes]))
 
 
 # --- Cartesian ------------------------------------------------------------------------------------------
@@ -163,7 +157,7 @@ class CartesianTrajectoryIn(BaseModel):
                                                         "about 200 samples")
     q0: JointVector | None = Field(None, description="configuration the first inverse solve starts from "
                                                      "(default: start.q, else the robot's home)")
-    method: Literal[METHODS] | None = Field(None, description="inverse geometric method (default: analytic when "
+    method: IKMethod | None = Field(None, description="inverse geometric method (default: analytic when "
                                                               "the robot has a closed form, else dls)")
     representation: Representation = Field("quaternion", description="representation of `orientation`")
 
@@ -210,11 +204,6 @@ def cartesian(req: CartesianTrajectoryIn) -> NumpyJSONResponse:
                            req.segment_speeds)
     dt = req.dt if req.dt is not None else default_step(traj.tf, CARTESIAN_SAMPLES)
     s = sample_joint_path(robot, traj, dt, q0=q0, method=req.method)
-    return NumpyJSONResponse({
-        "tf": traj.tf, "dt": dt, "switching_times": traj.switching_times, "t": s.t,
-        "position": s.position, "velocity": s.velocity,
-        "orientation": [matrix_to(req.representation, R).value for R in s.rotation],
-        "representation": req.representation, "q": s.q, "converged": s.converged, "reachable": s.reachable,
-        "issues": [{"t": i.t, "t_end": i.t_end, "kind": i.kind, "detail": i.detail, "samples": i.samples}
-                   for i in s.issues],
-    })
+    return NumpyJSONResponse(out(CartesianTrajectoryOut, s, tf=traj.tf, dt=dt, switching_times=traj.switching_times,
+                                 orientation=[matrix_to(req.representation, R).value for R in s.rotation],
+                                 representation=req.representation))
