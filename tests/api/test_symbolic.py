@@ -3,17 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fastapi.testclient import TestClient
 
-from server.api.app import create_app
 from server.models.arm.geometric import forward
 from server.models.core import limits
 from server.models.presets import load_preset
-
-
-@pytest.fixture(scope="module")
-def client():
-    return TestClient(create_app())
 
 
 def test_fk_answers_the_course_fields(client):

@@ -5,15 +5,8 @@ import math
 
 import numpy as np
 import pytest
-from fastapi.testclient import TestClient
 
-from server.api.app import create_app
 from server.models.core.limits import MAX_SAMPLES, MAX_TRAJECTORY_VALUES
-
-
-@pytest.fixture(scope="module")
-def client() -> TestClient:
-    return TestClient(create_app())
 
 
 def _joint(client, **body):
