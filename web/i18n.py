@@ -116,6 +116,7 @@ LABELS: dict[str, tuple[str, str]] = {
     "inverse.solution": ("solution {k} of {n}", "solution {k} sur {n}"),
     "inverse.unreached": ("Target not reached, best pose kept — {reason}",
                           "Cible non atteinte, meilleure pose gardée — {reason}"),
+    "inverse.iterations": ("iterations", "itérations"),
     "inverse.figures": ("Iterations and task error", "Itérations et erreur de tâche"),
     # differential panel (MDD, MDI, statics)
     "tab.differential": ("Differential", "Différentiel"),
@@ -123,6 +124,7 @@ LABELS: dict[str, tuple[str, str]] = {
                           "Afficher les ellipsoïdes (vitesses : parcours en 0,25 s pour ‖q̇‖ = 1)"),
     "differential.force_ellipsoid": ("Force ellipsoid", "Ellipsoïde des efforts"),
     "differential.task": ("Task rows", "Lignes de la tâche"),
+    "differential.rank": ("rank", "rang"),
     "differential.indices": ("Manipulability w, condition number κ, rank",
                              "Manipulabilité w, conditionnement κ, rang"),
     "differential.sigma": ("Singular values σ_i", "Valeurs singulières σ_i"),

@@ -27,7 +27,7 @@ How panels talk to each other
     ``set_q`` with an unchanged ``q`` (within ``Q_ECHO_TOLERANCE``) fires nothing, so a slider that
     echoes a rounded value back cannot loop. Still, guard your own echo: assigning
     ``handle.value`` from Python runs that widget's ``on_update`` synchronously, so set a
-    "syncing" flag while you copy q into your widgets (see ``web/panels/geometric.py``).
+    "syncing" flag while you copy q into your widgets (``web.widgets.JointSliders`` does it for the q sliders).
     Callbacks run synchronously in the thread that made the change, under ``session.lock``.
 
 Scene nodes
@@ -41,7 +41,7 @@ Rebuilds
     the tab group and calls every panel's ``build`` again. A panel must therefore register its
     callbacks inside ``build`` only, and must not keep module-level state about a session. A
     thread a panel starts (a replay) reads ``gui_generation`` when it starts and ends when it
-    changes: the rebuilt panel's Stop could not reach it.
+    changes: the rebuilt panel's Stop could not reach it (``web.widgets.Replay`` does so).
 """
 from __future__ import annotations
 

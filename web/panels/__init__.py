@@ -1,7 +1,8 @@
 """The lab's panels, in the order of their tabs (the order of the course's chapters).
 
 The panel contract
-    A panel is a module ``web/panels/<key>.py`` exposing::
+    A panel is a module ``web/panels/<key>.py`` (or a package ``web/panels/<key>/`` whose ``__init__``
+    re-exports ``build``) exposing::
 
         def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             '''Add this panel's widgets into ``tab`` and register its session callbacks.'''
@@ -19,7 +20,11 @@ The panel contract
       ``web/scene.py`` (``RobotDrawing``, ``add_frame_glyph``, ``characteristic_length``, ...).
       viser 1.1.1 has no "active tab changed" event: to let the user hide your drawing, add a
       checkbox bound to ``session.layer("<key>").visible``.
-    - Models are called in-process from ``server.models``; no formula in a panel.
+    - Models are called in-process from ``server.models``; no formula in a panel. Choice lists come from
+      the models too (``inverse_geometric.METHODS``, ``spatial.REPRESENTATIONS``, ``mobile.KINDS``, ...).
+    - Build the panel from ``web/widgets.py`` (``JointSliders``, ``Replay``, ``Plots``, ``MatrixDisplay``,
+      ``StatusLine``, ``set_value``); a panel never imports another panel: what two panels share goes there.
+      tests/test_web_structure.py holds every function under 80 lines and every panel module under 300.
     - An invalid input shows the ``ModelInputError.reason`` next to the widget and changes nothing.
 
 Adding a panel (one import + one list entry, below)::

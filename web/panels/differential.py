@@ -82,7 +82,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         draw("force", frc, scale, FORCE_COLOR, show_force.value)
         html = [
             matrix_html(np.array([info.manipulability, info.condition_number, info.rank]), t(s, "differential.indices"),
-                        digits=[6, 3, 0], testid="differential-indices", headers=("w", "κ", "rank")),
+                        digits=[6, 3, 0], testid="differential-indices", headers=("w", "κ", t(s, "differential.rank"))),
             matrix_html(info.singular_values, t(s, "differential.sigma"), digits=6, testid="differential-sigma"),
             matrix_html(vel.radii, t(s, "differential.radii"), digits=6, testid="differential-radii"),
         ]

@@ -98,7 +98,7 @@ class InversePanel:
         if n:
             lines.append(note_html(t(s, "inverse.solution", k=self.index + 1, n=n), testid="inverse-solution"))
         lines.append(matrix_html(np.array([result.iterations, result.error]), t(s, "inverse.figures"),
-                                 digits=[0, 10], testid="inverse-figures", headers=("iterations", "‖e‖")))
+                                 digits=[0, 10], testid="inverse-figures", headers=(t(s, "inverse.iterations"), "‖e‖")))
         self.status.content = "".join(lines)
 
     def run(self, T: np.ndarray, restarts: int) -> None:
