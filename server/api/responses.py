@@ -50,10 +50,15 @@ def _held_model(annotation: Any) -> tuple[type[BaseModel] | None, bool]:
     return (annotation, False) if isinstance(annotation, type) and issubclass(annotation, BaseModel) else (None, False)
 
 
+_Field = tuple[str, str, type[BaseModel] | None, bool]
+
+
 @cache
-def _plan(schema: type[BaseModel]) -> tuple[tuple[str, str, type[BaseModel] | None, bool], ...]:
-    """Per field of ``schema``: its name, its JSON key (the alias), the Out schema it holds, if a list of them."""
-    return tuple((name, info.alias or name, *_held_model(info.annotation)) for name, info in schema.model_fields.items())
+def _plan(schema: type[BaseModel]) -> tuple[frozenset[str], tuple[_Field, ...]]:
+    """The field names of ``schema``, and per field: its name, its JSON key (the alias), the Out schema it holds,
+    whether a list of them (worked out once per schema: :func:`out` runs on every answer)."""
+    fields = tuple((name, info.alias or name, *_held_model(info.annotation)) for name, info in schema.model_fields.items())
+    return frozenset(schema.model_fields), fields
 
 
 def out(schema: type[BaseModel], source: object, /, **given: Any) -> dict[str, Any]:
@@ -61,11 +66,11 @@ def out(schema: type[BaseModel], source: object, /, **given: Any) -> dict[str, A
     attribute ``name`` of ``source`` (the model's result, a dataclass); a field holding an Out schema is
     read the same way from the object it gets (a dict is taken as built). The schema is the one list of the
     fields: a field the source lacks raises AttributeError, a ``given`` name the schema lacks TypeError."""
-    unknown = given.keys() - schema.model_fields.keys()
-    if unknown:
-        raise TypeError(f"{schema.__name__} has no field {', '.join(sorted(unknown))}")
+    names, fields = _plan(schema)
+    if not given.keys() <= names:
+        raise TypeError(f"{schema.__name__} has no field {', '.join(sorted(given.keys() - names))}")
     content: dict[str, Any] = {}
-    for name, key, held, many in _plan(schema):
+    for name, key, held, many in fields:
         value = given[name] if name in given else getattr(source, name)
         if held is not None and value is not None:
             value = [_built(held, v) for v in value] if many else _built(held, value)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from types import SimpleNamespace
 from typing import get_args
 
 import httpx
@@ -68,3 +69,15 @@ def test_the_schemas_choices_are_the_models_own():
              (schemas.Integrator, dynamics.INTEGRATORS), (schemas.MobileControllerKind, control.KINDS)]
     for literal, choices in pairs:
         assert get_args(literal) == tuple(choices)
+
+
+def test_out_reads_the_schema_fields_off_the_result_and_only_those():
+    from server.api.responses import out
+    from server.api.routers.fk import FKResponse, OrientationOut
+    orientation = Orientation("rpy", [0.1, 0.2, 0.3], False, "")
+    assert out(OrientationOut, orientation) == {"representation": "rpy", "value": [0.1, 0.2, 0.3], "singular": False,
+                                                "note": ""}
+    with pytest.raises(TypeError, match="no field extra"):
+        out(OrientationOut, orientation, extra=1)
+    with pytest.raises(AttributeError, match="T_0n"):
+        out(FKResponse, SimpleNamespace(T=[], frames=[], transforms=[]), position=[], orientation=orientation)
