@@ -112,8 +112,11 @@ def test_a_users_own_table_of_the_same_structure_is_solved():
     planar = robot_from_dict({"name": "my 2R", "joints": [{"sigma": 0, "r": 0.1}, {"sigma": 0, "a": 1.2}],
                               "tool": {"xyz": [0.5, 0.2, 0.0], "rpy": [0, 0, 0]}})
     q = np.array([0.7, -1.1])
-    res = solve_ik(planar, tool_transform(planar, q))
+    res = solve_ik(planar, tool_transform(planar, q), task="planar")
     assert res.method == "analytic" and len(res.solutions) == 2 and any(_same_q(planar, s, q) for s in res.solutions)
+    # a full T asks the orientation too: of the two elbows, only the generating one gives q_1 + q_2
+    res = solve_ik(planar, tool_transform(planar, q))
+    assert res.converged and len(res.solutions) == 1 and _same_q(planar, res.solutions[0], q)
 
 
 def test_analytic_at_a_wrist_singularity():
@@ -144,7 +147,10 @@ def test_solutions_beyond_the_joint_limits_are_counted_and_said():
     assert every.converged and all(abs(s[0]) > 0.5 for s in every.solutions)   # no solution has |q1| ≤ 0.5
     res = solve_ik(narrow, T, "analytic")
     assert not res.converged and res.solutions == []
-    assert res.reason == "out of reach: every solution is beyond the joint limits"
+    assert res.reason.startswith("out of reach: every solution is beyond the joint limits")
+    # the solutions are still answered, each marked outside the limits, and counted in the reason
+    assert len(res.all_solutions) == len(every.all_solutions) and not any(res.within_limits)
+    assert f"{len(res.all_solutions)} solutions outside the joint limits" in res.reason
     assert np.all(res.q >= narrow.q_lower) and np.all(res.q <= narrow.q_upper)
 
 
@@ -206,7 +212,8 @@ def test_warm_started_solve_follows_a_small_target_motion():
 
 def test_default_method_is_analytic_where_it_exists():
     assert solve_ik(load_preset("puma560"), tool_transform(load_preset("puma560"), np.zeros(6))).method == "analytic"
-    assert solve_ik(load_preset("ur5"), tool_transform(load_preset("ur5"), np.full(6, 0.3))).method == "dls"
+    assert solve_ik(load_preset("ur5"), tool_transform(load_preset("ur5"), np.full(6, 0.3))).method == "analytic"
+    assert solve_ik(load_preset("panda"), tool_transform(load_preset("panda"), np.full(7, 0.3))).method == "dls"
 
 
 @pytest.mark.parametrize("method", ["analytic", "newton", "gradient", "pinv", "dls"])

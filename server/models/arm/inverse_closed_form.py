@@ -16,6 +16,12 @@ Families
         |sin α_2| = 1 (RRPRRR / Stanford, up to 4 solutions in range). The wrist centre O_4 depends on
         q_1..q_3 only: q_1 from a type 1, (q_2, q_3) from a type 6 (revolute elbow) or a type 3 / sum of
         squares (prismatic arm); then R_{3,6} = R_{0,3}ᵀ·R_{0,6} gives q_5 (type 1), q_4 and q_6 (type 2).
+    ``three_parallel``  six revolute joints with z_2 ∥ z_3 ∥ z_4 (α_2 = α_3 = 0, a_2, a_3 ≠ 0), |sin α_1| =
+        |sin α_4| = |sin α_5| = 1 and a_4 = a_5 = 0: the UR3/5/10 arms, no spherical wrist, up to 8 solutions.
+        O_5 = O_6 − r_6·z_6 has a constant coordinate along z_2 in R_1 (the offsets r_2 + r_3 + r_4 and r_5·z_5
+        ⟂ z_2 move nothing along it): q_1 from a type 1; z_6·z_4 = −sin α_4·sin α_5·cos θ_5 gives q_5 (type 1);
+        z_4 seen in R_6 gives q_6; then T_{1,4} = T_{0,1}⁻¹·T_{0,6}·T_{4,6}⁻¹ is a planar two-link arm (type 6)
+        for q_2, q_3, and its rotation about z gives q_4.
 """
 from __future__ import annotations
 
@@ -70,7 +76,19 @@ def _recognise(robot: Robot) -> ClosedForm | None:
             elbow = abs(abs(math.sin(j[2].alpha)) - 1) < ANGLE_TOL
         if wrist and shoulder and elbow:
             return ClosedForm("wrist", "full", f"{robot.structure} with a spherical wrist (types 1, 6/3, 2)")
+        if robot.structure == "RRRRRR" and _three_parallel(j):
+            return ClosedForm("three_parallel", "full",
+                              "RRRRRR with z_2 ∥ z_3 ∥ z_4, no spherical wrist: UR type (types 1, 1, 6)")
     return None
+
+
+def _three_parallel(j: tuple) -> bool:
+    """The UR family: α_2 = α_3 = 0 with a_2, a_3 ≠ 0, |sin α_1| = |sin α_4| = |sin α_5| = 1, a_4 = a_5 = 0."""
+    def perpendicular(alpha: float) -> bool:
+        return abs(abs(math.sin(alpha)) - 1) < ANGLE_TOL
+    return (_is(j[2].alpha, 0.0) and _is(j[3].alpha, 0.0) and abs(j[2].a) > ANGLE_TOL and abs(j[3].a) > ANGLE_TOL
+            and perpendicular(j[1].alpha) and perpendicular(j[4].alpha) and perpendicular(j[5].alpha)
+            and abs(j[4].a) < ANGLE_TOL and abs(j[5].a) < ANGLE_TOL)
 
 
 # --- parallel-axes chains -----------------------------------------------------------------------
@@ -157,4 +175,46 @@ def candidates(robot: Robot, form: ClosedForm, T: np.ndarray, free: np.ndarray) 
     fills the joints a singular case leaves undetermined (and the joints a family does not solve)."""
     if form.family == "parallel":
         return _solve_parallel(robot, T, free)
+    if form.family == "three_parallel":
+        return _solve_three_parallel(robot, T, free)
     return _solve_wrist(robot, T, free)
+
+
+# --- three parallel axes (UR type) ---------------------------------------------------------------
+
+def _offset_along_z2(robot: Robot) -> float:
+    """d = z_2·(O_5 − O_1), constant for the family (kept on the robot): read off the frames at q = 0."""
+    def build() -> float:
+        F = np.eye(4)
+        frames = []
+        for jt in robot.joints:
+            F = F @ dhm_transform(jt.a, jt.alpha, jt.r, jt.theta)
+            frames.append(F)
+        return float(frames[1][:3, 2] @ (frames[4][:3, 3] - frames[0][:3, 3]))
+    return robot.memo("offset_along_z2", build)
+
+
+def _solve_three_parallel(robot: Robot, T: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
+    """Every candidate q of a UR-type arm for world → tool T (angles θ_i, then q_i = θ_i − θ_i's constant)."""
+    j = robot.joints
+    T06 = inverse_transform(robot.base) @ T @ inverse_transform(robot.tool)
+    A0_inv = inverse_transform(dhm_transform(j[0].a, j[0].alpha, 0.0, 0.0))
+    P = A0_inv[:3, :3] @ (T06[:3, 3] - j[5].r * T06[:3, 2]) + A0_inv[:3, 3]     # O_5 before Rz(θ_1)
+    s1, s4, s5 = math.sin(j[1].alpha), math.sin(j[4].alpha), math.sin(j[5].alpha)
+    out = []
+    # z_2 in R_1 is (0, −sin α_1, 0): −s1·(−sin θ_1·P_x + cos θ_1·P_y) = d
+    for th1 in eq.type1(-s1 * P[1], s1 * P[0], _offset_along_z2(robot), free[0] + j[0].theta):
+        T01 = dhm_transform(j[0].a, j[0].alpha, j[0].r, th1)
+        z4 = T01[:3, :3] @ np.array([0.0, -s1, 0.0])
+        c5 = min(1.0, max(-1.0, -float(T06[:3, 2] @ z4) / (s4 * s5)))
+        for th5 in eq.type1(1.0, 0.0, c5):
+            v = T06[:3, :3].T @ z4                 # z_4 in R_6 = s4·(sin θ_5·cos θ_6, −sin θ_5·sin θ_6, −s5·cos θ_5)
+            k = s4 * math.sin(th5)
+            th6 = math.atan2(-v[1] / k, v[0] / k) if abs(k) > 1e-9 else free[5] + j[5].theta   # wrist singular
+            T46 = dhm_transform(j[4].a, j[4].alpha, j[4].r, th5) @ dhm_transform(j[5].a, j[5].alpha, j[5].r, th6)
+            M = inverse_transform(dhm_transform(j[1].a, j[1].alpha, 0.0, 0.0)) @ inverse_transform(T01) @ T06 \
+                @ inverse_transform(T46)                # Rz(θ_2)·…·Rz(θ_4) with offsets along z: planar
+            for th2, th3 in eq.type6(j[2].a, j[3].a, float(M[0, 3]), float(M[1, 3]), free[1] + j[1].theta):
+                th4 = math.atan2(M[1, 0], M[0, 0]) - th2 - th3
+                out.append(np.array([th1, th2, th3, th4, th5, th6]) - np.array([jt.theta for jt in j]))
+    return out
