@@ -38,7 +38,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Callable
 
-from web.panels import derivation, differential, dynamics, geometric, inverse, mobile, robot, trajectory
+from web.panels import derivation, differential, dynamics, geometric, inverse, mobile, redundancy, robot, trajectory
 
 if TYPE_CHECKING:
     import viser
@@ -52,6 +52,7 @@ PANELS: list[tuple[str, PanelBuild]] = [
     ("geometric", geometric.build),
     ("inverse", inverse.build),
     ("differential", differential.build),
+    ("redundancy", redundancy.build),
     ("trajectory", trajectory.build),
     ("dynamics", dynamics.build),
     ("mobile", mobile.build),
