@@ -4,6 +4,10 @@ description: >-
   convention, the course's DHM): r_1 = 0.333, r_3 = 0.316, a_3 = 0.0825, a_4 = −0.0825, r_5 = 0.384,
   a_6 = 0.088 m, flange 0.107 m on z_7. Joint, speed and acceleration limits of the datasheet; inertial
   parameters approximate (diagonal part of published identified values).
+# Inertial parameters, source: the widely used Franka parameter set (masses, centres of mass and inertias of
+# franka_ros' franka_description, the "Franka" column of C. Gaz et al., "Dynamic identification of the Franka Emika
+# Panda robot with retrieval of feasible parameters using penalty-based optimization", IEEE RA-L 2019), diagonal
+# part of each inertia only; reviewed: real bodies, G near each link.
 joints:
   - {name: q1, sigma: 0, a: 0.0, alpha: 0.0, r: 0.333, theta: 0.0, q_min: -2.8973, q_max: 2.8973, qd_max: 2.175, qdd_max: 15.0,
      mass: 4.971, com: [0.0039, 0.0021, -0.0476], inertia: [[0.7034, 0, 0], [0, 0.7066, 0], [0, 0, 0.0091]]}

@@ -2,6 +2,8 @@ name: RRP
 description: >-
   The URDF example of chapter 3 (robots/rrp.urdf) as a DHM table: two revolute joints with parallel z axes
   (r_1 = 0.129 m, a_1 = 0.120 m) then a prismatic joint along z (a_2 = 0.130 m, q_3 ∈ [−0.15, 0] m).
+# Inertial parameters, source: illustrative values for the chapter 3 URDF example (no real robot): thin links
+# with G near mid-length, the prismatic quill G 0.075 m down z_3; reviewed: real bodies, G near each link.
 joints:
   - {name: q1, sigma: 0, a: 0.0, alpha: 0.0, r: 0.129, theta: 0.0, q_min: -3.14, q_max: 3.14, qd_max: 2.0, qdd_max: 5.0,
      mass: 1.0, com: [0.06, 0.0, 0.0], inertia: [[0.0004, 0, 0], [0, 0.0014, 0], [0, 0, 0.0014]]}

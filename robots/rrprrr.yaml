@@ -3,6 +3,8 @@ description: >-
   The industrial robot of chapter 4 (Stanford-arm structure): a vertical revolute joint, a shoulder
   revolute joint with an offset r_2 = 0.15 m, a prismatic arm q_3 ∈ [0.2, 0.8] m, and a spherical wrist.
   Base height 0.4 m; tool point r_7 = 0.1 m on z_6.
+# Inertial parameters, source: illustrative values for the chapter 4 example (no real robot): the prismatic boom
+# has G 0.3 m behind O_3 (it slides through the shoulder); reviewed: real bodies, G within reach of each link.
 joints:
   - {name: q1, sigma: 0, a: 0.0, alpha: 0.0, r: 0.4, theta: 0.0, q_min: -2.8, q_max: 2.8, qd_max: 1.5, qdd_max: 4.0,
      mass: 9.0, com: [0.0, 0.0, -0.1], inertia: [[0.07, 0, 0], [0, 0.07, 0], [0, 0, 0.03]]}

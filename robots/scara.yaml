@@ -3,6 +3,8 @@ description: >-
   Selective Compliance Assembly Robot Arm: two revolute joints with vertical axes (a_1 = 0.325 m,
   a_2 = 0.275 m), a prismatic quill pointing down (α_2 = π, q_3 ∈ [0, 0.2] m) and a revolute wrist.
   Column height r_1 = 0.4 m.
+# Inertial parameters, source: illustrative values (no manufacturer's data): arms with G near mid-length, a thin
+# quill; reviewed: real bodies, G on each link (tests/models/test_preset_inertia.py).
 joints:
   - {name: q1, sigma: 0, a: 0.0, alpha: 0.0, r: 0.4, theta: 0.0, q_min: -2.6, q_max: 2.6, qd_max: 6.0, qdd_max: 20.0,
      mass: 8.0, com: [0.16, 0.0, 0.0], inertia: [[0.01, 0, 0], [0, 0.08, 0], [0, 0, 0.08]]}

@@ -4,6 +4,8 @@ description: >-
   forearm r_4 = 0.310 m (R.M = 600 mm between axes 1 and 5; R.b = 310 mm between axes 3 and 5), a 0.020 m
   offset r_3, a 0.070 m flange (670 mm between axes 1 and 6), shoulder height 0.375 m; joint ranges and
   maximum speeds of the datasheet. The zero configuration has the arm upright. Masses approximate (52 kg total).
+# Inertial parameters, source: estimated, not published by Stäubli: the datasheet's total mass (52 kg) spread over
+# the links, inertias of boxes and cylinders of the link sizes; reviewed: real bodies, G near each link.
 joints:
   - {name: q1, sigma: 0, a: 0.0, alpha: 0.0, r: 0.375, theta: 0.0, q_min: -pi, q_max: pi, qd_max: 7.592, qdd_max: 20.0,
      mass: 14.0, com: [0.0, 0.0, -0.15], inertia: [[0.25, 0, 0], [0, 0.25, 0], [0, 0, 0.12]]}
