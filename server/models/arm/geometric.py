@@ -36,7 +36,6 @@ class ForwardModel:
 
 
 _FLOAT64 = np.dtype(np.float64)
-_MAX_SQUARED = MAX_MAGNITUDE ** 2
 
 
 def check_configuration(robot: Robot, q: npt.ArrayLike, field: str = "q") -> np.ndarray:
@@ -48,7 +47,7 @@ def check_configuration(robot: Robot, q: npt.ArrayLike, field: str = "q") -> np.
     if arr.shape != robot.q_shape:
         got = f"{arr.size} joint values" if arr.ndim == 1 else f"an array of shape {list(arr.shape)}"
         raise ModelInputError(field, f"{robot.name} has {robot.dof} joints, got {got}")
-    if not arr.dot(arr) <= _MAX_SQUARED:  # cheap and sufficient (False for NaN); else look closer
+    if not -MAX_MAGNITUDE <= arr.min() <= arr.max() <= MAX_MAGNITUDE:  # False for NaN; no overflow; else look closer
         _check_values(arr, field)
     return arr
 
