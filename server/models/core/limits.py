@@ -21,3 +21,7 @@ MAX_SYMBOLIC_JOINTS = 8     # joints of a robot whose T_{0,n}, J or Paul equatio
 MAX_SYMBOLIC_DYNAMICS_JOINTS = 3  # joints of a robot whose dynamic model is derived symbolically (Lagrange)
 SYMBOLIC_TIMEOUT_S = 20.0   # wall-clock bound of one symbolic derivation (its worker is killed beyond)
 MAX_SYMBOLIC_WORKERS = 2    # symbolic derivations running at once (each in its own subprocess)
+MAX_WORKSPACE_SAMPLES = 20_000  # configurations sampled for one workspace (each: a forward model and a Jacobian)
+WORKSPACE_OPTIMIZER_STARTS = 3  # best samples each envelope figure is refined from (local optimisations)
+WORKSPACE_OPTIMIZER_ITERATIONS = 100  # L-BFGS-B iterations of one envelope refinement
+WORKSPACE_SECTION_BINS = 64  # height bands of the outline of the section through z_0
