@@ -1,9 +1,12 @@
-"""Panel Inverse (chapter 4 and 6 §4c, MGI): drag a target frame, the robot follows through the IK.
+"""Panel Inverse (chapter 4 and 6 §4c, MGI): type a target frame (or drag it), the robot follows through the IK.
 
-A transform gizmo sits on the tool frame R_{n+1}. Dragging it (or typing a target position and pressing
-"Solve") calls ``server.models.arm.inverse_geometric.solve_ik`` with the chosen method, warm-started at the
-current q; the robot moves to the answer. Out of reach, the robot keeps its best pose and the panel says
-so. With the analytic method every solution can be stepped through ("solution k of N").
+The target is typed as a position (m) and an orientation in a representation of ``spatial.REPRESENTATIONS``
+(angles in degrees, the label says so), and "Solve" calls ``server.models.arm.inverse_geometric.solve_ik`` with
+the chosen method, warm-started at the current q; the robot moves to the answer and the panel shows the pose
+reached and q. A transform gizmo on the tool frame R_{n+1} can be dragged instead; it is hidden until the panel
+is used ("show" ticked, Solve pressed), so that it does not hide the wrist frames in the other tabs. Out of
+reach, the robot keeps its best pose and the panel says so. With the analytic method every solution within the
+joint limits can be stepped through ("solution k of N"), and those outside the limits are counted.
 """
 from __future__ import annotations
 
@@ -15,9 +18,9 @@ import viser
 from server.models.arm import geometric, inverse_geometric
 from server.models.core import spatial
 from server.models.core.errors import ModelInputError
-from web.display import matrix_html, note_html
+from web.display import matrix_html, note_html, to_display
 from web.i18n import t
-from web.inputs import vector
+from web.inputs import numbers, rows, vector
 from web.scene import characteristic_length, pose
 from web.widgets import set_value
 
@@ -29,6 +32,35 @@ KEY = "inverse"
 DRAG_RESTARTS = 0
 #: Restarts of a solve asked with the "Solve" button.
 SOLVE_RESTARTS = 20
+#: Indices of the values typed in degrees, per representation (the others are unitless: cosines, quaternion).
+ANGLE_VALUES = {"bryant": (0, 1, 2), "euler_zxz": (0, 1, 2), "rpy": (0, 1, 2), "axis_angle": (3,)}
+#: The representation shown first.
+DEFAULT_REPRESENTATION = "rpy"
+
+
+def orientation_to_display(representation: str, R: np.ndarray) -> list[float]:
+    """R in ``representation`` (``spatial.matrix_to``), angles in degrees, matrix row by row."""
+    values = np.asarray(spatial.matrix_to(representation, R).value, dtype=float).reshape(-1).copy()
+    for i in ANGLE_VALUES.get(representation, ()):
+        values[i] = np.degrees(values[i])
+    return [float(v) for v in np.round(values, 4)]
+
+
+def orientation_from_display(representation: str, text: str) -> np.ndarray:
+    """The typed values (degrees for angles) → rotation matrix (``spatial.to_matrix``; ModelInputError)."""
+    values = numbers(text, spatial.REPRESENTATIONS[representation], "orientation")
+    for i in ANGLE_VALUES.get(representation, ()):
+        values[i] = np.radians(values[i])
+    return spatial.to_matrix(representation, rows(values.reshape(3, 3)) if representation == "matrix" else vector(values))
+
+
+def solution_counts(result: inverse_geometric.IKResult) -> tuple[int, int | None]:
+    """(solutions within the joint limits, solutions outside them or None when the model does not say)."""
+    flags = getattr(result, "within_limits", None)
+    if flags is None or not len(flags):
+        return len(result.solutions), None
+    inside = int(sum(bool(f) for f in flags))
+    return inside, len(flags) - inside
 
 
 def _methods(session: LabSession) -> tuple[str, ...]:
@@ -47,18 +79,27 @@ class InversePanel:
         self.solutions: list[np.ndarray] = []
         self.index = 0
         self.busy = False             # True while the panel itself sets q: its own on_q must not forget the solutions
+        self.syncing = False          # True while the panel sets its own dropdown (a new robot): not a user's choice
         self.gizmo: viser.TransformControlsHandle | None = None
         self.result: inverse_geometric.IKResult | None = None
         gui = session.client.gui
         with tab:
-            self.show = gui.add_checkbox(t(session, "inverse.show"), initial_value=True)
+            self.show = gui.add_checkbox(t(session, "inverse.show"), initial_value=False)
             self.method = gui.add_dropdown(t(session, "inverse.method"), _methods(session),
                                            initial_value=_methods(session)[0])
             self.target = gui.add_vector3(t(session, "inverse.target"), initial_value=(0.0, 0.0, 0.0), step=0.001)
+            self.representation = gui.add_dropdown(t(session, "inverse.representation"),
+                                                   tuple(spatial.REPRESENTATIONS),
+                                                   initial_value=DEFAULT_REPRESENTATION)
+            self.orientation = gui.add_text(self.orientation_label(DEFAULT_REPRESENTATION), initial_value="")
             self.solve = gui.add_button(t(session, "inverse.solve"))
             self.previous = gui.add_button(t(session, "inverse.previous"))
             self.following = gui.add_button(t(session, "inverse.next"))
             self.status = gui.add_html("")
+            self.answer = gui.add_html("")
+        self.layer.visible = False
+        self.representation.on_update(lambda _: self.on_representation())
+        self.method.on_update(lambda _: self.used())
         self.solve.on_click(lambda _: self.on_solve())
         self.previous.on_click(lambda _: self.step(-1))
         self.following.on_click(lambda _: self.step(+1))
@@ -67,9 +108,26 @@ class InversePanel:
         session.on_q_change(self.on_q)
         session.on_robot_change(self.on_robot)
 
-    def show_target(self, position: np.ndarray) -> None:
-        x, y, z = (float(v) for v in np.round(position, 4))
+    def orientation_label(self, representation: str, key: str = "inverse.orientation") -> str:
+        unit = "inverse.degrees" if representation in ANGLE_VALUES else "inverse.unitless"
+        return t(self.session, key, representation=representation, unit=t(self.session, unit))
+
+    def used(self) -> None:
+        """A choice made in this tab: show the gizmo (the user is looking at this tab)."""
+        if not self.syncing and not self.show.value:
+            set_value(self.show, True)
+
+    def on_representation(self) -> None:
+        with self.session.lock:
+            self.orientation.label = self.orientation_label(self.representation.value)
+            self.show_target(tool_T(self.session))
+
+    def show_target(self, T: np.ndarray) -> None:
+        """The target fields show the pose T (world → tool): position (m) and orientation (degrees for angles)."""
+        x, y, z = (float(v) for v in np.round(T[:3, 3], 4))
         set_value(self.target, (x, y, z))
+        values = orientation_to_display(self.representation.value, T[:3, :3])
+        set_value(self.orientation, ", ".join(f"{v:g}" for v in values))
 
     def place_gizmo(self, s: LabSession) -> None:
         """The gizmo on the tool frame at q (created for a new robot)."""
@@ -81,7 +139,7 @@ class InversePanel:
             self.gizmo.on_update(lambda _: self.on_drag())
         else:
             self.gizmo.wxyz, self.gizmo.position = wxyz, position
-        self.show_target(np.asarray(position))
+        self.show_target(tool_T(s))
 
     def gizmo_T(self) -> np.ndarray:
         assert self.gizmo is not None
@@ -94,12 +152,28 @@ class InversePanel:
         else:
             lines.append(note_html(t(s, "inverse.unreached", reason=result.reason), level="warning",
                                    testid="inverse-status"))
-        n = len(self.solutions)
-        if n:
-            lines.append(note_html(t(s, "inverse.solution", k=self.index + 1, n=n), testid="inverse-solution"))
+        n, outside = solution_counts(result)
+        if n or outside:
+            key = "inverse.solution" if outside is None else "inverse.solution_limits"
+            lines.append(note_html(t(s, key, k=min(self.index + 1, n), n=n, outside=outside),
+                                   testid="inverse-solution"))
         lines.append(matrix_html(np.array([result.iterations, result.error]), t(s, "inverse.figures"),
                                  digits=[0, 10], testid="inverse-figures", headers=(t(s, "inverse.iterations"), "‖e‖")))
         self.status.content = "".join(lines)
+        self.show_answer(s)
+
+    def show_answer(self, s: LabSession) -> None:
+        """The pose reached (position in m, orientation as typed) and q (° or m) at the session's q."""
+        T = tool_T(s)
+        q = [to_display(v, not j.is_prismatic) for v, j in zip(s.q, s.robot.joints)]
+        units = [f"q{i} ({'m' if j.is_prismatic else '°'})" for i, j in enumerate(s.robot.joints, start=1)]
+        self.answer.content = (
+            matrix_html(T[:3, 3], t(s, "inverse.reached_position"), digits=4, testid="inverse-reached-position",
+                        headers=("x", "y", "z"))
+            + matrix_html(np.array(orientation_to_display(self.representation.value, T[:3, :3])),
+                          self.orientation_label(self.representation.value, "inverse.reached_orientation"), digits=4,
+                          testid="inverse-reached-orientation")
+            + f"<div style='overflow-x:auto'>{matrix_html(np.array(q), 'q', digits=3, headers=units, testid='inverse-q')}</div>")
 
     def run(self, T: np.ndarray, restarts: int) -> None:
         """Solve for the target T from the current q with the chosen method; the robot moves to the answer."""
@@ -124,12 +198,17 @@ class InversePanel:
         self.run(self.gizmo_T(), DRAG_RESTARTS)
         with self.session.lock:
             if self.gizmo is not None:
-                self.show_target(np.asarray(self.gizmo.position))
+                self.show_target(self.gizmo_T())
 
     def on_solve(self) -> None:
         with self.session.lock:
-            T = tool_T(self.session)
-            T[:3, 3] = np.asarray(self.target.value, dtype=float)
+            self.used()
+            try:
+                R = orientation_from_display(self.representation.value, self.orientation.value)
+            except ModelInputError as exc:
+                self.status.content = note_html(exc.reason, level="error", testid="inverse-status")
+                return
+            T = spatial.homogeneous(R, np.asarray(self.target.value, dtype=float))
         self.run(T, SOLVE_RESTARTS)
         with self.session.lock:
             self.place_gizmo(self.session)
@@ -154,14 +233,19 @@ class InversePanel:
 
     def on_robot(self, s: LabSession) -> None:
         methods = _methods(s)
-        self.method.options = methods
-        set_value(self.method, methods[0])
+        self.syncing = True
+        try:
+            self.method.options = methods
+            set_value(self.method, methods[0])
+        finally:
+            self.syncing = False
         self.solutions = []
         if self.gizmo is not None:
             self.gizmo.remove()
             self.gizmo = None
         self.place_gizmo(s)
         self.status.content = ""
+        self.answer.content = ""
 
 
 def tool_T(s: LabSession) -> np.ndarray:
