@@ -1,10 +1,12 @@
 """`robolab serve`, the one command of the README: it compiles the kernels, then serves the REST API and the
-lab from one process, and a solve answers at once."""
+lab from one process, and a solve answers at once; it says what it is doing, prints the URLs it really serves
+once they answer, and refuses a taken port before starting anything."""
 import json
 import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 import urllib.request
 from pathlib import Path
@@ -12,7 +14,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-START_TIMEOUT = 180.0           # s: a cold numba cache compiles for ~20 s on this machine
+START_TIMEOUT = 600.0           # s: a cold numba cache compiles for minutes on this (2-core, shared) machine
+REFUSAL_TIMEOUT = 60.0          # s: a taken port is refused before any kernel is compiled
 
 
 def _free_port() -> int:
@@ -33,27 +36,63 @@ def _post(port: int, path: str, payload: dict) -> dict:
         return json.loads(r.read())
 
 
-def _serve(*options: str) -> tuple[subprocess.Popen, int, int]:
-    """Start `robolab serve` on free ports and wait until /health answers: (process, API port, lab port)."""
+class Output:
+    """The lines a server prints, read as they come; when the banner's API line arrives, /health is asked at once."""
+
+    def __init__(self, proc: subprocess.Popen, api: int):
+        self.lines: list[str] = []
+        self.health_at_banner: int | None = None
+        self._api = api
+        self._thread = threading.Thread(target=self._read, args=(proc,), daemon=True)
+        self._thread.start()
+
+    def _read(self, proc: subprocess.Popen) -> None:
+        for line in proc.stdout:
+            if "REST API:" in line and self.health_at_banner is None:
+                try:
+                    self.health_at_banner = _get(f"http://127.0.0.1:{self._api}/health")[0]
+                except OSError:
+                    self.health_at_banner = 0
+            self.lines.append(line)
+
+    @property
+    def text(self) -> str:
+        return "".join(self.lines)
+
+    def wait_for(self, fragment: str, timeout: float = 30.0) -> str:
+        deadline = time.monotonic() + timeout
+        while fragment not in self.text and time.monotonic() < deadline:
+            time.sleep(0.1)
+        return self.text
+
+
+def _serve(*options: str) -> tuple[subprocess.Popen, int, int, Output]:
+    """Start `robolab serve` on free ports and wait until /health answers: (process, API port, lab port, output)."""
     api, lab = _free_port(), _free_port()
     proc = subprocess.Popen([sys.executable, "-m", "server.cli", "serve", "--api-port", str(api), "--lab-port", str(lab),
                              *options], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    output = Output(proc, api)
     deadline = time.monotonic() + START_TIMEOUT
     while True:
         try:
             if _get(f"http://127.0.0.1:{api}/health")[0] == 200:
-                return proc, api, lab
+                return proc, api, lab, output
         except OSError:
             pass
         if proc.poll() is not None or time.monotonic() > deadline:
             proc.kill()
-            raise AssertionError(f"robolab serve {' '.join(options)} did not answer /health:\n{proc.stdout.read()}")
+            raise AssertionError(f"robolab serve {' '.join(options)} did not answer /health:\n{output.wait_for('', 2)}")
         time.sleep(0.5)
 
 
 def test_serve_starts_the_api_and_the_lab_together():
-    proc, api, lab = _serve()
+    proc, api, lab, output = _serve()
     try:
+        text = output.wait_for("REST API:")
+        assert "[1/6] inverse models (puma560)" in text and "[6/6]" in text   # the compile shows its progress
+        assert f"lab:      http://127.0.0.1:{lab}\n" in text                    # the URLs really served ...
+        assert f"REST API: http://127.0.0.1:{api}  (docs: http://127.0.0.1:{api}/docs)" in text
+        assert output.health_at_banner == 200                                # ... announced once they answer
         status, page = _get(f"http://127.0.0.1:{lab}/")
         assert status == 200 and b"<html" in page.lower()
         assert _get(f"http://127.0.0.1:{api}/docs")[0] == 200
@@ -69,7 +108,7 @@ def test_serve_starts_the_api_and_the_lab_together():
 
 
 def test_serve_with_two_api_workers_shares_saved_robots_and_stops_on_sigterm():
-    proc, api, _ = _serve("--workers", "2")
+    proc, api, _, _ = _serve("--workers", "2")
     try:
         saved = _post(api, "/v1/robots", {"robot": {"name": "RP", "joints": [
             {"sigma": 0, "a": 0, "alpha": 0, "r": 0.3, "theta": 0},
@@ -84,3 +123,26 @@ def test_serve_with_two_api_workers_shares_saved_robots_and_stops_on_sigterm():
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+@pytest.mark.parametrize("taken", ["lab", "api"])
+def test_a_taken_port_is_a_clear_error_before_anything_starts(taken):
+    """viser would silently move to the next port (and the banner print the wrong URL): refuse, name the option."""
+    api, lab = _free_port(), _free_port()
+    with socket.socket() as squatter:
+        squatter.bind(("127.0.0.1", lab if taken == "lab" else api))
+        squatter.listen()
+        proc = subprocess.run([sys.executable, "-m", "server.cli", "serve", "--api-port", str(api),
+                               "--lab-port", str(lab)], cwd=ROOT, capture_output=True, text=True,
+                              timeout=REFUSAL_TIMEOUT)
+    port, option = (lab, "--lab-port") if taken == "lab" else (api, "--api-port")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert f"port {port} on 127.0.0.1 is not free" in proc.stderr and option in proc.stderr
+    assert "kernels" not in proc.stdout        # refused before compiling or starting anything
+
+
+def test_one_port_for_both_servers_is_refused():
+    port = _free_port()
+    proc = subprocess.run([sys.executable, "-m", "server.cli", "serve", "--api-port", str(port), "--lab-port", str(port)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=REFUSAL_TIMEOUT)
+    assert proc.returncode == 1 and "need two ports" in proc.stderr

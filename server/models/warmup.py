@@ -1,13 +1,14 @@
 """Compile the numba kernels ahead of the first request.
 
 The numeric and closed-form MGI and the compiled forward model (``kernels``, ``equations``,
-``inverse_closed_form``) are compiled by numba at their first call — about 20 s on a fresh clone, then
-loaded from ``__pycache__`` in well under a second. ``robolab serve`` calls :func:`compile_kernels`
-before it listens, so that no user waits for the compiler.
+``inverse_closed_form``) are compiled by numba at their first call — minutes on a fresh clone (README.md gives
+the figure measured), then loaded from ``__pycache__`` in seconds. ``robolab serve`` calls :func:`compile_kernels`
+before it listens, so that no user waits for the compiler, and shows its progress lines meanwhile.
 """
 from __future__ import annotations
 
 import time
+from typing import Callable
 
 import numpy as np
 
@@ -23,15 +24,27 @@ from server.models.presets import load_preset
 WARM_UP_ROBOTS = ("puma560", "rrprrr", "scara")
 
 
-def compile_kernels() -> float:
-    """Call every kernel once (compiling it, or loading it from the cache); returns the seconds spent."""
+def compile_kernels(progress: Callable[[str], None] | None = None) -> float:
+    """Call every kernel once (compiling it, or loading it from the cache); returns the seconds spent.
+
+    ``progress``, if given, receives one line as each kernel group starts, e.g.
+    "[2/6] forward and differential models (puma560), 41 s so far", so that a caller can show the compiler at work.
+    """
     start = time.perf_counter()
-    for robot_id in WARM_UP_ROBOTS:
+    groups = len(WARM_UP_ROBOTS) * 2
+
+    def starting(k: int, group: str) -> None:
+        if progress is not None:
+            progress(f"[{k}/{groups}] {group}, {time.perf_counter() - start:.0f} s so far")
+
+    for n, robot_id in enumerate(WARM_UP_ROBOTS):
+        starting(2 * n + 1, f"inverse models ({robot_id})")
         robot = load_preset(robot_id)
         q = robot.q_home()
         target = tool_transform(robot, q)
         for method in METHODS:
             solve_ik(robot, target, method, q0=q, max_iterations=None if method == "analytic" else 2, restarts=0)
+        starting(2 * n + 2, f"forward and differential models ({robot_id})")
         forward_batch(robot, q[None, :])
         forward(robot, q)
         point_jacobian(robot, q, robot.dof)
