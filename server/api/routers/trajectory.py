@@ -20,9 +20,23 @@ from server.models.arm.trajectory_cartesian import (
     sample_joint_path,
     task_trajectory,
 )
-from server.models.arm.trajectory_joint import default_step, joint_trajectory, robot_joint_trajectory
+from server.models.arm.trajectory_joint import (
+    JointTrajectory,
+    ViaTrajectory,
+    default_step,
+    joint_trajectory,
+    robot_joint_trajectory,
+    robot_via_trajectory,
+    via_trajectory,
+)
 from server.models.core.errors import ModelInputError
-from server.models.core.limits import MAX_IK_SAMPLES, MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
+from server.models.core.limits import (
+    MAX_IK_SAMPLES,
+    MAX_JOINT_VIA_POINTS,
+    MAX_JOINTS,
+    MAX_SAMPLES,
+    MAX_TRAJECTORY_VALUES,
+)
 from server.models.core.spatial import matrix_to
 from server.models.robot import Robot
 
@@ -46,9 +60,11 @@ Bounds = Annotated[
 
 
 class JointTrajectoryIn(BaseModel):
-    """A point-to-point joint motion q0 → qf at minimum time under K_v, K_a."""
+    """A joint motion q0 → (via…) → qf under K_v, K_a: at minimum time, or ending at an imposed t_f."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"q0": [0, 0], "qf": [1, 4], "kv": [1, 2], "ka": [2, 2], "profile": "trapezoid", "tf": 5.0, "dt": 0.01},
+        {"robot": "planar_2r", "q0": [0, 0], "via": [[0.6, 0.2], [1.0, 1.4]], "qf": [0.2, 1.6], "dt": 0.01}]})
     robot: RobotRef | None = Field(None, description="optional: its joint limits give the default kv and ka")
     q0: JointVector = Field(description="start configuration, rad or m")
     qf: JointVector = Field(description="end configuration, rad or m (same length as q0)")
@@ -56,8 +72,18 @@ class JointTrajectoryIn(BaseModel):
                                                 "default: the robot's qd_max")
     ka: Bounds | None = Field(None, description="K_a > 0: one value or one per axis, rad/s² or m/s²; "
                                                 "default: the robot's qdd_max")
-    profile: Profile = "trapezoid"
-    synchronize: bool = Field(True, description="all axes start and end together (and share τ for the trapezoid)")
+    profile: Profile | None = Field(None, description="the law of each axis: trapezoid by default; with via points "
+                                                      "only cubic (the C¹ piecewise cubic, also the default then)")
+    synchronize: bool = Field(True, description="all axes start and end together (and share τ for the trapezoid); "
+                                                "an imposed t_f or via points need it true")
+    tf: PositiveFloat | None = Field(None, description="imposed final time, s: every axis ends at t_f (a t_f shorter "
+                                                       "than the minimum the bounds allow is a 422 that says why and "
+                                                       "names that minimum); default: the minimum time")
+    via: Annotated[list[JointVector], Field(max_length=MAX_JOINT_VIA_POINTS)] = Field(
+        default_factory=list, description=f"joint-space via points q_1 … q_k passed without stopping (at most "
+                                          f"{MAX_JOINT_VIA_POINTS}): q and q̇ continuous, q̇ the mean of the adjacent "
+                                          "slopes (0 where an axis turns back), the whole path run at the fastest "
+                                          "time scale within K_v, K_a (or at the imposed t_f)")
     dt: PositiveFloat | None = Field(
         None, description=f"sampling step, s; at most {MAX_SAMPLES} samples and at most {MAX_TRAJECTORY_VALUES} "
                           "values (samples × axes) in each of q, qd, qdd (a finer step is a 422 that names the "
@@ -77,11 +103,14 @@ class AxisOut(BaseModel):
 
 class JointTrajectoryOut(BaseModel):
     tf: float = Field(description="final time, s")
+    tf_min: float = Field(description="the shortest t_f K_v and K_a allow for this motion, s (= tf unless imposed)")
+    via_times: list[float] = Field(description="when each via point is passed, s (empty without via points)")
     tau: float | None = Field(description="switching time (shared when synchronised; of the slowest axis "
                                           "otherwise), s; null for polynomials")
     profile: str
     synchronized: bool
-    case: str | None = Field(description='"equal_tau" or "general" for a synchronised trapezoid')
+    case: str | None = Field(description='"equal_tau" or "general" for a synchronised minimum-time trapezoid, '
+                                         '"imposed" for an imposed t_f, "via" with via points')
     switching_times: list[float]
     dt: float
     t: list[float]
@@ -93,15 +122,28 @@ class JointTrajectoryOut(BaseModel):
 
 @router.post("/joint", response_model=JointTrajectoryOut)
 def joint(req: JointTrajectoryIn) -> NumpyJSONResponse:
-    """Cubic, quintic or trapezoidal joint motion with the minimum final time respecting K_v and K_a."""
-    if req.robot is not None:
-        traj = robot_joint_trajectory(resolve_robot(req.robot), req.q0, req.qf, req.kv, req.ka, req.profile,
-                                      req.synchronize)
-    else:
+    """Cubic, quintic or trapezoidal joint motion with the minimum final time respecting K_v and K_a, or ending
+    at an imposed t_f; through joint-space via points, the C¹ piecewise cubic (ch. 8)."""
+    robot = resolve_robot(req.robot) if req.robot is not None else None
+    if robot is None:
         for name in ("kv", "ka"):
             if getattr(req, name) is None:
                 raise ModelInputError(name, "required when no robot is given")
-        traj = joint_trajectory(req.q0, req.qf, req.kv, req.ka, req.profile, req.synchronize)
+    traj: JointTrajectory | ViaTrajectory
+    if req.via:
+        if req.profile not in (None, "cubic"):
+            raise ModelInputError("profile", "via points are joined by the C¹ piecewise cubic: send profile "
+                                             "'cubic' or leave it out")
+        if not req.synchronize:
+            raise ModelInputError("synchronize", "every axis passes each via point at the same time: leave "
+                                                 "synchronize true")
+        traj = (robot_via_trajectory(robot, req.q0, req.via, req.qf, req.kv, req.ka, req.tf) if robot is not None
+                else via_trajectory(req.q0, req.via, req.qf, req.kv, req.ka, req.tf))
+    else:
+        profile = req.profile or "trapezoid"
+        traj = (robot_joint_trajectory(robot, req.q0, req.qf, req.kv, req.ka, profile, req.synchronize, req.tf)
+                if robot is not None else joint_trajectory(req.q0, req.qf, req.kv, req.ka, profile,
+                                                           req.synchronize, req.tf))
     dt = req.dt if req.dt is not None else default_step(traj.tf)
     s = traj.sample(dt)
     return NumpyJSONResponse(out(JointTrajectoryOut, traj, dt=dt, t=s.t, q=s.q, qd=s.qd, qdd=s.qdd,

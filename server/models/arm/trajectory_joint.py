@@ -26,18 +26,41 @@ bounds are v_s = min_j K_{v,j}/|D_j| and a_s = min_j K_{a,j}/|D_j|; λ_j = |D_j|
 When every axis has the same τ_j = K_{v,j}/K_{a,j} ("equal τ" case) the slowest axis keeps its own
 profile and t_f = max_j t_{f,j}; otherwise ("general" case) the speed-limiting and the acceleration-limiting
 axes may differ and t_f ≥ max_j t_{f,j}. Axes with D_j = 0 stay still (λ_j = γ_j = 0).
+
+Imposed final time t_f (§2-2 "Arbitraire ?"): every axis ends at t_f, which must be ≥ the minimum time t_f,min
+above (a shorter one is refused, naming the axis and the bound that forbid it).
+* polynomials: the same law on s = t/t_f; the peaks fall to λ_j = c_v|D_j|/(t_f K_{v,j}) ≤ 1 and
+  γ_j = c_a|D_j|/(t_f² K_{a,j}) ≤ 1 (c_v, c_a the peaks of p' and p'' above).
+* trapezoid: the shared normalised law keeps its acceleration a_s and lowers its cruise speed V so that it
+  covers 1 in t_f: 1 = V (t_f − τ) with τ = V/a_s, i.e. V² − a_s t_f V + a_s = 0, the smaller root
+  V = (a_s t_f − √(a_s² t_f² − 4 a_s)) / 2 (τ ≤ t_f/2); V ≤ v_s exactly when t_f ≥ t_f,min (V falls as t_f grows),
+  and t_f = t_f,min gives back the minimum-time law. ``case`` is "imposed".
+
+Via points (§1 "points de passage"): q_0 → q_1 → … → q_f passed without stopping, a C¹ piecewise cubic
+(cubic Hermite per segment k on [t_k, t_{k+1}], T_k = t_{k+1} − t_k):
+  q(t) = h00(u) q_k + h10(u) T_k v_k + h01(u) q_{k+1} + h11(u) T_k v_{k+1},  u = (t − t_k)/T_k,
+  h00 = 2u³ − 3u² + 1, h10 = u³ − 2u² + u, h01 = −2u³ + 3u², h11 = u³ − u²,
+so q and q̇ are continuous at every via point by construction. The velocities: v = 0 at q_0 and q_f; at a via
+point v_k = (s_{k−1} + s_k)/2 with the slopes s_k = (q_{k+1} − q_k)/T_k, and v_k = 0 where the slopes change
+sign or one is zero (the axis turns back, or stops, there). Nominal durations T_k: each segment's own
+minimum time under the cubic law, max_j max(3|D_{k,j}|/(2K_{v,j}), √(6|D_{k,j}|/K_{a,j})). Then the whole
+path is run at the one time scale c that respects the bounds: q(t) = Q(t/c) divides q̇ by c and q̈ by c², so
+c_min = max(max|Q̇_j|/K_{v,j}, √(max|Q̈_j|/K_{a,j})); per segment Q̈ is linear in t (its extremes at the
+ends) and Q̇ quadratic (its extremes at the ends or at the vertex u = −b/(2a)), so both maxima are exact.
+Without via points this is the cubic law itself at its minimum time (c_min = 1). An imposed t_f sets
+c = t_f / ΣT_k, refused below c_min.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
 
 from server.models.arm.geometric import check_within_limits
 from server.models.core.errors import ModelInputError, require_positive
-from server.models.core.limits import MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
+from server.models.core.limits import MAX_JOINT_VIA_POINTS, MAX_JOINTS, MAX_SAMPLES, MAX_TRAJECTORY_VALUES
 from server.models.robot import Robot
 
 Profile = Literal["cubic", "quintic", "trapezoid"]
@@ -92,6 +115,12 @@ class JointTrajectory:
     case: str | None
     axes: tuple[AxisMotion, ...]
     _law: tuple[np.ndarray, ...] = field(repr=False)  # (t_f, τ, ṡ_max, s̈) of each normalised law, shape (k,)
+    tf_min: float = float("nan")  # the shortest t_f the bounds allow for this motion, s (= tf unless imposed)
+
+    @property
+    def via_times(self) -> list[float]:
+        """Times (s) the motion passes its via points: none for a point-to-point motion."""
+        return []
 
     @property
     def dof(self) -> int:
@@ -268,8 +297,10 @@ def polynomial_min_time(profile: str, distance: float, kv: float, ka: float) -> 
     return max(cv * (distance / kv), math.sqrt(ca) * math.sqrt(distance) / math.sqrt(ka))
 
 
-def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize: bool = True) -> JointTrajectory:
-    """The minimum-time motion q_0 → q_f of the given profile under K_v, K_a (scalars or one per axis).
+def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize: bool = True,
+                     tf: float | None = None) -> JointTrajectory:
+    """The minimum-time motion q_0 → q_f of the given profile under K_v, K_a (scalars or one per axis), or the
+    motion that ends at an imposed ``tf`` (s; every axis then ends at t_f, refused below the minimum time).
 
     Synchronised: every axis ends at the same t_f (the slowest sets it) and, for the trapezoid, shares τ.
     Not synchronised: each axis runs its own minimum-time law and then holds q_f.
@@ -291,6 +322,14 @@ def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize
         >>> q, qd, qdd = motion.evaluate(1.5)
         >>> np.round(q, 4) + 0.0, np.round(qd, 4) + 0.0
         (array([[0.5, 2. ]]), array([[0.5, 2. ]]))
+
+        Imposed t_f = 4 s on one axis, D = 4, K_v = 2, K_a = 2 (alone its minimum is 3 s): the acceleration stays
+        K_a and the cruise speed falls to V = (K_a t_f − √(K_a² t_f² − 4 K_a D))/2 = (8 − √32)/2 = 1.1716,
+        τ = V/K_a = 0.5858 s:
+
+        >>> slow = joint_trajectory([0.0], [4.0], kv=2.0, ka=2.0, tf=4.0)
+        >>> round(slow.tf, 4), round(slow.tau, 4), round(slow.axes[0].lam * 2.0, 4), slow.tf_min, slow.case
+        (4.0, 0.5858, 1.1716, 3.0, 'imposed')
     """
     if profile not in PROFILES:
         raise ModelInputError("profile", f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
@@ -310,18 +349,56 @@ def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize
         raise ModelInputError(f"qf[{j}]", f"the displacement q_f − q_0 of axis {j + 1} overflows double precision")
     dist = np.abs(d)
     moving = dist > 0
+    if tf is not None:
+        tf = require_positive(tf, "tf", "the imposed final time t_f", "s")
+        if not synchronize:
+            raise ModelInputError("synchronize", "an imposed t_f ends every axis at t_f: leave synchronize true")
     if profile == "trapezoid":
-        return _trapezoid(q0, qf, d, dist, moving, kv, ka, synchronize)
-    return _polynomial(profile, q0, qf, d, dist, kv, ka, synchronize)
+        motion = _trapezoid(q0, qf, d, dist, moving, kv, ka, synchronize)
+    else:
+        motion = _polynomial(profile, q0, qf, d, dist, kv, ka, synchronize)
+    motion = replace(motion, tf_min=motion.tf)
+    return motion if tf is None else _imposed(motion, tf, dist, kv, ka)
+
+
+def _too_short(motion: JointTrajectory, tf: float) -> ModelInputError:
+    """The refusal of an imposed t_f under the minimum time, naming the axis and the bound that set it."""
+    j = int(np.argmax([a.tf_min for a in motion.axes]))
+    a = motion.axes[j]
+    return ModelInputError("tf", f"t_f = {tf:.6g} s is shorter than the minimum time {motion.tf:.6g} s of this "
+                                 f"{motion.profile} motion: axis {j + 1} (|D| = {abs(a.delta):.6g}) needs "
+                                 f"{a.tf_min:.6g} s within K_v = {a.kv:g}, K_a = {a.ka:g}; choose t_f ≥ "
+                                 f"{motion.tf:.6g} s or raise the bounds")
+
+
+def _imposed(motion: JointTrajectory, tf: float, dist: np.ndarray, kv: np.ndarray, ka: np.ndarray) -> JointTrajectory:
+    """The motion retimed to end at the imposed ``tf`` (derived in the module docstring)."""
+    if tf < motion.tf * (1.0 - 1e-12):
+        raise _too_short(motion, tf)
+    moving = dist > 0
+    if motion.profile == "trapezoid":
+        a_s = float(motion._law[3][0]) if moving.any() else 0.0
+        tau, v = trapezoid_for_duration(1.0, a_s, tf) if moving.any() else (0.0, 0.0)
+        law = (np.array([tf]), np.array([tau]), np.array([v]), np.array([a_s]))
+        lam, gam = dist * v / kv, dist * a_s / ka
+        triangular = moving & (2.0 * tau >= tf * (1.0 - 1e-12))
+    else:
+        cv, ca = _POLY_PEAKS[motion.profile]
+        tau, law = None, (np.array([tf]), np.zeros(1), np.zeros(1), np.zeros(1))
+        lam, gam, triangular = cv * dist / tf / kv, ca * dist / tf / tf / ka, np.zeros_like(moving)
+    axes = tuple(replace(a, tf=tf if moving[j] else 0.0, tau=None if tau is None else (tau if moving[j] else 0.0),
+                         lam=float(lam[j]), gamma=float(gam[j]), triangular=bool(triangular[j]))
+                 for j, a in enumerate(motion.axes))
+    return replace(motion, tf=tf, tau=tau, synchronized=True, case="imposed", axes=axes, _law=law)
 
 
 def robot_joint_trajectory(robot: Robot, q0, qf, kv=None, ka=None, profile: Profile = "trapezoid",
-                           synchronize: bool = True) -> JointTrajectory:
+                           synchronize: bool = True, tf: float | None = None) -> JointTrajectory:
     """:func:`joint_trajectory` of ``robot``: q_0 and q_f within its joint limits, K_v and K_a its own
     (``robot.qd_max``, ``robot.qdd_max``) unless given."""
     q0, qf = check_within_limits(robot, q0, "q0"), check_within_limits(robot, qf, "qf")
     return joint_trajectory(q0, qf, robot.qd_max if kv is None else kv, robot.qdd_max if ka is None else ka,
-                            profile, synchronize)
+                            profile, synchronize, tf)
 
 
 def _polynomial(profile, q0, qf, d, dist, kv, ka, synchronize) -> JointTrajectory:
@@ -398,3 +475,168 @@ def _trapezoid(q0, qf, d, dist, moving, kv, ka, synchronize) -> JointTrajectory:
                             float(tf_min[j]), float(lam[j]), float(gam[j]), bool(triangular[j])) for j in range(n))
     tf_all = float(tf.max(initial=0.0))
     return JointTrajectory("trapezoid", q0, qf, tf_all, tau_all, synchronize, case, axes, law)
+
+
+# --- via points: a C¹ piecewise cubic, run at the time scale the bounds allow ------------------------------
+
+@dataclass(frozen=True)
+class ViaTrajectory:
+    """q_0 → via… → q_f through every via point without stopping (derived in the module docstring).
+
+    ``knots`` (k + 1, n) the points passed, ``times`` (k + 1,) when (s), ``velocities`` (k + 1, n) q̇ there;
+    the same read-outs as :class:`JointTrajectory` (``profile`` "cubic", ``case`` "via", ``tau`` None)."""
+
+    knots: np.ndarray
+    times: np.ndarray
+    velocities: np.ndarray
+    tf: float
+    tf_min: float
+    axes: tuple[AxisMotion, ...]
+    profile: str = "cubic"
+    tau: float | None = None
+    synchronized: bool = True
+    case: str | None = "via"
+
+    @property
+    def q0(self) -> np.ndarray:
+        return self.knots[0]
+
+    @property
+    def qf(self) -> np.ndarray:
+        return self.knots[-1]
+
+    @property
+    def dof(self) -> int:
+        return int(self.knots.shape[1])
+
+    @property
+    def via_times(self) -> list[float]:
+        return self.times[1:-1].tolist()
+
+    @property
+    def switching_times(self) -> list[float]:
+        return self.times[1:].tolist()
+
+    def _coefficients(self) -> tuple[np.ndarray, ...]:
+        """Per segment (k, n): q = c0 + c1·τ + c2·τ² + c3·τ³ with τ = t − t_k (the Hermite form expanded)."""
+        T = np.diff(self.times)[:, None]
+        p0, p1 = self.knots[:-1], self.knots[1:]
+        v0, v1 = self.velocities[:-1], self.velocities[1:]
+        c2 = (3.0 * (p1 - p0) / T - 2.0 * v0 - v1) / T
+        c3 = (2.0 * (p0 - p1) / T + v0 + v1) / (T * T)
+        return p0, v0, c2, c3
+
+    def evaluate(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, q̇, q̈ (m, n) at times t (m,) in s; at rest at q_0 before 0 and at q_f after t_f."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        c0, c1, c2, c3 = self._coefficients()
+        k = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.times) - 2)
+        tau = (np.clip(t, 0.0, self.tf) - self.times[k])[:, None]
+        q = c0[k] + tau * (c1[k] + tau * (c2[k] + tau * c3[k]))
+        qd = c1[k] + tau * (2.0 * c2[k] + 3.0 * tau * c3[k])
+        qdd = 2.0 * c2[k] + 6.0 * tau * c3[k]
+        outside = (t < 0.0) | (t >= self.tf)
+        q[t >= self.tf] = self.qf
+        qd[outside] = 0.0
+        qdd[outside] = 0.0
+        return q, qd, qdd
+
+    def sample(self, dt: float) -> TrajectorySamples:
+        """Samples every dt seconds from 0, the last one exactly at t_f (bounded as JointTrajectory.sample)."""
+        t = sample_times(self.tf, dt, columns=self.dof)
+        q, qd, qdd = self.evaluate(t)
+        return TrajectorySamples(t, q, qd, qdd)
+
+
+def _spline_peaks(knots: np.ndarray, times: np.ndarray, velocities: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """max |q̇_j| and max |q̈_j| (n,) over the whole piecewise cubic, exactly: q̈ is linear on each segment (its
+    extremes at the ends), q̇ quadratic (at the ends, or at its vertex when that falls inside)."""
+    shape = ViaTrajectory(knots, times, velocities, float(times[-1]), float(times[-1]), ())
+    _, c1, c2, c3 = shape._coefficients()
+    T = np.diff(times)[:, None]
+    acc = np.maximum(np.abs(2.0 * c2), np.abs(2.0 * c2 + 6.0 * c3 * T))
+    speed = np.maximum(np.abs(c1), np.abs(c1 + 2.0 * c2 * T + 3.0 * c3 * T * T))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = np.where(c3 != 0.0, -c2 / (3.0 * c3), -1.0)
+    inside = (vertex > 0.0) & (vertex < T)
+    speed = np.where(inside, np.maximum(speed, np.abs(c1 - c2 * c2 / np.where(c3 != 0, 3.0 * c3, 1.0))), speed)
+    return speed.max(axis=0), acc.max(axis=0)
+
+
+def via_trajectory(q0, via, qf, kv, ka, tf: float | None = None) -> ViaTrajectory:
+    """q_0 → via[0] → … → q_f through every via point without stopping: the C¹ piecewise cubic of the module
+    docstring at the fastest time scale K_v, K_a allow, or ending at an imposed ``tf`` (s, refused below it).
+
+    Examples:
+        Without via points it is the course's cubic law at its minimum time (D = 1, K_v = 1, K_a = 100:
+        t_f = 3D/(2K_v) = 1.5 s). One axis 0 → 1 → 0 turns back at its via point (v_1 = 0, two cubics from rest
+        to rest, each t = max(3/2, √(6/100)) = 1.5 s):
+
+        >>> round(via_trajectory([0.0], [], [1.0], kv=1.0, ka=100.0).tf, 6)
+        1.5
+        >>> motion = via_trajectory([0.0], [[1.0]], [0.0], kv=1.0, ka=100.0)
+        >>> round(motion.tf, 6), motion.via_times, motion.velocities.ravel().tolist()
+        (3.0, [1.5], [0.0, 0.0, 0.0])
+    """
+    q0 = _vector("q0", q0)
+    n = q0.shape[0]
+    if n > MAX_JOINTS:
+        raise ModelInputError("q0", f"at most {MAX_JOINTS} axes")
+    qf = _vector("qf", qf)
+    if qf.shape[0] != n:
+        raise ModelInputError("qf", f"expected {n} values like q0, got {qf.shape[0]}")
+    via = list(via)
+    if len(via) > MAX_JOINT_VIA_POINTS:
+        raise ModelInputError("via", f"at most {MAX_JOINT_VIA_POINTS} via points")
+    points = [q0]
+    for i, p in enumerate(via):
+        p = _vector(f"via[{i}]", p)
+        if p.shape[0] != n:
+            raise ModelInputError(f"via[{i}]", f"expected {n} values like q0, got {p.shape[0]}")
+        points.append(p)
+    points.append(qf)
+    knots = np.array(points)
+    kv, ka = _bounds("kv", kv, n), _bounds("ka", ka, n)
+    with np.errstate(over="ignore"):
+        D = np.diff(knots, axis=0)
+    if not np.all(np.isfinite(D)):
+        raise ModelInputError("via", "a displacement between consecutive points overflows double precision")
+    dist = np.abs(D)
+    # nominal durations: each segment's own cubic minimum time; a segment where nothing moves is dropped
+    T = np.max(np.maximum(1.5 * dist / kv, np.sqrt(6.0 * dist / ka)), axis=1)
+    keep = np.concatenate([[True], T > 0])
+    knots, T, D = knots[keep], T[T > 0], D[T > 0]
+    if T.size == 0:                                       # nothing moves: rest at q_0 for t_f (or 0 s)
+        zero = tuple(AxisMotion(0.0, float(kv[j]), float(ka[j]), 0.0, None, 0.0, 0.0, 0.0, False) for j in range(n))
+        end = 0.0 if tf is None else require_positive(tf, "tf", "the imposed final time t_f", "s")
+        return ViaTrajectory(np.array([q0, q0]), np.array([0.0, max(end, 1e-300)]), np.zeros((2, n)), end, 0.0, zero)
+    times = np.concatenate([[0.0], np.cumsum(T)])
+    slopes = D / T[:, None]
+    v = np.zeros_like(knots)
+    left, right = slopes[:-1], slopes[1:]
+    v[1:-1] = np.where(left * right > 0, 0.5 * (left + right), 0.0)
+    speed, acc = _spline_peaks(knots, times, v)
+    c_min = float(np.max(np.maximum(speed / kv, np.sqrt(acc / ka))))
+    tf_min = c_min * float(times[-1])
+    _representable(tf_min, "kv", "the minimum time of the via-point motion (s)")
+    if tf is not None:
+        tf = require_positive(tf, "tf", "the imposed final time t_f", "s")
+        if tf < tf_min * (1.0 - 1e-12):
+            j = int(np.argmax(np.maximum(speed / kv, np.sqrt(acc / ka))))
+            bound = "K_v" if speed[j] / kv[j] >= np.sqrt(acc[j] / ka[j]) else "K_a"
+            raise ModelInputError("tf", f"t_f = {tf:.6g} s is shorter than the minimum time {tf_min:.6g} s of this "
+                                        f"via-point motion: axis {j + 1} would exceed {bound} "
+                                        f"(K_v = {kv[j]:g}, K_a = {ka[j]:g}); choose t_f ≥ {tf_min:.6g} s")
+    c = (tf if tf is not None else tf_min) / float(times[-1])
+    axes = tuple(AxisMotion(float(knots[-1, j] - knots[0, j]), float(kv[j]), float(ka[j]), float(times[-1] * c),
+                            None, tf_min, float(speed[j] / c / kv[j]), float(acc[j] / c / c / ka[j]), False)
+                 for j in range(n))
+    return ViaTrajectory(knots, times * c, v / c, float(times[-1] * c), tf_min, axes)
+
+
+def robot_via_trajectory(robot: Robot, q0, via, qf, kv=None, ka=None, tf: float | None = None) -> ViaTrajectory:
+    """:func:`via_trajectory` of ``robot``: q_0, the via points and q_f within its joint limits, K_v and K_a its
+    own unless given. (A cubic between points within the limits may still overshoot them: see the samples.)"""
+    q0, qf = check_within_limits(robot, q0, "q0"), check_within_limits(robot, qf, "qf")
+    via = [check_within_limits(robot, p, f"via[{i}]") for i, p in enumerate(via)]
+    return via_trajectory(q0, via, qf, robot.qd_max if kv is None else kv, robot.qdd_max if ka is None else ka, tf)

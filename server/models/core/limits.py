@@ -25,3 +25,4 @@ MAX_WORKSPACE_SAMPLES = 20_000  # configurations sampled for one workspace (each
 WORKSPACE_OPTIMIZER_STARTS = 3  # best samples each envelope figure is refined from (local optimisations)
 WORKSPACE_OPTIMIZER_ITERATIONS = 100  # L-BFGS-B iterations of one envelope refinement
 WORKSPACE_SECTION_BINS = 64  # height bands of the outline of the section through z_0
+MAX_JOINT_VIA_POINTS = 100  # via points of one joint-space trajectory (q_0 → q_1 → … → q_f)
