@@ -21,7 +21,7 @@ def test_jacobian_planar_2r_known_values(client):
     assert r.status_code == 200
     body = r.json()
     assert set(body) == {"J", "singular_values", "rank", "condition_number", "manipulability", "singular", "ellipsoid",
-                         "det", "note"}                       # the names, and what the lab also shows
+                         "det", "note", "kind", "task", "rows"}   # the names, and what the lab also shows
     np.testing.assert_allclose(body["J"], [[-0.3, -0.3], [0.4, 0.0]], atol=1e-12)
     assert body["manipulability"] == pytest.approx(0.12) and body["rank"] == 2 and not body["singular"]
     assert set(body["ellipsoid"]) == {"center", "axes", "radii"}
@@ -49,7 +49,8 @@ def test_ik_analytic_all_solutions_and_numeric(client):
     q = [0.3, -0.8, 0.5, 0.4, 0.9, -0.2]
     T = tool_transform(robot, q).tolist()
     body = client.post("/v1/ik", json={"robot": "puma560", "target": {"T": T}}).json()
-    assert set(body) == {"converged", "q", "solutions", "iterations", "error", "reason", "history"}
+    assert set(body) == {"converged", "q", "solutions", "iterations", "error", "reason", "history", "method", "task",
+                         "rows", "left_out", "residual", "all_solutions", "within_limits"}
     assert body["converged"] and len(body["solutions"]) >= 2
     for s in body["solutions"]:
         np.testing.assert_allclose(tool_transform(robot, s), T, atol=1e-9)
@@ -88,7 +89,7 @@ def test_ik_bad_requests_are_422(client):
 def test_mdi_pinv_null_space_and_dls(client):
     body = client.post("/v1/mdi", json={"robot": "planar_3r", "q": [0.3, 0.5, 0.2], "xdot": [0.1, 0.0],
                                         "method": "pinv", "qdot0": [1.0, -1.0, 0.5]}).json()
-    assert set(body) == {"qdot", "residual", "compatible"} and body["compatible"]
+    assert set(body) == {"qdot", "residual", "compatible", "method", "note", "task", "rows"} and body["compatible"]
     np.testing.assert_allclose(body["residual"], [0, 0], atol=1e-12)
     body = client.post("/v1/mdi", json={"robot": "planar_2r", "q": [0.0, 0.0], "xdot": [0.1, 0.0],
                                         "method": "dls", "damping": 0.1}).json()

@@ -58,6 +58,12 @@ class JacobianResponse(BaseModel):
     det: float | None = Field(description="det J for a square J, else null")
     note: str = Field(description="what the singularity is, when there is one")
     ellipsoid: EllipsoidOut = Field(description="velocity ellipsoid of the tool point (linear task rows)")
+    kind: Literal["geometric", "analytic"] = Field(description="the kind of J answered")
+    task: Task = Field(description="the task of J's rows: the one asked, else the robot's own task (the largest "
+                       "its J can perform); 'full' for J_a")
+    rows: list[str] = Field(description="the name of each row of J, as in the course: v_x, v_y, v_z, ω_x, ω_y, "
+                            "ω_z (Greek ω, UTF-8); for J_a v_x, v_y, v_z then <representation>[i], the rates of "
+                            "the representation's values")
 
 
 @router.post("/jacobian", response_model=JacobianResponse)
@@ -67,7 +73,7 @@ def jacobian(req: JacobianRequest) -> NumpyJSONResponse:
     rep = diff.jacobian_report(robot, req.q, req.kind, req.frame, req.representation, req.task)
     # J, singular and note are the report's (J_a, its representation singularities); the SVD is the analysis's
     return NumpyJSONResponse(out(JacobianResponse, rep.analysis, J=rep.J, singular=rep.singular, note=rep.note,
-                                 ellipsoid=rep.velocity))
+                                 ellipsoid=rep.velocity, kind=rep.kind, task=rep.task, rows=rep.row_names))
 
 
 class TargetT(BaseModel):
@@ -92,17 +98,31 @@ class IKRequest(BaseModel):
                                    "closed-form solutions are exact and checked by the forward model at 1e-7")
     max_iterations: int | None = Field(None, ge=1, le=MAX_ITERATIONS, description="per attempt")
     restarts: int = Field(40, ge=0, le=MAX_RESTARTS, description="random restarts within the joint limits")
-    task: Task | None = Field(None, description="coordinates to match (default: the robot's own task)")
+    task: Task | None = Field(None, description="coordinates to match (default: what the target asks — the full "
+                              "pose for T, solved on all six rows whenever it is reachable, falling back to the "
+                              "robot's own task when it is not; the position for a position without orientation)")
 
 
 class IKResponse(BaseModel):
-    converged: bool
+    converged: bool = Field(description="the asked target is reached: the named task, else every row of the target "
+                            "(left-out rows included, within the tolerance)")
     q: list[float]
     solutions: list[list[float]] = Field(description="every analytic solution within limits; one for a numeric method")
+    all_solutions: list[list[float]] = Field(
+        description="every solution of the closed form, within the joint limits first (= solutions), then those "
+                    "outside (revolute angles at the turn nearest q0); a numeric method: = solutions")
+    within_limits: list[bool] = Field(description="one per all_solutions: within the joint limits")
     iterations: int
     error: float = Field(description="‖e‖ of q, task rows of [p_d − p; θu]")
     reason: str
     history: list[float] = Field(description="‖e‖ after each numeric iteration")
+    method: IKMethod = Field(description="the method used (pinv where Newton met a J of rank < 6)")
+    task: Task = Field(description="the task solved")
+    rows: list[str] = Field(description="its rows of [v; ω], as in the course: v_x, v_y, v_z, ω_x, ω_y, ω_z "
+                            "(Greek ω, UTF-8)")
+    left_out: list[str] = Field(description="rows of the target the task does not hold (the robot's J has rank < 6, "
+                                "or a smaller task was named)")
+    residual: list[float] = Field(description="the error [p_d − p; θu] on each left_out row at q, m and rad")
 
 
 @router.post("/ik", response_model=IKResponse)
@@ -137,6 +157,10 @@ class MDIResponse(BaseModel):
     qdot: list[float]
     residual: list[float] = Field(description="ẋ − J·q̇")
     compatible: bool = Field(description="rank([J | ẋ]) = rank(J)")
+    method: MDIMethod = Field(description="the inverse used (pinv where 'inverse' met a singular J, note says so)")
+    note: str
+    task: Task = Field(description="the rows of [v; ω] that ẋ holds")
+    rows: list[str] = Field(description="their names, as in the course: v_x, v_y, v_z, ω_x, ω_y, ω_z (Greek ω)")
 
 
 @router.post("/mdi", response_model=MDIResponse)

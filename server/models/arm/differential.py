@@ -14,12 +14,13 @@ D = −skew(R_{0,n}·O_nO_{n+1}) (the tool offset) and C the map ω → ẋ_o of
 representation; C does not exist at a representation singularity, which is then reported.
 
 Tasks select rows of [v; ω] (see ``TASKS``): "full" (6), "position" (3), "planar" (x, y),
-"planar_pose" (x, y, ω_z), "position_yaw" (x, y, z, ω_z: SCARA-like).
+"planar_pose" (x, y, ω_z), "position_yaw" (x, y, z, ω_z: SCARA-like). Answers name the rows as the course
+writes them, ``ROW_NAMES`` = v_x, v_y, v_z, ω_x, ω_y, ω_z (Greek ω, UTF-8, as in the notes).
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -38,6 +39,8 @@ TASKS: dict[str, tuple[int, ...]] = {
     "planar_pose": (0, 1, 5),
     "planar": (0, 1),
 }
+#: The names of the rows of [v; ω], as the course writes them (answers list a task's rows by these names).
+ROW_NAMES = ("v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z")
 #: A singular value below RANK_TOL·max(1, σ_1) counts as zero (numerical rank).
 RANK_TOL = 1e-8
 #: Radius reported for a force-ellipsoid axis along which J has no rank (the structure bears any force).
@@ -185,6 +188,11 @@ def analytic_jacobian(robot: Robot, q, representation: str = "rpy") -> AnalyticJ
 
 # --- singular values, manipulability, ellipsoids --------------------------------------------
 
+def row_names(rows) -> tuple[str, ...]:
+    """The course's names of rows of [v; ω] (``ROW_NAMES``), e.g. (0, 1, 5) → ("v_x", "v_y", "ω_z")."""
+    return tuple(ROW_NAMES[int(r)] for r in rows)
+
+
 def task_rows(task: str | None, robot: Robot | None = None) -> tuple[int, ...]:
     """Rows of [v; ω] kept by ``task`` (None: the default task of ``robot``, see ``default_task``)."""
     if task is None:
@@ -310,7 +318,10 @@ class JacobianReport:
     ``J`` the reported matrix: the task rows of the geometric J (world axes, or R_b's axes) or the whole
     J_a (3 + k rows); ``analysis`` its SVD figures; ``singular`` rank deficiency or a representation
     singularity of J_a (``note`` says which); ``velocity`` / ``force`` the ellipsoids of the tool point
-    O_{n+1} from the world-frame linear task rows."""
+    O_{n+1} from the world-frame linear task rows. ``task`` the task of J's rows ("full" for J_a, whose
+    rows cover the whole pose), ``rows`` their indices in [v; ω] (those of the ellipsoids), ``row_names``
+    the name of each row of J: the course's v_x … ω_z (``ROW_NAMES``), for J_a v_x, v_y, v_z then the rates
+    of the representation's values, named ``<representation>[i]``; ``kind`` the kind of J."""
 
     J: np.ndarray
     analysis: JacobianAnalysis
@@ -320,6 +331,8 @@ class JacobianReport:
     velocity: Ellipsoid
     force: Ellipsoid
     note: str = ""
+    row_names: tuple[str, ...] = ()
+    kind: str = "geometric"
 
 
 def jacobian_report(robot: Robot, q, kind: str = "geometric", frame: int | str | None = None,
@@ -335,8 +348,10 @@ def jacobian_report(robot: Robot, q, kind: str = "geometric", frame: int | str |
         >>> from server.models.presets import load_preset
         >>> robot = load_preset("planar_2r")
         >>> report = jacobian_report(robot, [0.0, np.pi / 2])
-        >>> report.task, round(report.analysis.det, 4), round(report.analysis.manipulability, 4), report.singular
-        ('planar', 0.12, 0.12, False)
+        >>> report.task, report.row_names, round(report.analysis.det, 4), round(report.analysis.manipulability, 4)
+        ('planar', ('v_x', 'v_y'), 0.12, 0.12)
+        >>> report.singular
+        False
         >>> report = jacobian_report(robot, [0.3, 0.0])
         >>> report.analysis.rank, report.singular
         (1, True)
@@ -354,12 +369,16 @@ def jacobian_report(robot: Robot, q, kind: str = "geometric", frame: int | str |
     if kind == "analytic":
         J_a = analytic_jacobian(robot, q, representation)
         matrix, representation_singular, note = J_a.J, J_a.singular, J_a.note
+        answered_task = "full"
+        names = ROW_NAMES[:3] + tuple(f"{representation}[{i}]" for i in range(matrix.shape[0] - 3))
     else:
         matrix = project(J_world, frame_rotation(robot, fm, frame))[list(rows)]
+        answered_task, names = task, row_names(rows)
     info = analyze(matrix)
     centre = fm.T[:3, 3]
-    return JacobianReport(matrix, info, bool(info.singular or representation_singular), task, rows,
-                          velocity_ellipsoid(J_world, centre, rows), force_ellipsoid(J_world, centre, rows), note)
+    return JacobianReport(matrix, info, bool(info.singular or representation_singular), answered_task, rows,
+                          velocity_ellipsoid(J_world, centre, rows), force_ellipsoid(J_world, centre, rows), note,
+                          names, kind)
 
 
 # --- statics ------------------------------------------------------------------------------
@@ -393,12 +412,17 @@ SECONDARY_OBJECTIVES = ("joint_limits", "manipulability")
 
 @dataclass(frozen=True)
 class MDIResult:
-    """q̇ (n,), residual ẋ − J·q̇ (m,), compatible: rank([J | ẋ]) = rank(J) (an exact solution exists)."""
+    """q̇ (n,), residual ẋ − J·q̇ (m,), compatible: rank([J | ẋ]) = rank(J) (an exact solution exists);
+    ``method`` the inverse used (``MDI_METHODS``: "pinv" where "inverse" met a singular J, ``note`` says so),
+    ``task`` and ``rows`` (``ROW_NAMES``) the rows of [v; ω] that ẋ and J hold (empty for a bare J)."""
 
     qdot: np.ndarray
     residual: np.ndarray
     compatible: bool
     note: str = ""
+    method: str = "pinv"
+    task: str = ""
+    rows: tuple[str, ...] = ()
 
 
 def pseudo_inverse(J: np.ndarray) -> np.ndarray:
@@ -493,7 +517,7 @@ def mdi_from_jacobian(J: np.ndarray, xdot, method: str = "pinv", weights=None, d
             raise ModelInputError("method", f"J is {m}×{n}: the inverse needs a square J (use pinv, weighted or dls)")
         info = analyze(J)
         if info.singular:
-            K, note = pseudo_inverse(J), "J is singular: J⁺ used instead of J⁻¹"
+            K, note, method = pseudo_inverse(J), "J is singular: J⁺ used instead of J⁻¹", "pinv"
         else:
             K = np.linalg.inv(J)
     elif method == "pinv":
@@ -523,7 +547,7 @@ def mdi_from_jacobian(J: np.ndarray, xdot, method: str = "pinv", weights=None, d
                            "ẋ is too large: the residual ẋ − J·q̇ is not a finite number")
     rank_j = analyze(J).rank
     rank_aug = analyze(np.column_stack([J, xdot])).rank if np.any(xdot) else rank_j
-    return MDIResult(qdot, residual, rank_aug == rank_j, note)
+    return MDIResult(qdot, residual, rank_aug == rank_j, note, method)
 
 
 def solve_mdi(robot: Robot, q, xdot, method: str = "pinv", weights=None, damping: float = 0.05,
@@ -540,8 +564,8 @@ def solve_mdi(robot: Robot, q, xdot, method: str = "pinv", weights=None, damping
         >>> from server.models.presets import load_preset
         >>> robot = load_preset("planar_2r")
         >>> mdi = solve_mdi(robot, [0.0, np.pi / 2], [0.1, 0.0], method="inverse")
-        >>> np.round(mdi.qdot, 4) + 0.0, mdi.compatible
-        (array([ 0.    , -0.3333]), True)
+        >>> np.round(mdi.qdot, 4) + 0.0, mdi.compatible, mdi.method, mdi.task, mdi.rows
+        (array([ 0.    , -0.3333]), True, 'inverse', 'planar', ('v_x', 'v_y'))
     """
     q = check_configuration(robot, q)
     if task is None:
@@ -550,7 +574,8 @@ def solve_mdi(robot: Robot, q, xdot, method: str = "pinv", weights=None, damping
         if task is None:
             raise ModelInputError("xdot", f"ẋ has {', '.join(map(str, sorted(TASK_OF_SIZE)))} values "
                                   f"(or name the task), got {size}")
-    J = tool_jacobian(robot, forward(robot, q))[list(task_rows(task))]
+    rows = task_rows(task)
+    J = tool_jacobian(robot, forward(robot, q))[list(rows)]
     if isinstance(qdot0, str):
         qdot0 = secondary_velocity(robot, q, qdot0, task=task)
-    return mdi_from_jacobian(J, xdot, method, weights, damping, qdot0)
+    return replace(mdi_from_jacobian(J, xdot, method, weights, damping, qdot0), task=task, rows=row_names(rows))

@@ -6,11 +6,19 @@
 ``target`` is the wanted world → tool frame R_{n+1}: a 4×4 T, checked by ``target_from_matrix``, or an
 ``IKTarget`` already checked by ``target_from_matrix`` / ``target_from_pose`` (position ‖p‖ ≤
 ``MAX_TARGET_DISTANCE``, orientation in any representation of ``spatial.REPRESENTATIONS``).
-``task`` (names of ``differential.TASKS``: "full", "position_yaw", "position", "planar_pose", "planar";
-default: the robot's ``default_task``) says which coordinates must match. ``method``:
+``task`` (names of ``differential.TASKS``: "full", "position_yaw", "position", "planar_pose", "planar")
+says which coordinates must match. Without a ``task`` the target itself says what is asked (``IKTarget.rows``):
+a full frame asks the full pose, a position without orientation asks the position. A full pose is then
+solved as the "full" task whenever it is reachable: on a robot whose J has rank < 6 (``default_task`` is not
+"full") least squares on all six rows still converge when the target lies on the reachable set, so a
+numeric method tries "full" first (half of the iteration bound) and falls back to the robot's
+``default_task`` only when that fails; a closed form solves its own task. Whatever the task, the answer names
+its ``rows`` (``differential.ROW_NAMES``: v_x … ω_z), the target's rows it ``left_out`` and the ``residual`` on
+them; ``converged`` means the asked target is reached (without a named task: left-out rows included). ``method``:
 
-* "analytic": closed form of ``inverse_closed_form`` (recognised from the DHM table) → every solution
-  within the joint limits, each checked by the forward model; ``q`` is the one closest to ``q0``.
+* "analytic": closed form of ``inverse_closed_form`` (recognised from the DHM table) → every solution of
+  the closed form, each checked by the forward model and marked within or outside the joint limits
+  (``all_solutions``, ``within_limits``); ``solutions`` are those within, ``q`` the one closest to ``q0``.
 * "newton":   q_{k+1} = q_k + J⁻¹·e  (J⁺·e when J is not square or singular)
 * "gradient": q_{k+1} = q_k + α_k·Jᵀ·e, α_k = (eᵀJJᵀe)/‖JJᵀe‖² (the best step along Jᵀe)
 * "pinv":     q_{k+1} = q_k + J⁺·e (SVD, truncated at the rank)
@@ -34,8 +42,8 @@ import numpy as np
 
 from server.models import engine
 from server.models.arm import inverse_closed_form as closed
-from server.models.arm.differential import RANK_TOL, TASKS, default_task, task_rows
-from server.models.arm.geometric import check_configuration, tool_transform
+from server.models.arm.differential import RANK_TOL, TASKS, default_task, row_names, task_rows, tool_jacobian
+from server.models.arm.geometric import check_configuration, forward, tool_transform
 from server.models.core.errors import ModelInputError, require_positive
 from server.models.core.limits import MAX_ITERATIONS, MAX_MAGNITUDE, MAX_RESTARTS
 from server.models.core.spatial import check_rotation, homogeneous, to_matrix
@@ -65,10 +73,14 @@ MAX_TARGET_DISTANCE = MAX_MAGNITUDE
 
 @dataclass
 class IKResult:
-    """Answer of the MGI. ``q`` (n,) best configuration; ``solutions`` every solution found (analytic:
-    all within limits; numeric: the converged one, or none); ``iterations`` done; ``error`` ‖e‖ of ``q``
-    (m and rad mixed); ``reason`` a sentence; ``history`` ‖e‖ at each numeric iteration, before its step;
-    ``beyond_limits`` True when the closed form reaches the target only outside the joint limits."""
+    """Answer of the MGI. ``q`` (n,) best configuration; ``solutions`` every solution found within the joint
+    limits (analytic: all of them; numeric: the converged one, or none); ``iterations`` done; ``error`` ‖e‖
+    of ``q`` on the task rows (m and rad mixed); ``reason`` a sentence; ``history`` ‖e‖ at each numeric
+    iteration, before its step; ``beyond_limits`` True when the closed form reaches the target only outside
+    the joint limits; ``method`` and ``task`` those used; ``rows`` the names of the task's rows (v_x … ω_z);
+    ``left_out`` the rows the target asks that the task does not hold and ``residual`` (same order) the
+    error [p_d − p; θu] on them at ``q``; ``all_solutions`` every solution (analytic: of the closed form,
+    within the limits first, then those outside; numeric: ``solutions``) and ``within_limits`` one flag each."""
 
     converged: bool
     q: np.ndarray
@@ -80,6 +92,11 @@ class IKResult:
     method: str = ""
     task: str = "full"
     beyond_limits: bool = False
+    rows: tuple[str, ...] = ()
+    left_out: tuple[str, ...] = ()
+    residual: list[float] = field(default_factory=list)
+    all_solutions: list[np.ndarray] = field(default_factory=list)
+    within_limits: list[bool] = field(default_factory=list)
 
 
 # --- task error -----------------------------------------------------------------------------
@@ -101,8 +118,13 @@ _TASK_ROWS = {task: np.array(rows) for task, rows in TASKS.items()}
 
 # --- closed form --------------------------------------------------------------------------------
 
+def _plural(k: int, what: str = "solution") -> str:
+    return f"{k} {what}{'s' if k != 1 else ''}"
+
+
 def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -> IKResult | None:
-    """All closed-form solutions within the joint limits, each checked by the forward model; None when
+    """All closed-form solutions, each checked by the forward model: ``solutions`` those within the joint
+    limits, ``all_solutions`` those and then the ones outside, ``within_limits`` which is which; None when
     the robot has no closed form for ``task``."""
     form = closed.recognise(robot)
     if form is None or form.task != task:
@@ -110,20 +132,23 @@ def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -
     rows = TASKS[task]
     Q = np.array(closed.candidates(robot, form, T_target, q0), dtype=float).reshape(-1, robot.dof)
     ch = kernels.chain(robot)
-    S, errors, reaching = closed_form.select_solutions(ch.C, ch.base, ch.tool, ch.lo, ch.hi, Q, T_target,
-                                                   _TASK_ROWS[task], q0, ANALYTIC_CHECK_TOL)
-    if not len(S):
-        reason = ("out of reach: every solution is beyond the joint limits" if reaching
+    S, errors, reaching, O = closed_form.select_solutions(ch.C, ch.base, ch.tool, ch.lo, ch.hi, Q, T_target,
+                                                          _TASK_ROWS[task], q0, ANALYTIC_CHECK_TOL)
+    sols, others = list(S), list(O)
+    every, flags = sols + others, [True] * len(sols) + [False] * len(others)
+    if not sols:
+        reason = (f"out of reach: every solution is beyond the joint limits ({_plural(len(others))} outside "
+                  f"the joint limits, {form.description})" if reaching
                   else "out of reach: the target is outside the workspace")
         # the best pose within the limits: q0, or a candidate clipped into the limits
         poses = [q0] + [np.clip(q, robot.q_lower, robot.q_upper) for q in Q if np.isfinite(q).all()]
         errs = [float(np.linalg.norm(task_error(tool_transform(robot, p), T_target, rows))) for p in poses]
         k = int(np.argmin(errs))
-        return IKResult(False, poses[k], [], 0, errs[k], reason, [], "analytic", task, beyond_limits=reaching > 0)
-    sols = list(S)
-    n = len(sols)
-    reason = f"{n} solution{'s' if n > 1 else ''} ({form.description})"
-    return IKResult(True, sols[0], sols, 0, float(errors[0]), reason, [], "analytic", task)
+        return IKResult(False, poses[k], [], 0, errs[k], reason, [], "analytic", task, beyond_limits=reaching > 0,
+                        all_solutions=every, within_limits=flags)
+    reason = f"{_plural(len(sols))} within the joint limits, {len(others)} outside ({form.description})"
+    return IKResult(True, sols[0], sols, 0, float(errors[0]), reason, [], "analytic", task,
+                    all_solutions=every, within_limits=flags)
 
 
 def has_closed_form(robot: Robot, task: str | None = None) -> bool:
@@ -135,14 +160,16 @@ def has_closed_form(robot: Robot, task: str | None = None) -> bool:
 # --- numeric --------------------------------------------------------------------------------
 
 def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, task: str,
-               tolerance: float, max_iterations: int, restarts: int, seed: int = 0) -> IKResult:
+               tolerance: float, max_iterations: int, restarts: int, seed: int = 0,
+               bound: int = MAX_ITERATIONS) -> IKResult:
     """Iterate ``method`` from q0, then from random starts within the limits, until ‖e‖ ≤ tolerance
-    (the iterations run compiled: ``kernels.iterate``)."""
+    (the iterations run compiled: ``kernels.iterate``); ``bound`` iterations in all (at most MAX_ITERATIONS)."""
     ch = kernels.chain(robot)
     rows = _TASK_ROWS[task]
     code = kernels.METHOD_CODES[method]
     T_d = np.ascontiguousarray(T_target)
-    history = np.empty(min(max_iterations, MAX_ITERATIONS))
+    bound = min(bound, MAX_ITERATIONS)
+    history = np.empty(min(max_iterations, bound))
     done: list[np.ndarray] = []                        # history of each attempt
     rng = None                                         # the random starts, made at the first restart
     best_q, best_err = q0, math.inf
@@ -154,7 +181,7 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
         else:
             rng = rng or np.random.default_rng(seed)
             start = rng.uniform(robot.q_lower, robot.q_upper)
-        budget = min(max_iterations, MAX_ITERATIONS - total)
+        budget = min(max_iterations, bound - total)
         settings = kernels.Iteration(code, float(tolerance), int(budget), LM_GAIN, LM_DAMPING, MAX_STEP, RANK_TOL)
         q, err, steps, status = kernels.iterate(ch, T_d, rows, start, settings, history)
         total += steps
@@ -164,22 +191,31 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
         if status == kernels.CONVERGED:
             return IKResult(True, q, [q.copy()], total, err,
                             f"converged in {total} iterations" + (f" after {attempt} restarts" if attempt else ""),
-                            np.concatenate(done).tolist(), method, task)
-        if total >= MAX_ITERATIONS:
+                            np.concatenate(done).tolist(), method, task,
+                            all_solutions=[q.copy()], within_limits=[True])
+        if total >= bound:
             break
-    reason = (f"not converged after {total} iterations and {restarts} restarts: the target seems out of reach "
+    reason = (f"not converged after {total} iterations and {attempt} restarts: the target seems out of reach "
               f"(best task error {best_err:.3g})")
     return IKResult(False, best_q, [], total, best_err, reason, np.concatenate(done).tolist(), method, task)
 
 
 # --- entry point ----------------------------------------------------------------------------------
 
+#: The rows of [v; ω] a target asks: a full frame, or a position alone.
+FULL_POSE = TASKS["full"]
+POSITION = TASKS["position"]
+
+
 @dataclass(frozen=True)
 class IKTarget:
     """A checked world → tool frame T (4, 4) (rotation in SO(3), ‖p‖ ≤ ``MAX_TARGET_DISTANCE``); build it
-    with :func:`target_from_matrix` or :func:`target_from_pose`, so that :func:`solve_ik` need not check it."""
+    with :func:`target_from_matrix` or :func:`target_from_pose`, so that :func:`solve_ik` need not check it.
+    ``rows`` the rows of [v; ω] it asks: all six for a frame, those of the position when no orientation
+    was given (T then holds the identity rotation, which the robot's own task may still match)."""
 
     T: np.ndarray
+    rows: tuple[int, ...] = FULL_POSE
 
 
 def _check_position(p: np.ndarray, field: str) -> np.ndarray:
@@ -221,7 +257,7 @@ def target_from_pose(position, representation: str | None = None, value=None, fi
         raise ModelInputError(f"{field}.position", "a position is 3 finite numbers (m)")
     _check_position(p, f"{field}.position")
     if representation is None:
-        return IKTarget(homogeneous(np.eye(3), p))
+        return IKTarget(homogeneous(np.eye(3), p), POSITION)
     try:
         R = to_matrix(representation, value)        # checks the value: R is a rotation
     except ModelInputError as exc:
@@ -232,7 +268,8 @@ def target_from_pose(position, representation: str | None = None, value=None, fi
 def _finite_answer(result: IKResult) -> IKResult:
     """``result`` when every number in it is finite (an answer never carries NaN or ±inf)."""
     finite = (math.isfinite(result.error) and all(map(math.isfinite, result.history))
-              and np.isfinite(np.concatenate([result.q, *result.solutions])).all())
+              and all(map(math.isfinite, result.residual))
+              and np.isfinite(np.concatenate([result.q, *result.solutions, *result.all_solutions])).all())
     if not finite:
         raise ModelInputError("target", "the task error of this target is not a finite number "
                               "(the target or the robot's dimensions are too large)")
@@ -279,20 +316,99 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
         >>> [np.round(q, 4) + 0.0 for q in result.solutions]
         [array([-0.6435,  1.5708]), array([ 0.6435, -1.5708])]
     """
-    T = target.T if isinstance(target, IKTarget) else target_from_matrix(target).T
-    task = task or default_task(robot)
-    task_rows(task)
+    checked = target if isinstance(target, IKTarget) else target_from_matrix(target)
+    T, target_rows, named = checked.T, checked.rows, task
+    if task is not None:
+        task_rows(task)
     q0 = robot.q_home() if q0 is None else check_configuration(robot, q0, "q0")
-    method = resolve_method(robot, method, task)
     require_positive(tolerance, "tolerance", "the tolerance")
     restarts = _count(restarts, "restarts", 0, MAX_RESTARTS)
+    own = default_task(robot)
+    if task is None:
+        task = "full" if target_rows == FULL_POSE else own
+    if method is not None:
+        resolve_method(robot, method, task)          # checks the name
+    iterations = None if max_iterations is None else _count(max_iterations, "max_iterations", 1, MAX_ITERATIONS)
+    if task == "full" and own != "full" and (method or resolve_method(robot, None, own)) != "analytic":
+        # J has rank < 6: least squares on all six rows reach a full pose on the reachable set; else fall back
+        numeric = method or DEFAULT_NUMERIC
+        # J⁻¹ does not exist on such an arm (solving with a numerically singular J throws the steps away): Newton
+        # on all six rows is the Gauss–Newton step J⁺·e
+        full_method = "pinv" if numeric == "newton" else numeric
+        first = _solve(robot, T, full_method, q0, "full", tolerance, iterations, restarts, seed, MAX_ITERATIONS // 2)
+        if full_method != numeric:
+            first.reason += " (Newton's J⁻¹ does not exist: J has rank < 6, J⁺ used)"
+        if first.converged:
+            return _finite_answer(_account(robot, first, T, target_rows, True, tolerance))
+        second = _solve(robot, T, numeric, q0, own, tolerance, iterations, restarts, seed,
+                        MAX_ITERATIONS - first.iterations)
+        second.iterations += first.iterations
+        second.history = first.history + second.history
+        second.reason = (f"the full pose was not reached by least squares on all six rows ({first.reason}); "
+                         f"task {own!r}: {second.reason}")
+        return _finite_answer(_account(robot, second, T, target_rows, True, tolerance))
+    full_by_closed_form = task == "full" and own != "full"
+    if full_by_closed_form:
+        task = own                                   # a closed form solves its own task; the rest is checked
+    result = _solve(robot, T, resolve_method(robot, method, task), q0, task, tolerance, iterations, restarts,
+                    seed, MAX_ITERATIONS)
+    if full_by_closed_form:
+        result = _reaching_full_pose(robot, result, T)
+    return _finite_answer(_account(robot, result, T, target_rows, named is None,
+                                   ANALYTIC_CHECK_TOL if result.method == "analytic" else tolerance))
+
+
+def _solve(robot: Robot, T: np.ndarray, method: str, q0: np.ndarray, task: str, tolerance: float,
+           max_iterations: int | None, restarts: int, seed: int, bound: int) -> IKResult:
+    """One solve of ``task`` by ``method`` (checked names), numeric ones within ``bound`` iterations."""
     if method == "analytic":
         result = analytic_ik(robot, T, q0, task)
         if result is None:
             e = float(np.linalg.norm(task_error(tool_transform(robot, q0), T, TASKS[task])))
             result = IKResult(False, q0, [], 0, e, f"no closed-form MGI for {robot.structure} and task {task!r}: "
                               "use a numeric method (newton, gradient, pinv, dls)", [], "analytic", task)
-        return _finite_answer(result)
-    iterations = DEFAULT_ITERATIONS[method] if max_iterations is None else \
-        _count(max_iterations, "max_iterations", 1, MAX_ITERATIONS)
-    return _finite_answer(numeric_ik(robot, T, method, q0, task, tolerance, iterations, restarts, seed))
+        return result
+    iterations = DEFAULT_ITERATIONS[method] if max_iterations is None else max_iterations
+    return numeric_ik(robot, T, method, q0, task, tolerance, iterations, restarts, seed, bound)
+
+
+def _reaching_full_pose(robot: Robot, result: IKResult, T: np.ndarray) -> IKResult:
+    """The closed-form solutions of a smaller task that also reach the full pose T (e.g. one of the two
+    elbows of a planar 2R gives the asked orientation): when some within the limits do, the others are not
+    solutions of the asked target and are dropped; when none does, ``result`` is kept (and found short)."""
+    left = [r for r in FULL_POSE if r not in TASKS[result.task]]
+    reach = [bool(np.linalg.norm(pose_error(tool_transform(robot, q), T)[left]) <= ANALYTIC_CHECK_TOL)
+             for q in result.all_solutions]
+    if not any(ok and inside for ok, inside in zip(reach, result.within_limits)):
+        return result
+    result.all_solutions = [q for q, ok in zip(result.all_solutions, reach) if ok]
+    result.within_limits = [inside for inside, ok in zip(result.within_limits, reach) if ok]
+    result.solutions = [q for q, inside in zip(result.all_solutions, result.within_limits) if inside]
+    result.q = result.solutions[0]
+    dropped = len(reach) - len(result.all_solutions)
+    if dropped:
+        result.reason += f"; {dropped} more of the task {result.task!r} miss the asked orientation"
+    return result
+
+
+def _account(robot: Robot, result: IKResult, T: np.ndarray, target_rows: tuple[int, ...], asked: bool,
+             tolerance: float) -> IKResult:
+    """Names the task's rows, the rows of the target it left out and the residual on them at ``result.q``;
+    when the target is what was ``asked`` (no task named), a solve that met its task but misses the left-out
+    rows by more than ``tolerance`` has not reached it."""
+    rows = TASKS[result.task]
+    result.rows = row_names(rows)
+    left = tuple(r for r in target_rows if r not in rows)
+    result.left_out = row_names(left)
+    residual = pose_error(tool_transform(robot, result.q), T)[list(left)] if left else np.zeros(0)
+    result.residual = residual.tolist()
+    if left and asked and result.converged:
+        miss = float(np.linalg.norm(residual))
+        if not miss <= tolerance:
+            result.converged = False
+            rank = int(np.linalg.matrix_rank(tool_jacobian(robot, forward(robot, result.q)), tol=1e-6))
+            result.reason = (f"the asked target is not reached: rows {', '.join(result.left_out)} are left out "
+                             f"(J has rank {rank} < 6: this robot cannot take a full-pose task here) and miss "
+                             f"by {miss:.3g}; the task {result.task!r} ({', '.join(result.rows)}) is met: "
+                             f"{result.reason}")
+    return result

@@ -139,18 +139,45 @@ def _within_limits(q, q_ref, C, lo, hi, out):
 
 
 @compiled
+def _nearest_turn(q, q_ref, C, lo, hi, out):
+    """out ← q with each revolute angle moved by a multiple of 2π to the representative closest to q_ref
+    (clipped into the limits): how a candidate outside the limits is shown."""
+    for i in range(q.size):
+        if C[i, 5] != 0.0:
+            out[i] = q[i]
+        else:
+            ref = min(max(q_ref[i], lo[i]), hi[i])
+            out[i] = ref - remainder(ref - q[i])
+
+
+@compiled
+def _is_repeat(kept, count, q):
+    for j in range(count):
+        if np.abs(kept[j] - q).max() < 1e-9:
+            return True
+    return False
+
+
+@compiled
+def _by_distance(kept, count, q_ref):
+    return np.argsort(np.array([np.linalg.norm(kept[j] - q_ref) for j in range(count)]))
+
+
+@compiled
 def select_solutions(C, base, tool, lo, hi, Q, T_d, rows, q_ref, tolerance):
     """The closed-form candidates Q (m, n) that reach T_d (task error ≤ tolerance), brought within the
-    limits, without repeats, sorted by their distance to q_ref.
+    limits, without repeats, sorted by their distance to q_ref; and those that reach T_d only outside the
+    limits, each revolute angle at its turn nearest q_ref, without repeats, sorted the same way.
 
-    Returns (S (k, n), errors (k,), reaching): ``reaching`` counts the candidates that reach T_d (within
-    the limits or not)."""
+    Returns (S (k, n), errors (k,), reaching, O (k', n)): ``reaching`` counts the candidates that reach T_d
+    (within the limits or not, repeats included)."""
     m, n = Q.shape
     T = np.empty((3, 4))
     e = np.empty(6)
     kept = np.empty((m, n))
     errors = np.empty(m)
-    count, reaching = 0, 0
+    outside = np.empty((m, n))
+    count, reaching, count_out = 0, 0, 0
     q_in = np.empty(n)
     for k in range(m):
         if not np.isfinite(Q[k]).all():                    # a degenerate equation may give no number
@@ -165,14 +192,15 @@ def select_solutions(C, base, tool, lo, hi, Q, T_d, rows, q_ref, tolerance):
             continue
         reaching += 1
         if not _within_limits(Q[k], q_ref, C, lo, hi, q_in):
+            _nearest_turn(Q[k], q_ref, C, lo, hi, q_in)
+            if not _is_repeat(outside, count_out, q_in):
+                outside[count_out] = q_in
+                count_out += 1
             continue
-        repeat = False
-        for j in range(count):
-            if np.abs(kept[j] - q_in).max() < 1e-9:
-                repeat = True
-        if not repeat:
+        if not _is_repeat(kept, count, q_in):
             kept[count] = q_in
             errors[count] = err
             count += 1
-    order = np.argsort(np.array([np.linalg.norm(kept[j] - q_ref) for j in range(count)]))
-    return kept[order], errors[order], reaching
+    order = _by_distance(kept, count, q_ref)
+    order_out = _by_distance(outside, count_out, q_ref)
+    return kept[order], errors[order], reaching, outside[order_out]
