@@ -62,6 +62,25 @@ LABELS: dict[str, tuple[str, str]] = {
     "robot.ok": ("Valid robot.", "Robot valide."),
     "robot.error": ("Not applied", "Non appliqué"),
     "robot.custom": ("(edited)", "(modifié)"),
+    "robot.typed_name": ("Name of the typed robot", "Nom du robot saisi"),
+    "robot.typed_default": ("typed robot", "robot saisi"),
+    "robot.typed_applied": ("“{name}”: a new robot of {n} joints (no tool offset, default limits, q at home).",
+                            "« {name} » : un nouveau robot à {n} articulations (sans décalage d'outil, butées par "
+                            "défaut, q au repos)."),
+    "robot.not_shown": ("{name} could not be shown; the previous robot is kept",
+                        "{name} n'a pas pu être affiché ; le robot précédent est conservé"),
+    "robot.source.preset": ("preset", "prédéfini"),
+    "robot.source.inline": ("typed", "saisi"),
+    "robot.source.urdf": ("URDF", "URDF"),
+    "robot.source.saved": ("saved", "enregistré"),
+    "app.presenter_key": ("Instructor's key", "Clé de l'enseignant"),
+    "app.wrong_key": ("Wrong key: this tab does not present.", "Clé incorrecte : cet onglet ne présente pas."),
+    "app.key_needed": ("Type the instructor's key, then tick “Present this tab”.",
+                       "Saisir la clé de l'enseignant, puis cocher « Présenter cet onglet »."),
+    "app.drifted": ("You moved away from the presenter: the presenter's next change brings you back (untick "
+                    "“Follow” to explore on your own).",
+                    "Vous vous êtes écarté du présentateur : son prochain changement vous y ramène (décocher "
+                    "« Suivre » pour explorer seul)."),
     # geometric panel
     "geometric.joints": ("Joint variables q", "Variables articulaires q"),
     "geometric.home": ("q = 0 (home, within the limits)", "q = 0 (repos, dans les butées)"),
@@ -78,8 +97,8 @@ LABELS: dict[str, tuple[str, str]] = {
     "trajectory.ends": ("Start and end", "Départ et arrivée"),
     "trajectory.start": ("Start", "Départ"),
     "trajectory.end": ("End", "Arrivée"),
-    "trajectory.start_q": ("q start (rad | m)", "q départ (rad | m)"),
-    "trajectory.end_q": ("q end (rad | m)", "q arrivée (rad | m)"),
+    "trajectory.start_q": ("q start (° | m)", "q départ (° | m)"),
+    "trajectory.end_q": ("q end (° | m)", "q arrivée (° | m)"),
     "trajectory.src_current": ("current pose", "pose actuelle"),
     "trajectory.src_stored": ("stored pose", "pose mémorisée"),
     "trajectory.src_typed": ("typed", "saisie"),
@@ -87,10 +106,15 @@ LABELS: dict[str, tuple[str, str]] = {
     "trajectory.store": ("Store the current pose", "Mémoriser la pose actuelle"),
     "trajectory.no_stored": ("no stored pose yet", "aucune pose mémorisée"),
     "trajectory.law": ("Timing law", "Loi de mouvement"),
+    "trajectory.profile.cubic": ("cubic", "cubique"),
+    "trajectory.profile.quintic": ("quintic", "quintique"),
+    "trajectory.profile.trapezoid": ("trapezoid", "trapèze"),
+    "trajectory.units": ("Revolute joints in degrees (°), prismatic joints in metres (m).",
+                         "Articulations rotoïdes en degrés (°), prismatiques en mètres (m)."),
     "trajectory.profile": ("Profile", "Profil"),
     "trajectory.sync": ("Synchronise the axes", "Synchroniser les axes"),
-    "trajectory.kv": ("K_v per axis (rad/s | m/s)", "K_v par axe (rad/s | m/s)"),
-    "trajectory.ka": ("K_a per axis (rad/s² | m/s²)", "K_a par axe (rad/s² | m/s²)"),
+    "trajectory.kv": ("K_v per axis (°/s | m/s)", "K_v par axe (°/s | m/s)"),
+    "trajectory.ka": ("K_a per axis (°/s² | m/s²)", "K_a par axe (°/s² | m/s²)"),
     "trajectory.task": ("Task space", "Espace de la tâche"),
     "trajectory.vmax": ("V_M (m/s)", "V_M (m/s)"),
     "trajectory.amax": ("A_M (m/s²)", "A_M (m/s²)"),
@@ -211,6 +235,11 @@ LABELS: dict[str, tuple[str, str]] = {
     "dynamics.parts": ("rows: A q̈, C q̇, g, friction", "lignes : A q̈, C q̇, g, frottements"),
     "dynamics.simulation": ("Simulation (RK4, dt = 1 ms)", "Simulation (RK4, dt = 1 ms)"),
     "dynamics.controller": ("Controller", "Commande"),
+    "dynamics.control.zero": ("zero torque", "couple nul"),
+    "dynamics.control.gravity": ("gravity compensation", "compensation de gravité"),
+    "dynamics.control.pd": ("PD + gravity", "PD + gravité"),
+    "dynamics.control.computed_torque": ("computed torque", "couple calculé"),
+    "dynamics.control.constant": ("constant τ", "τ constant"),
     "dynamics.controllers": (
         "zero: τ = 0 (the robot falls); gravity: τ = g(q); pd: K_p (q_ref − q) − K_d q̇ + g(q); "
         "computed_torque: A(q)(q̈_r + K_d ė + K_p e) + C q̇ + g along a quintic q → q_ref; constant: the τ above. "
@@ -241,7 +270,7 @@ LABELS: dict[str, tuple[str, str]] = {
     # mobile panel
     "tab.mobile": ("Mobile", "Mobile"),
     "mobile.model": ("Robot", "Robot"),
-    "mobile.unicycle": ("Unicycle (differential drive)", "Unicycle (differential drive)"),
+    "mobile.unicycle": ("Unicycle (differential drive)", "Unicycle (entraînement différentiel)"),
     "mobile.car": ("Car-like", "Type voiture"),
     "mobile.params": ("Parameters", "Paramètres"),
     "mobile.r": ("r wheel radius (m)", "r rayon des roues (m)"),
@@ -327,6 +356,50 @@ LABELS: dict[str, tuple[str, str]] = {
     "derivation.model.fk": ("MGD: T_{i-1,i}, D_i, T_{0,n}", "MGD : T_{i-1,i}, D_i, T_{0,n}"),
     "derivation.model.jacobian": ("Jacobian J, det J", "Jacobienne J, det J"),
     "derivation.model.dynamics": ("Dynamic model (n ≤ 3)", "Modèle dynamique (n ≤ 3)"),
+    "derivation.model.paul": ("Paul's method (MGI)", "Méthode de Paul (MGI)"),
+    "derivation.split": ("Split p (equation of Paul)", "Découpage p (équation de Paul)"),
+    "derivation.paul.equation": ("Matrix equation (U0 = T*_{0,n}, columns x, z and p used)",
+                                 "Équation matricielle (U0 = T*_{0,n}, colonnes x, z et p utilisées)"),
+    "derivation.paul.step": ("Step {step}: solve for {unknowns}", "Étape {step} : résoudre en {unknowns}"),
+    "derivation.paul.system": ("System of type {type}: equations {pair} together",
+                               "Système de type {type} : équations {pair} ensemble"),
+    "derivation.paul.type": ("type {type} in {unknowns} (known: {known})", "type {type} en {unknowns} (connues : {known})"),
+    "derivation.paul.solutions": ("Solutions:", "Solutions :"),
+    "derivation.paul.rest": ("Equations no step solves (identities, constraints on U0, or not of a listed type)",
+                             "Équations qu'aucune étape ne résout (identités, contraintes sur U0, ou hors des types)"),
+    "derivation.paul.latex_tag": ("step {step}, type {type}", "étape {step}, type {type}"),
+    "derivation.paul.solve.linear": ("q_j = Y/X (one solution when X ≠ 0).", "q_j = Y/X (une solution si X ≠ 0)."),
+    "derivation.paul.solve.1": (
+        "if X² + Y² ≥ Z²: q_i = atan2(S, C), S = (Y·Z + ε·X·√(X² + Y² − Z²))/(X² + Y²), "
+        "C = (X·Z − ε·Y·√(X² + Y² − Z²))/(X² + Y²), ε = ±1: two solutions (one when X² + Y² = Z², none below).",
+        "si X² + Y² ≥ Z² : q_i = atan2(S, C), S = (Y·Z + ε·X·√(X² + Y² − Z²))/(X² + Y²), "
+        "C = (X·Z − ε·Y·√(X² + Y² − Z²))/(X² + Y²), ε = ±1 : deux solutions (une si X² + Y² = Z², aucune sinon)."),
+    "derivation.paul.solve.2": (
+        "D = X1·Y2 − X2·Y1 ≠ 0: q_i = atan2((Z1·Y2 − Z2·Y1)/D, (Z2·X1 − Z1·X2)/D), one solution.",
+        "D = X1·Y2 − X2·Y1 ≠ 0 : q_i = atan2((Z1·Y2 − Z2·Y1)/D, (Z2·X1 − Z1·X2)/D), une solution."),
+    "derivation.paul.solve.3": (
+        "q_j = ε·√((Y1/X1)² + (Y2/X2)²), then q_i = atan2(Y1/(X1·q_j), Y2/(X2·q_j)), ε = ±1: two solutions.",
+        "q_j = ε·√((Y1/X1)² + (Y2/X2)²), puis q_i = atan2(Y1/(X1·q_j), Y2/(X2·q_j)), ε = ±1 : deux solutions."),
+    "derivation.paul.solve.4": (
+        "sin² + cos² = 1 gives ((Y1 + Z1·q_j)/X1)² + ((Y2 + Z2·q_j)/X2)² = 1, a quadratic in q_j (0 to 2 roots); "
+        "then q_i = atan2((Y1 + Z1·q_j)/X1, (Y2 + Z2·q_j)/X2).",
+        "sin² + cos² = 1 donne ((Y1 + Z1·q_j)/X1)² + ((Y2 + Z2·q_j)/X2)² = 1, du second degré en q_j (0 à 2 racines) ; "
+        "puis q_i = atan2((Y1 + Z1·q_j)/X1, (Y2 + Z2·q_j)/X2)."),
+    "derivation.paul.solve.5": (
+        "square and add: W² = X² + Y² + Z1² + Z2² + 2·(Z1·(X·cos q_i + Y·sin q_i) + Z2·(X·sin q_i − Y·cos q_i)), "
+        "a type 1 in q_i; then q_j = atan2(sin q_j, cos q_j) from the two equations (0 to 2 pairs).",
+        "élever au carré et additionner : W² = X² + Y² + Z1² + Z2² + 2·(Z1·(X·cos q_i + Y·sin q_i) + "
+        "Z2·(X·sin q_i − Y·cos q_i)), un type 1 en q_i ; puis q_j = atan2(sin q_j, cos q_j) (0 à 2 couples)."),
+    "derivation.paul.solve.6": (
+        "square and add: 2·X·Y·cos q_j = Z1² + Z2² − X² − Y², so q_j = ±acos(…) (0 to 2 values); then q_i from a "
+        "type 2 in q_i (the two equations, q_j known): 0 to 2 pairs.",
+        "élever au carré et additionner : 2·X·Y·cos q_j = Z1² + Z2² − X² − Y², donc q_j = ±acos(…) (0 à 2 valeurs) ; "
+        "puis q_i par un type 2 (les deux équations, q_j connu) : 0 à 2 couples."),
+    "derivation.paul.solve.7": (
+        "square and add: W1² + W2² = X² + Y² + Z1² + Z2² + 2·(Z1·(X·cos q_i + Y·sin q_i) + Z2·(X·sin q_i − Y·cos q_i)), "
+        "a type 1 in q_i; then q_j from a type 2 in q_j (0 to 2 pairs).",
+        "élever au carré et additionner : W1² + W2² = X² + Y² + Z1² + Z2² + 2·(Z1·(X·cos q_i + Y·sin q_i) + "
+        "Z2·(X·sin q_i − Y·cos q_i)), un type 1 en q_i ; puis q_j par un type 2 en q_j (0 à 2 couples)."),
     "derivation.symbols": ("Symbols (a2, r7, alpha1, m1 …)", "Symboles (a2, r7, alpha1, m1 …)"),
     "derivation.derive": ("Derive", "Calculer"),
     "derivation.download": ("Download the LaTeX", "Télécharger le LaTeX"),

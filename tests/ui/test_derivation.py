@@ -44,3 +44,34 @@ def test_derivation_typesets_matrices_and_follows_a_dhm_edit(lab_page, ui, tmp_p
     ui.wait_until(lambda: "det" in (jac.text_content() or ""), "det J typeset")
     assert "0.165" in (jac.text_content() or "")          # det J_t = a_1·a_2·sin q2 = 0.55 × 0.3 · s2
     lab_page.screenshot(path=str(tmp_path / "jacobian.png"))
+
+
+def test_paul_method_shows_the_steps_types_and_solutions_and_its_latex(lab_page, ui, tmp_path):
+    """The RRP preset, split p = 0: the model's equations, each with its type, appear step by step; the LaTeX
+    downloads."""
+    from server.models.symbolic import derive
+
+    ui.open_tab(lab_page, "Robot")
+    ui.choose(lab_page, "Preset", "RRP (RRP)")
+    ui.wait_until(lambda: lab_page.session.robot.id == "rrp", "the RRP preset to load")
+    expected = derive("paul", lab_page.session.robot, p=0).answer
+    assert expected is not None and any(e.type for e in expected.equations)
+    ui.open_tab(lab_page, "Derivation")
+    ui.choose(lab_page, "Model", "Paul's method (MGI)")
+    block = lab_page.locator("[data-testid='derivation-math'][data-kind='paul']").first
+    block.wait_for(state="visible", timeout=60_000)
+    assert expected.matrix_equation in (block.text_content() or "")
+    for k, e in enumerate(expected.equations):
+        shown = block.locator(f"[data-paul-equation='{k}']")
+        assert shown.get_attribute("data-type") == (e.type or "")
+        assert e.lhs in (shown.text_content() or "")
+    steps = sorted({e.step for e in expected.equations if e.step is not None})
+    assert block.locator("[data-paul-step]").count() == len(steps)
+    assert "Solutions:" in (block.text_content() or "")
+    with lab_page.expect_download() as download:
+        lab_page.get_by_role("button", name="Download the LaTeX").click()
+    latex = (tmp_path / "paul.tex")
+    download.value.save_as(latex)
+    text = latex.read_text()
+    assert text.startswith("\\documentclass") and expected.equations[0].latex in text
+    lab_page.screenshot(path=str(tmp_path / "paul.png"))

@@ -1,33 +1,27 @@
-"""Panel Derivation (ch. 3, 5, 9): the symbolic models typeset the way the course writes them.
-
-MGD: the T_{i-1,i}, the products from the right T_{k,n} with their intermediate variables D_i,
-T_{0,n}, X and the generated "MGD algorithm" (Python source); Jacobian: J, det J and the singular
-configurations; dynamic model (n ≤ 3): K, V, A(q), c_ijk, C(q, q̇), g(q). Everything comes from
-``server.models.symbolic`` through its bounded worker pool (``run_bounded``), called from a background
-thread so the lab stays responsive; the MathML it returns is shown with ``gui.add_html`` (Chromium
-renders MathML) and its LaTeX can be downloaded. Recomputed when the robot (a DHM cell) changes.
-"""
+"""The Derivation panel's wiring: the model dropdown, symbols and split p to ``symbolic.derive``, off the GUI thread."""
 from __future__ import annotations
 
 import html
 import re
 import threading
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import viser
 
 from server.models.core.errors import ModelInputError
 from server.models.core.limits import MAX_SYMBOLIC_DYNAMICS_JOINTS
-from server.models.symbolic import run_bounded
+from server.models.symbolic import BoundedAnswer, PaulAnswer, derive
 from web.display import note_html
 from web.i18n import t
+from web.panels.derivation.paul import paul_html, paul_latex
+from web.widgets import set_value
 
 if TYPE_CHECKING:
     from web.session import LabSession
 
 KEY = "derivation"
-KINDS = ("fk", "jacobian", "dynamics")
+KINDS = ("fk", "jacobian", "dynamics", "paul")
 _BOX = "overflow-x:auto;font-size:0.9em;line-height:1.35;margin:2px 0"
 
 # Sections of each answer's ``mathml`` dict, with their heading label keys.
@@ -45,22 +39,29 @@ def parse_symbols(text: str) -> list[str]:
     return [name for name in re.split(r"[,\s;]+", text.strip()) if name]
 
 
-def math_html(session: LabSession, kind: str, answer: dict) -> str:
-    """The typeset sections of one answer (MathML blocks under their headings)."""
+def math_html(session: LabSession, kind: str, answer: Any) -> str:
+    """The typeset sections of one answer dataclass (MathML blocks under their headings); Paul's method as its steps."""
+    if isinstance(answer, PaulAnswer):
+        return paul_html(session, answer)
     parts = []
-    mathml = answer.get("mathml") or {}
+    mathml = getattr(answer, "mathml", None) or {}
     for section, heading in SECTIONS[kind]:
         blocks = mathml.get(section) or []
         if not blocks:
             continue
         if heading:
             parts.append(f"<div style='font-weight:600;margin-top:6px'>{html.escape(t(session, heading))}</div>")
-        if section == "det" and answer.get("det_of"):
-            parts.append(f"<div style='font-size:0.8em'>{html.escape(answer['det_of'])}</div>")
+        if section == "det" and getattr(answer, "det_of", None):
+            parts.append(f"<div style='font-size:0.8em'>{html.escape(answer.det_of)}</div>")
         parts.extend(blocks)
     style = ("<style>[data-testid=derivation-math] mtd{padding:1px 5px}"
              "[data-testid=derivation-math] math{margin:5px 0}</style>")
     return f"{style}<div data-testid='derivation-math' data-kind='{kind}' style='{_BOX}'>{''.join(parts)}</div>"
+
+
+def splits(session: LabSession) -> tuple[str, ...]:
+    """The splits p = 0 … n−1 of Paul's method for the session's robot."""
+    return tuple(str(p) for p in range(max(session.robot.dof, 1)))
 
 
 @dataclass
@@ -81,39 +82,44 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     with tab:
         model = gui.add_dropdown(t(session, "derivation.model"), tuple(labels), initial_value=next(iter(labels)))
         symbols = gui.add_text(t(session, "derivation.symbols"), initial_value="")
-        derive = gui.add_button(t(session, "derivation.derive"))
+        split = gui.add_dropdown(t(session, "derivation.split"), splits(session), initial_value="0", visible=False)
+        run = gui.add_button(t(session, "derivation.derive"))
         download = gui.add_button(t(session, "derivation.download"), disabled=True)
         status = gui.add_html("")
         body = gui.add_html("")
         code = gui.add_markdown("")
 
-    def show(generation: int, kind: str, answer: dict) -> None:
+    def show(generation: int, kind: str, bounded: BoundedAnswer[Any], robot_name: str) -> None:
         if generation != state.generation:
             return                      # a newer derivation was asked for meanwhile
-        if answer.get("timed_out") or not answer.get("complete", True):
-            status.content = note_html(t(session, "derivation.timed_out", reason=answer.get("reason") or ""),
+        if bounded.timed_out or not bounded.complete:
+            status.content = note_html(t(session, "derivation.timed_out", reason=bounded.reason or ""),
                                        level="warning", testid="derivation-status")
         else:
-            status.content = note_html(t(session, "derivation.done", seconds=answer.get("seconds", 0)),
+            status.content = note_html(t(session, "derivation.done", seconds=bounded.seconds),
                                        testid="derivation-status")
-        body.content = math_html(session, kind, answer)
-        algorithm = answer.get("algorithm") if kind == "fk" else None
+        answer = bounded.answer
+        body.content = "" if answer is None else math_html(session, kind, answer)
+        algorithm = getattr(answer, "algorithm", None) if kind == "fk" else None
         code.content = (f"**{t(session, 'derivation.algorithm')}**\n\n```python\n{algorithm}```"
                         if algorithm else "")
-        state.latex = answer.get("latex")
+        state.latex = (paul_latex(session, robot_name, answer) if isinstance(answer, PaulAnswer)
+                       else getattr(answer, "latex", None))
         download.disabled = not state.latex
 
-    def work(generation: int, kind: str, robot, names: list[str]) -> None:
+    def work(generation: int, kind: str, robot, names: list[str], p: int) -> None:
         try:
-            answer = run_bounded(kind, robot, symbols=names)
+            extra = {"p": p} if kind == "paul" else {}
+            answer = derive(kind, robot, symbols=names, **extra)
         except ModelInputError as exc:
             if generation == state.generation:
                 status.content = note_html(exc.reason, level="error", testid="derivation-status")
             return
-        show(generation, kind, answer)
+        show(generation, kind, answer, robot.name)
 
     def recompute(s: LabSession) -> None:
         kind = labels.get(model.value, "fk")
+        split.visible = kind == "paul"
         state.generation += 1
         state.kind, state.latex = kind, None
         download.disabled = True
@@ -122,7 +128,8 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             body.content, code.content = "", ""
             return
         status.content = note_html(t(s, "derivation.computing"), testid="derivation-status")
-        threading.Thread(target=work, args=(state.generation, kind, s.robot, parse_symbols(symbols.value)),
+        p = int(split.value) if split.value in splits(s) else 0
+        threading.Thread(target=work, args=(state.generation, kind, s.robot, parse_symbols(symbols.value), p),
                          daemon=True, name="derivation").start()
 
     @download.on_click
@@ -132,8 +139,15 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             session.client.send_file_download(f"{state.kind}_{name}.tex", state.latex.encode(),
                                               save_immediately=True)
 
-    derive.on_click(lambda _: recompute(session))
+    def on_robot(s: LabSession) -> None:
+        split.options = splits(s)
+        if split.value not in split.options:
+            set_value(split, "0")
+        recompute(s)
+
+    run.on_click(lambda _: recompute(session))
     model.on_update(lambda _: recompute(session))
     symbols.on_update(lambda _: recompute(session))
-    session.on_robot_change(recompute)
+    split.on_update(lambda _: recompute(session))
+    session.on_robot_change(on_robot)
     recompute(session)
