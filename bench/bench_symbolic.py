@@ -17,7 +17,7 @@ from common import load_average, median_seconds, write_section  # noqa: E402
 
 from server.models.arm.geometric import tool_transform  # noqa: E402
 from server.models.presets import load_preset  # noqa: E402
-from server.models.symbolic import run_bounded  # noqa: E402
+from server.models.symbolic import derive  # noqa: E402
 from server.models.symbolic.fk import forward_derivation  # noqa: E402
 from server.models.symbolic.jacobian import jacobian_derivation  # noqa: E402
 from server.models.symbolic.lagrange import dynamics_derivation  # noqa: E402
@@ -34,10 +34,10 @@ def main() -> None:
     det_rrprrr = median_seconds(lambda: jacobian_derivation(load_preset("rrprrr")), repeat=1)
     dyn_2r = median_seconds(lambda: dynamics_derivation(load_preset("planar_2r")), repeat=3)
     dyn_rrp = median_seconds(lambda: dynamics_derivation(load_preset("rrp")), repeat=3)
-    run_bounded("fk", load_preset("planar_2r"))                       # start the worker
-    bounded = median_seconds(lambda: run_bounded("fk", load_preset("prrrrp")), repeat=5)
-    puma_det = run_bounded("jacobian", load_preset("puma560"))
-    gram = run_bounded("jacobian", load_preset("prrrrp"))
+    derive("fk", load_preset("planar_2r"))                            # start the worker
+    bounded = median_seconds(lambda: derive("fk", load_preset("prrrrp")), repeat=5)
+    puma_det = derive("jacobian", load_preset("puma560"))
+    gram = derive("jacobian", load_preset("prrrrp"))
 
     robot = load_preset("prrrrp")
     ns: dict = {}
@@ -57,11 +57,11 @@ def main() -> None:
               f"| RRPRRR: J + det (6×6, intermediate frame R_3) + singularities | {det_rrprrr:.1f} s |",
               f"| planar 2R: Lagrange A, c_ijk, C, g | {dyn_2r * 1e3:.0f} ms |",
               f"| RRP: Lagrange A, c_ijk, C, g | {dyn_rrp * 1e3:.0f} ms |",
-              f"| PRRRRP MGD through run_bounded (warm worker, pickling, rendering) | {bounded * 1e3:.0f} ms |",
-              f"| PUMA 560 J + det through run_bounded | timed_out={puma_det['timed_out']} after "
-              f"{puma_det['seconds']:.1f} s (J returned: {puma_det.get('J') is not None}) |",
-              f"| PRRRRP J + det(J_t·J_tᵀ) (rank 5: Gram determinant of 4 task rows) through run_bounded | "
-              f"timed_out={gram['timed_out']} after {gram['seconds']:.1f} s (J returned: {gram.get('J') is not None}) |",
+              f"| PRRRRP MGD through derive (warm worker, pickling, rendering) | {bounded * 1e3:.0f} ms |",
+              f"| PUMA 560 J + det through derive | timed_out={puma_det.timed_out} after "
+              f"{puma_det.seconds:.1f} s (J returned: {puma_det.answer is not None}) |",
+              f"| PRRRRP J + det(J_t·J_tᵀ) (rank 5: Gram determinant of 4 task rows) through derive | "
+              f"timed_out={gram.timed_out} after {gram.seconds:.1f} s (J returned: {gram.answer is not None}) |",
               f"| generated PRRRRP MGD algorithm, per pose | {algo * 1e6:.1f} µs |",
               f"| baseline: numeric `geometric.tool_transform`, per pose (same run) | {numeric * 1e6:.1f} µs "
               f"(algorithm ×{numeric / algo:.1f} faster) |"]
