@@ -10,6 +10,8 @@ import urllib.request
 
 import uvicorn
 
+#: Seconds between two "still compiling" lines while one kernel group compiles (minutes on a cold cache).
+HEARTBEAT = 30.0
 #: How long the banner waits for the REST API's /health (s): its workers import the app before they listen.
 API_START_TIMEOUT = 300.0
 
@@ -58,6 +60,24 @@ def _announce_when_listening(host: str, api_port: int, lab_port: int) -> None:
           f"  REST API: {_url(host, api_port)}  (docs: {_url(host, api_port, '/docs')})", flush=True)
 
 
+def _compile_with_progress() -> float:
+    """compile_kernels, printing a line per kernel group and one every HEARTBEAT seconds within a long group."""
+    from server.models.warmup import compile_kernels
+
+    done = threading.Event()
+    start = time.monotonic()
+
+    def heartbeat() -> None:
+        while not done.wait(HEARTBEAT):
+            print(f"  … still compiling, {time.monotonic() - start:.0f} s so far", flush=True)
+
+    threading.Thread(target=heartbeat, daemon=True, name="robolab-heartbeat").start()
+    try:
+        return compile_kernels(progress=lambda line: print(f"  {line}", flush=True))
+    finally:
+        done.set()
+
+
 def serve(host: str, api_port: int, lab_port: int, workers: int = 1) -> None:
     """Start the lab (viser, its own server thread) and the REST API (uvicorn: in this thread, or ``workers``
     processes sharing the store of saved robots, see ``server.storage``). The lab is one process.
@@ -71,12 +91,11 @@ def serve(host: str, api_port: int, lab_port: int, workers: int = 1) -> None:
                              "change --api-port or --lab-port")
     require_free_port(host, lab_port, "lab", "--lab-port")
     require_free_port(host, api_port, "REST API", "--api-port")
-    from server.models.warmup import compile_kernels
     from web.app import create_lab  # the lab is optional for API-only use, so import it here
 
-    print("Robot Modeling Lab: loading the compiled kernels (a fresh clone compiles them first: "
-          "see README.md for how long)…", flush=True)
-    seconds = compile_kernels(progress=lambda line: print(f"  {line}", flush=True))
+    print("Robot Modeling Lab: loading the compiled kernels (a fresh clone compiles them first: about 4 min on "
+          "2 busy cores; then a few seconds)…", flush=True)
+    seconds = _compile_with_progress()
     print(f"  ready in {seconds:.1f} s", flush=True)
     lab = create_lab(host=host, port=lab_port)
     if lab.get_port() != lab_port:  # taken between the check and now: viser moved on, say so and stop

@@ -89,7 +89,7 @@ def test_serve_starts_the_api_and_the_lab_together():
     proc, api, lab, output = _serve()
     try:
         text = output.wait_for("REST API:")
-        assert "[1/6] inverse models (puma560)" in text and "[6/6]" in text   # the compile shows its progress
+        assert "[1/18] inverse model 'analytic' (puma560)" in text and "[18/18]" in text   # the compile shows its progress
         assert f"lab:      http://127.0.0.1:{lab}\n" in text                    # the URLs really served ...
         assert f"REST API: http://127.0.0.1:{api}  (docs: http://127.0.0.1:{api}/docs)" in text
         assert output.health_at_banner == 200                                # ... announced once they answer

@@ -28,23 +28,26 @@ def compile_kernels(progress: Callable[[str], None] | None = None) -> float:
     """Call every kernel once (compiling it, or loading it from the cache); returns the seconds spent.
 
     ``progress``, if given, receives one line as each kernel group starts, e.g.
-    "[2/6] forward and differential models (puma560), 41 s so far", so that a caller can show the compiler at work.
+    "[2/18] inverse model 'newton' (puma560), 41 s so far", so that a caller can show the compiler at work.
     """
     start = time.perf_counter()
-    groups = len(WARM_UP_ROBOTS) * 2
+    groups = len(WARM_UP_ROBOTS) * (len(METHODS) + 1)
+    k = 0
 
-    def starting(k: int, group: str) -> None:
+    def starting(group: str) -> None:
+        nonlocal k
+        k += 1
         if progress is not None:
             progress(f"[{k}/{groups}] {group}, {time.perf_counter() - start:.0f} s so far")
 
-    for n, robot_id in enumerate(WARM_UP_ROBOTS):
-        starting(2 * n + 1, f"inverse models ({robot_id})")
+    for robot_id in WARM_UP_ROBOTS:
         robot = load_preset(robot_id)
         q = robot.q_home()
-        target = tool_transform(robot, q)
         for method in METHODS:
+            starting(f"inverse model {method!r} ({robot_id})")
+            target = tool_transform(robot, q)
             solve_ik(robot, target, method, q0=q, max_iterations=None if method == "analytic" else 2, restarts=0)
-        starting(2 * n + 2, f"forward and differential models ({robot_id})")
+        starting(f"forward and differential models ({robot_id})")
         forward_batch(robot, q[None, :])
         forward(robot, q)
         point_jacobian(robot, q, robot.dof)
