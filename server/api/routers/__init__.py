@@ -1,5 +1,16 @@
 """The API's routers, one per model family. Each module exposes ``router`` (a FastAPI APIRouter)."""
-from server.api.routers import differential, dynamics, fk, mobile, robots, rotations, symbolic, trajectory, workspace
+from server.api.routers import (
+           differential,
+           dynamics,
+           exercises,
+           fk,
+           mobile,
+           robots,
+           rotations,
+           symbolic,
+           trajectory,
+           workspace,
+)
 
 ROUTERS = [robots.router, fk.router, rotations.router, trajectory.router, differential.router, dynamics.router, mobile.router, symbolic.router,
-           workspace.router]
+           workspace.router, exercises.router]
