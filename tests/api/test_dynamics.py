@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from server.models.core.limits import MAX_SIMULATION_STEPS
+from server.models.core.limits import MAX_SIMULATION_WORK
 from server.models.presets import load_preset
 
 IN_PLANE = [0.0, -9.81, 0.0]
@@ -166,7 +166,7 @@ def test_simulate_divergence_is_200_with_reason(client):
 
 
 @pytest.mark.parametrize("body, loc", [
-    ({"duration": 100.0, "dt": 100.0 / MAX_SIMULATION_STEPS / 2}, ["body", "dt"]),
+    ({"duration": 100.0, "dt": 100.0 / MAX_SIMULATION_WORK}, ["body", "dt"]),    # over the work bound
     ({"duration": 0.0, "dt": 0.01}, ["body", "duration"]),
     ({"duration": 1.0, "dt": -0.01}, ["body", "dt"]),
     ({"duration": 1.0, "dt": 0.01, "control": {"kind": "pd"}}, ["body", "control", "q_ref"]),

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from server.models.core.limits import MAX_SIMULATION_STEPS
+from server.models.core.limits import MAX_SIMULATION_WORK
 
 UNI = {"model": "unicycle", "params": {"r": 0.05, "l": 0.2}}
 CAR = {"model": "car", "params": {"L": 1.0, "phi_max": 0.5}}
@@ -104,7 +104,7 @@ def test_simulate_car_respects_phi_max(client):
 
 @pytest.mark.parametrize("patch,loc", [
     ({"inputs": [[1, 0]] * 3}, ["body", "inputs"]),
-    ({"duration": (MAX_SIMULATION_STEPS + 1) * 0.01}, ["body", "duration"]),
+    ({"duration": (MAX_SIMULATION_WORK + 1) * 0.01}, ["body", "duration"]),     # over the work bound
     ({"inputs": None, "controller": {"kind": "posture"}}, ["body", "controller", "goal"]),
     ({"inputs": None, "controller": {"kind": "tracking", "speed": 1.0, "point": [0.0, 0.1],
                                      "reference": {"kind": "line"}}}, ["body", "controller", "point"]),

@@ -11,7 +11,7 @@ import pytest
 import sympy as sp
 
 from server.models.core.errors import ModelInputError
-from server.models.core.limits import MAX_SIMULATION_STEPS
+from server.models.core.limits import MAX_SIMULATION_WORK
 from server.models.mobile import (
     Car,
     H_inverse,
@@ -346,7 +346,7 @@ def test_posture_refused_for_the_car_and_tracking_on_the_axle():
 
 def test_simulation_bounds_and_shapes():
     with pytest.raises(ModelInputError) as e:
-        simulate(UNI, [0, 0, 0], 1e-3, (MAX_SIMULATION_STEPS + 1) * 1e-3, inputs=[[1, 0]])
+        simulate(UNI, [0, 0, 0], 1e-3, (MAX_SIMULATION_WORK // 3 + 1) * 1e-3, inputs=[[1, 0]])   # the work bound
     assert e.value.field == "duration"
     with pytest.raises(ModelInputError) as e:
         simulate(UNI, [0, 0, 0], 0.1, 1.0, inputs=[[1, 0]] * 3)

@@ -12,7 +12,7 @@ from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
 from server.api.schemas import ControlKind, FiniteFloat, Integrator, JointVector, Profile, RobotRef, Vec3
 from server.models.arm import dynamics
-from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
+from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_SAMPLES, MAX_SIMULATION_WORK
 
 router = APIRouter(prefix="/v1/dynamics", tags=["dynamics"], route_class=OrjsonRoute)
 
@@ -95,8 +95,12 @@ class SimulateRequest(BaseModel):
     q0: JointVector = Field(description="initial q", examples=[[0.5, 0.0]])
     qd0: JointVector = Field(description="initial q̇", examples=[[0.0, 0.0]])
     duration: FiniteFloat = Field(gt=0, le=3600, description="s", examples=[2.0])
-    dt: FiniteFloat = Field(gt=0, description=f"fixed step, s; duration/dt ≤ {MAX_SIMULATION_STEPS} steps",
-                            examples=[0.001])
+    dt: FiniteFloat = Field(gt=0, description=f"fixed integration step, s; the work is bounded: (duration / dt) "
+                            f"steps × 2n state values (q, q̇) ≤ {MAX_SIMULATION_WORK}", examples=[0.001])
+    output_dt: FiniteFloat | None = Field(
+        None, gt=0, description=f"time between returned samples, s: a whole multiple of dt, at most "
+        f"{MAX_SIMULATION_SAMPLES} samples returned (t_f always is); default every step, or the smallest multiple "
+        "of dt that fits")
     control: ControlIn = Field(default_factory=lambda: ControlIn(kind="zero"))
     gravity: Vec3 = GRAVITY_FIELD
     friction: bool = True
@@ -114,6 +118,9 @@ class SimulateResponse(BaseModel):
     q_ref: list[list[float]] | None = Field(description="computed_torque: the reference q_r(t)")
     diverged: bool = Field(description="the run stopped early (|q| or |q̇| over the divergence bound)")
     reason: str
+    dt: float = Field(description="integration step, s")
+    output_dt: float = Field(description="time between returned samples, s (a multiple of dt; the last is t_f)")
+    steps: int = Field(description="integration steps done")
 
 
 def _array(values: list[float] | None) -> np.ndarray | None:
@@ -157,5 +164,5 @@ def simulate(req: SimulateRequest) -> NumpyJSONResponse:
     control = dynamics.Control(c.kind, _array(c.tau), _array(c.q_ref), _gain(c.kp), _gain(c.kd), c.profile,
                                c.gravity_compensation)
     sim = dynamics.simulate(robot, req.q0, req.qd0, req.duration, req.dt, control, req.gravity, req.friction,
-                            req.integrator)
+                            req.integrator, req.output_dt)
     return NumpyJSONResponse(out(SimulateResponse, sim))

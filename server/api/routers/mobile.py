@@ -11,7 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
 from server.api.schemas import FiniteFloat, MobileControllerKind
-from server.models.core.limits import MAX_SIMULATION_STEPS, MAX_WAYPOINTS, MAX_WHEELS
+from server.models.core.limits import MAX_SIMULATION_SAMPLES, MAX_SIMULATION_WORK, MAX_WAYPOINTS, MAX_WHEELS
 from server.models.mobile import (
     BROCKETT,
     controllability,
@@ -120,10 +120,15 @@ class SimulateIn(BaseModel):
     model: Model
     params: Params
     x0: State
-    dt: FiniteFloat = Field(0.01, gt=0, description="step, s")
-    duration: FiniteFloat = Field(gt=0, description=f"s; duration / dt ≤ {MAX_SIMULATION_STEPS} steps")
-    inputs: Annotated[list[Vec2], Field(min_length=1, max_length=MAX_SIMULATION_STEPS)] | None = Field(
-        None, description="one row U = [u_1, u_2] per step, or a single row held for the whole duration")
+    dt: FiniteFloat = Field(0.01, gt=0, description="integration step, s")
+    duration: FiniteFloat = Field(gt=0, description=f"s; the work is bounded: (duration / dt) steps × state size "
+                                  f"(3 unicycle, 4 car) ≤ {MAX_SIMULATION_WORK}")
+    output_dt: FiniteFloat | None = Field(
+        None, gt=0, description=f"time between returned samples, s: a whole multiple of dt, at most "
+        f"{MAX_SIMULATION_SAMPLES} samples returned (the last step always is); default every step, or the "
+        "smallest multiple of dt that fits")
+    inputs: Annotated[list[Vec2], Field(min_length=1, max_length=MAX_SIMULATION_SAMPLES)] | None = Field(
+        None, description="one row U = [u_1, u_2] per integration step, or a single row held for the whole duration")
     inputs_as: Literal["U", "wheel_speeds"] = Field(
         "U", description="rows are U = (v, ω) / (v, φ̇), or unicycle wheel speeds [ω_right, ω_left] (rad/s)")
     controller: ControllerIn | None = None
@@ -144,8 +149,11 @@ class SimulateOut(BaseModel):
     converged: bool | None = Field(description="final errors within tolerance (null without a controller)")
     state_names: list[str]
     input_names: list[str]
-    steering_saturated: int = Field(description="car: samples where the steering bounds cut φ̇")
+    steering_saturated: int = Field(description="car: integration steps where the steering bounds cut φ̇")
     reference: ReferenceOut
+    dt: float = Field(description="integration step, s")
+    output_dt: float = Field(description="time between returned samples, s (a multiple of dt; the last may be closer)")
+    steps: int = Field(description="integration steps done")
 
 
 @router.post("/simulate", response_model=SimulateOut)
@@ -159,7 +167,7 @@ def post_simulate(req: SimulateIn) -> NumpyJSONResponse:
         if req.controller.reference is not None:
             controller["reference"] = req.controller.reference.model_dump(exclude_none=True)
     sim = simulate_spec(vehicle, req.x0, req.dt, req.duration, inputs=req.inputs, controller=controller,
-                        inputs_as=req.inputs_as)
+                        inputs_as=req.inputs_as, output_dt=req.output_dt)
     return NumpyJSONResponse(out(SimulateOut, sim, state_names=vehicle.state_names, input_names=vehicle.input_names,
                                  reference=out(ReferenceOut, None, path=sim.reference_path,
                                                points=sim.reference_points)))

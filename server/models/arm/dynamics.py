@@ -40,7 +40,7 @@ from server.models.arm.differential import statics
 from server.models.arm.geometric import check_configuration, forward
 from server.models.arm.trajectory_joint import Profile, joint_trajectory, sample_times
 from server.models.core.errors import ModelInputError, require_positive
-from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_STEPS
+from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_SAMPLES, MAX_SIMULATION_WORK
 from server.models.engine import jacobian_from_frames, pinocchio_model
 from server.models.engine.pinocchio_model import build_model
 from server.models.robot import Robot
@@ -440,7 +440,9 @@ class Control:
 class Simulation:
     """Samples t (m,) s; q, qd (m, n); tau (m, n) the controller's efforts; energy (m,) = K + V and
     kinetic (m,) = K and potential (m,) = V in J; q_ref (m, n) the reference of a computed-torque run (else None).
-    ``diverged`` says the run stopped early (|q| or |q̇| over DIVERGENCE_BOUND), ``reason`` why."""
+    ``diverged`` says the run stopped early (|q| or |q̇| over DIVERGENCE_BOUND), ``reason`` why; ``dt`` the
+    integration step, ``output_dt`` the time between returned samples (a multiple of dt; the last sample is t_f),
+    ``steps`` the integration steps done."""
 
     t: np.ndarray
     q: np.ndarray
@@ -452,6 +454,9 @@ class Simulation:
     q_ref: np.ndarray | None
     diverged: bool
     reason: str
+    dt: float = 0.0
+    output_dt: float = 0.0
+    steps: int = 0
 
 
 def _gains(robot: Robot, value, field: str) -> np.ndarray:
@@ -494,12 +499,30 @@ def _control_law(robot: Robot, engine_: DynamicEngine, control: Control, q0: np.
     return (lambda k, q, v: engine_.inverse(q, v, qddr[k] + kd * (qdr[k] - v) + kp * (qr[k] - q), g0, friction)), qr
 
 
+def _output_stride(steps: int, dt: float, output_dt: float | None) -> int:
+    """k: every k-th step is returned (and the last); ``output_dt`` a whole multiple of dt, or None: every step when
+    the samples fit MAX_SIMULATION_SAMPLES, else the smallest k that fits."""
+    fits = max(1, math.ceil(steps / (MAX_SIMULATION_SAMPLES - 1)))
+    if output_dt is None:
+        return fits
+    require_positive(output_dt, "output_dt", "output_dt", "s")
+    k = round(output_dt / dt)
+    if k < 1 or abs(k * dt - output_dt) > 1e-9 * max(1.0, output_dt):
+        raise ModelInputError("output_dt", f"output_dt = {output_dt:g} s is not a whole multiple of dt = {dt:g} s")
+    if k < fits:
+        raise ModelInputError("output_dt", f"output_dt = {output_dt:g} s returns more than {MAX_SIMULATION_SAMPLES} "
+                              f"samples: use output_dt ≥ {fits * dt:.6g} s")
+    return k
+
+
 def simulate(robot: Robot, q0, qd0, duration: float, dt: float, control: Control | None = None, gravity=None,
-             friction: bool = True, integrator: str = "rk4") -> Simulation:
+             friction: bool = True, integrator: str = "rk4", output_dt: float | None = None) -> Simulation:
     """Integrate A q̈ + C q̇ + g + friction = τ from (q0, q̇0) over [0, duration] s with a fixed step dt
     ("rk4": classic Runge–Kutta, 4th order; "semi_implicit": Euler, q̇ then q, 1st order and 4× cheaper — not
-    symplectic in (q, q̇) since A depends on q), at most MAX_SIMULATION_STEPS steps. The controller's τ is held over
-    each step. Without torque and friction E = K + V is constant: RK4 drifts as O(dt⁴), semi-implicit as O(dt).
+    symplectic in (q, q̇) since A depends on q). The controller's τ is held over each step. Without torque and
+    friction E = K + V is constant: RK4 drifts as O(dt⁴), semi-implicit as O(dt). The samples are returned every
+    ``output_dt`` s (a whole multiple of dt; default every step, or the smallest multiple that fits
+    MAX_SIMULATION_SAMPLES) and at t_f; the work, steps × 2n state values, is bounded by MAX_SIMULATION_WORK.
     The run uses its own pinocchio model, so it holds no lock shared with other requests."""
     require_inertia(robot)
     control = control or Control()
@@ -510,22 +533,36 @@ def simulate(robot: Robot, q0, qd0, duration: float, dt: float, control: Control
     if integrator not in INTEGRATORS:
         raise ModelInputError("integrator",
                               f"unknown integrator {integrator!r}; choose one of {', '.join(INTEGRATORS)}")
-    t = sample_times(duration, dt, "dt", MAX_SIMULATION_STEPS + 1)
-    m, n = t.shape[0], robot.dof
+    require_positive(dt, "dt", "the time step", "s")
+    n = robot.dof
+    if duration / dt * 2 * n > MAX_SIMULATION_WORK:
+        raise ModelInputError("dt", f"duration / dt = {duration / dt:.0f} steps of {2 * n} state values (q, q̇) "
+                              f"exceeds the work bound of {MAX_SIMULATION_WORK} (at most "
+                              f"{MAX_SIMULATION_WORK // (2 * n)} steps): raise dt or shorten the run")
+    t = sample_times(duration, dt, "dt", MAX_SIMULATION_WORK // (2 * n) + 2)
+    m = t.shape[0]
+    stride = _output_stride(m - 1, dt, output_dt)
+    kept = np.zeros(m, dtype=bool)
+    kept[::stride] = True
+    kept[-1] = True
+    out_m = int(kept.sum())
     engine_ = DynamicEngine(robot, private=True)
     require_regular_inertia(robot, engine_, q)
     law, q_ref = _control_law(robot, engine_, control, q, t, g0, friction)
     forward = engine_.forward
-    Q, V, TAU = np.empty((m, n)), np.empty((m, n)), np.empty((m, n))
-    E, K, P = np.empty(m), np.empty(m), np.empty(m)
+    Q, V, TAU = np.empty((out_m, n)), np.empty((out_m, n)), np.empty((out_m, n))
+    E, K, P = np.empty(out_m), np.empty(out_m), np.empty(out_m)
     rk4 = integrator == "rk4"
+    j = 0
     with np.errstate(all="ignore"):
         for k in range(m):
             tau = law(k, q, v)
-            Q[k], V[k], TAU[k] = q, v, tau
-            K[k], P[k] = engine_.energy(q, v, g0)
-            E[k] = K[k] + P[k]
-            if k == m - 1 or (k % DIVERGENCE_CHECK == 0 and not np.abs(V[k]).max() < DIVERGENCE_BOUND):
+            if kept[k]:
+                Q[j], V[j], TAU[j] = q, v, tau
+                K[j], P[j] = engine_.energy(q, v, g0)
+                E[j] = K[j] + P[j]
+                j += 1
+            if k == m - 1 or (k % DIVERGENCE_CHECK == 0 and not np.abs(v).max() < DIVERGENCE_BOUND):
                 break
             h = t[k + 1] - t[k]
             if rk4:
@@ -542,12 +579,18 @@ def simulate(robot: Robot, q0, qd0, duration: float, dt: float, control: Control
             else:
                 v = v + h * forward(q, v, tau, g0, friction)
                 q = q + h * v
-    recorded = k + 1
+    recorded, stopped_at = j, k
     bounded = (np.abs(Q[:recorded]) < DIVERGENCE_BOUND).all(axis=1) & (np.abs(V[:recorded]) < DIVERGENCE_BOUND).all(axis=1)
     bad = ~(bounded & np.isfinite(TAU[:recorded]).all(axis=1) & np.isfinite(E[:recorded]))
     last = int(np.argmax(bad)) if bad.any() else recorded
-    diverged = last < m
-    reason = (f"the motion diverged (|q| or |q̇| over {DIVERGENCE_BOUND:g}) after t = {t[max(last - 1, 0)]:.4g} s; "
-              "the samples stop there" if diverged else "")
-    return Simulation(t[:last], Q[:last], V[:last], TAU[:last], E[:last], K[:last], P[:last],
-                      None if q_ref is None else q_ref[:last], diverged, reason)
+    diverged = last < out_m
+    times = t[kept]
+    if diverged:
+        when = times[max(last - 1, 0)] if bad.any() else t[stopped_at]
+        reason = (f"the motion diverged (|q| or |q̇| over {DIVERGENCE_BOUND:g}) after t = {when:.4g} s; "
+                  "the samples stop there")
+    else:
+        reason = ""
+    ref = None if q_ref is None else q_ref[kept][:last]
+    return Simulation(times[:last], Q[:last], V[:last], TAU[:last], E[:last], K[:last], P[:last], ref, diverged,
+                      reason, dt=float(dt), output_dt=float(stride * dt), steps=stopped_at)

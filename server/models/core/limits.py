@@ -26,3 +26,5 @@ WORKSPACE_OPTIMIZER_STARTS = 3  # best samples each envelope figure is refined f
 WORKSPACE_OPTIMIZER_ITERATIONS = 100  # L-BFGS-B iterations of one envelope refinement
 WORKSPACE_SECTION_BINS = 64  # height bands of the outline of the section through z_0
 MAX_JOINT_VIA_POINTS = 100  # via points of one joint-space trajectory (q_0 → q_1 → … → q_f)
+MAX_SIMULATION_SAMPLES = 20_001  # samples one simulation returns (every k-th step, k = output_dt / dt, and the last)
+MAX_SIMULATION_WORK = 600_000    # state values one simulation integrates: steps × state size (x, y, θ[, φ]; q, q̇)

@@ -1,9 +1,11 @@
 """Fixed-step simulation of a wheeled robot, from an input sequence or a controller.
 
 Each step holds the input U_k on [t_k, t_k + dt) and integrates Ẋ = B(X)·U with one Runge-Kutta 4 step; the car's
-steering is kept in [−φ_max, φ_max] (and |φ̇| ≤ φ̇_max when given). The number of samples is bounded by
-``limits.MAX_SIMULATION_STEPS`` and checked before any work. All arrays have one row per time t_k = k·dt, k = 0…n; the
-last input row is the command at the final state (not applied).
+steering is kept in [−φ_max, φ_max] (and |φ̇| ≤ φ̇_max when given). The run integrates at ``dt`` and returns every
+k-th step (k = output_dt / dt; by default every step, or the fewest skipped that fit) and the last one: the work,
+steps × state size, is bounded by ``limits.MAX_SIMULATION_WORK`` and the returned samples by
+``limits.MAX_SIMULATION_SAMPLES``, both checked before any work. All arrays have one row per returned time
+t_j = j·k·dt (and t_n = n·dt); the last input row is the command at the final state (not applied).
 """
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ from typing import Sequence
 import numpy as np
 
 from server.models.core.errors import ModelInputError, require_positive
-from server.models.core.limits import MAX_SIMULATION_STEPS
+from server.models.core.limits import MAX_SIMULATION_SAMPLES, MAX_SIMULATION_WORK
 from server.models.mobile.control import Controller, car_input, make_controller, reference_drawing
 from server.models.mobile.kinematics import (
     MAX_GAIN,
@@ -36,7 +38,9 @@ STEERING_GAIN = 10.0
 class Simulation:
     """t (s, n+1), states (n+1 × nx), inputs U (n+1 × 2), wheel_speeds (rad/s, n+1 × 2, or None for a car without
     r and l), errors name → (n+1) array, with the controller's tolerance, whether the final errors meet it, the
-    reference to draw (k × 2 points) and the reference vehicle's point over time (n+1 × 2) when tracking."""
+    reference to draw (k × 2 points) and the reference vehicle's point over time (n+1 × 2) when tracking;
+    ``steering_saturated`` counts the steps (all of them, returned or not) where the bounds cut φ̇; ``dt`` the
+    integration step, ``output_dt`` the time between returned samples (a multiple of dt), ``steps`` integrated."""
 
     t: np.ndarray
     states: np.ndarray
@@ -48,16 +52,44 @@ class Simulation:
     reference_path: np.ndarray | None = None
     reference_points: np.ndarray | None = None
     steering_saturated: int = 0
+    dt: float = 0.0
+    output_dt: float = 0.0
+    steps: int = 0
 
 
-def step_count(dt: float, duration: float) -> int:
-    """n = ⌈duration / dt⌉ steps (ModelInputError if not finite, not positive, or over MAX_SIMULATION_STEPS)."""
+def step_count(dt: float, duration: float, state_size: int = 4) -> int:
+    """n = ⌈duration / dt⌉ steps (ModelInputError if not finite, not positive, or if n × ``state_size`` is over
+    MAX_SIMULATION_WORK)."""
     require_positive(dt, "dt", "dt", "s")
     require_positive(duration, "duration", "the duration", "s")
     ratio = duration / dt
-    if ratio > MAX_SIMULATION_STEPS:
-        raise ModelInputError("duration", f"duration / dt = {ratio:.0f} steps exceeds {MAX_SIMULATION_STEPS}")
+    if ratio * state_size > MAX_SIMULATION_WORK:
+        raise ModelInputError("duration", f"duration / dt = {ratio:.0f} steps of {state_size} state values exceeds "
+                              f"the work bound of {MAX_SIMULATION_WORK} (at most "
+                              f"{MAX_SIMULATION_WORK // state_size} steps): raise dt or shorten the run")
     return max(1, math.ceil(ratio - 1e-9))
+
+
+def output_stride(n: int, dt: float, output_dt: float | None) -> int:
+    """k: every k-th of the n steps is returned (and the last). ``output_dt`` a multiple of dt (s), or None: every
+    step when the n + 1 samples fit MAX_SIMULATION_SAMPLES, else the smallest k that fits."""
+    if output_dt is None:
+        return max(1, math.ceil(n / (MAX_SIMULATION_SAMPLES - 1)))
+    require_positive(output_dt, "output_dt", "output_dt", "s")
+    k = round(output_dt / dt)
+    if k < 1 or abs(k * dt - output_dt) > 1e-9 * max(1.0, output_dt):
+        raise ModelInputError("output_dt", f"output_dt = {output_dt:g} s is not a whole multiple of dt = {dt:g} s")
+    samples = math.ceil(n / k) + 1
+    if samples > MAX_SIMULATION_SAMPLES:
+        raise ModelInputError("output_dt", f"output_dt = {output_dt:g} s returns {samples} samples, over "
+                              f"{MAX_SIMULATION_SAMPLES}: use output_dt ≥ {math.ceil(n / (MAX_SIMULATION_SAMPLES - 1)) * dt:.6g} s")
+    return k
+
+
+def _kept(n: int, k: int) -> np.ndarray:
+    """Indices 0, k, 2k, … of the n + 1 samples, and n."""
+    idx = np.arange(0, n + 1, k)
+    return idx if idx[-1] == n else np.append(idx, n)
 
 
 def rk4_step(vehicle: Vehicle, X: Sequence[float], U: Sequence[float], dt: float) -> list[float]:
@@ -158,9 +190,10 @@ def _closed_loop(vehicle: Vehicle, controller: Controller, X: list[float], t: np
 
 def simulate(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: float,
              inputs: Sequence[Sequence[float]] | None = None, controller: Controller | None = None,
-             inputs_as: str = "U", steering_gain: float = STEERING_GAIN) -> Simulation:
+             inputs_as: str = "U", steering_gain: float = STEERING_GAIN, output_dt: float | None = None) -> Simulation:
     """Simulate ``vehicle`` from x0 over ``duration`` (s) with step dt (s), from ``inputs`` (rows of U, or of
-    wheel speeds [ω_right, ω_left] with inputs_as="wheel_speeds") or from a ``controller``.
+    wheel speeds [ω_right, ω_left] with inputs_as="wheel_speeds") or from a ``controller``; the samples are
+    returned every ``output_dt`` (s, a multiple of dt; see :func:`output_stride`).
 
     Examples:
         The unicycle of chapter 10 driven at v = 0.5 m/s, ω = π/4 rad/s for 2 s from X = (0, 0, 0): a quarter of
@@ -175,8 +208,9 @@ def simulate(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: float,
         >>> np.round(run.wheel_speeds[0], 4) + 0.0
         array([13.1416,  6.8584])
     """
-    n = step_count(dt, duration)
     X = check_state(vehicle, x0, "x0").tolist()
+    n = step_count(dt, duration, len(X))
+    k = output_stride(n, dt, output_dt)
     if (inputs is None) == (controller is None):
         raise ModelInputError("inputs", "give either inputs or a controller")
     rows = None if inputs is None else _input_rows(vehicle, inputs, n, inputs_as)
@@ -192,7 +226,10 @@ def simulate(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: float,
         wheels = None if speeds is None else np.column_stack(speeds)
         if not (np.isfinite(states).all() and np.isfinite(U_all).all() and (wheels is None or np.isfinite(wheels).all())):
             raise ModelInputError("inputs", "the simulation left the range of finite numbers: reduce the inputs or dt")
-        return Simulation(t=t, states=states, inputs=U_all, wheel_speeds=wheels, steering_saturated=saturated)
+        keep = _kept(n, k)
+        return Simulation(t=t[keep], states=states[keep], inputs=U_all[keep],
+                          wheel_speeds=None if wheels is None else wheels[keep], steering_saturated=saturated,
+                          dt=dt, output_dt=k * dt, steps=n)
     states = np.full((n + 1, len(X)), np.nan)
     U_all = np.full((n + 1, 2), np.nan)
     wheels = np.full((n + 1, 2), np.nan)
@@ -209,21 +246,23 @@ def simulate(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: float,
             and (not has_wheels or np.isfinite(wheels).all()) and (refs is None or np.isfinite(refs).all())):
         raise ModelInputError("controller", "the simulation left the range of finite numbers: reduce the gains, "
                                             "the speed or dt")
-    errors_by_name = {name: errors[:, i] for i, name in enumerate(controller.error_names)}
+    keep = _kept(n, k)
+    errors_by_name = {name: errors[keep, i] for i, name in enumerate(controller.error_names)}
     tolerance = dict(controller.tolerance)
-    return Simulation(t=t, states=states, inputs=U_all, wheel_speeds=wheels if has_wheels else None,
+    return Simulation(t=t[keep], states=states[keep], inputs=U_all[keep], wheel_speeds=wheels[keep] if has_wheels else None,
                       errors=errors_by_name, tolerance=tolerance,
                       converged=all(abs(errors_by_name[name][-1]) <= tol for name, tol in tolerance.items()),
-                      reference_path=reference_drawing(controller, x0), reference_points=refs,
-                      steering_saturated=int(saturated))
+                      reference_path=reference_drawing(controller, x0),
+                      reference_points=None if refs is None else refs[keep],
+                      steering_saturated=int(saturated), dt=dt, output_dt=k * dt, steps=n)
 
 
 def simulate_spec(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: float,
                   inputs: Sequence[Sequence[float]] | None = None, controller: dict | None = None,
-                  inputs_as: str = "U") -> Simulation:
+                  inputs_as: str = "U", output_dt: float | None = None) -> Simulation:
     """``simulate`` with the controller given by its description {kind, reference: {kind, …}, speed, gains…,
     steering_gain} (the REST body and the lab's widgets)."""
-    step_count(dt, duration)
+    output_stride(step_count(dt, duration, len(vehicle.state_names)), dt, output_dt)
     law = None
     if controller is not None:
         reference = controller.get("reference")
@@ -234,4 +273,5 @@ def simulate_spec(vehicle: Vehicle, x0: Sequence[float], dt: float, duration: fl
         law = make_controller(vehicle, controller, path)
     gain = (controller or {}).get("steering_gain") or STEERING_GAIN
     check_positive(gain, "controller.steering_gain", "the steering gain k_s (1/s)", high=MAX_GAIN)
-    return simulate(vehicle, x0, dt, duration, inputs=inputs, controller=law, inputs_as=inputs_as, steering_gain=gain)
+    return simulate(vehicle, x0, dt, duration, inputs=inputs, controller=law, inputs_as=inputs_as, steering_gain=gain,
+                    output_dt=output_dt)
