@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from server.storage.database import PostgresDatabase, SQLiteDatabase
+
 
 def _pg_bin() -> Path | None:
     found = sorted(glob.glob("/usr/lib/postgresql/*/bin/initdb"))
@@ -51,3 +53,17 @@ def postgres_url():
         subprocess.run(_as_owner([str(bin_dir / "pg_ctl"), "-D", str(data), "-m", "immediate", "stop"], user),
                        capture_output=True)
         shutil.rmtree(root, ignore_errors=True)
+
+
+@pytest.fixture(params=["sqlite", "postgres"])
+def database(request, tmp_path):
+    """A factory of connections to one fresh database, SQLite or PostgreSQL: each call is a new connection,
+    as a restarted process or a second process would open."""
+    if request.param == "sqlite":
+        return lambda: SQLiteDatabase(tmp_path / "robolab.sqlite3")
+    url = request.getfixturevalue("postgres_url")
+    db = PostgresDatabase(url)
+    for table in ("exercise_answers", "exercises", "robots"):
+        db.execute(f"DROP TABLE IF EXISTS {table}")
+    db.close()
+    return lambda: PostgresDatabase(url)

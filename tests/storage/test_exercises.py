@@ -1,5 +1,5 @@
-"""Exercises in the store: durable across restarts, checked by the models, bounded (SQLite; the same SQL as
-the robots' store, which tests/storage/test_robot_store.py also runs on PostgreSQL)."""
+"""Exercises in the store: durable across restarts, checked by the models, bounded, on SQLite and on a real
+PostgreSQL server (the ``database`` fixture of conftest.py)."""
 from __future__ import annotations
 
 import math
@@ -12,15 +12,9 @@ from server.models.core.errors import ModelInputError
 from server.models.presets import load_preset
 from server.models.robot import robot_from_dict
 from server.storage import ExerciseFull, ExerciseStore, UnknownExercise, exercises
-from server.storage.database import SQLiteDatabase
 from server.storage.robots import QuotaExceeded
 
 PUMA_Q = [0.3, -0.6, 0.9, 0.2, 0.5, -0.4]
-
-
-@pytest.fixture
-def database(tmp_path):
-    return lambda: SQLiteDatabase(tmp_path / "robolab.sqlite3")
 
 
 def test_an_exercise_and_its_answers_survive_a_new_store_on_the_same_file(database):

@@ -21,16 +21,6 @@ RP = {"name": "RP", "joints": [{"sigma": 0, "a": 0, "alpha": 0, "r": 0.3, "theta
       "tool": {"xyz": [0, 0, 0.05], "rpy": [0, 0, 0]}}
 
 
-@pytest.fixture(params=["sqlite", "postgres"])
-def database(request, tmp_path):
-    if request.param == "sqlite":
-        return lambda: SQLiteDatabase(tmp_path / "robolab.sqlite3")
-    url = request.getfixturevalue("postgres_url")
-    db = PostgresDatabase(url)
-    db.execute("DROP TABLE IF EXISTS robots")
-    return lambda: PostgresDatabase(url)
-
-
 def test_a_saved_robot_survives_a_restart_and_computes_the_same(database):
     puma = load_preset("puma560")
     saved = RobotStore(database()).save(puma, client="10.0.0.1")
