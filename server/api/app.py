@@ -6,6 +6,7 @@ import math
 import re
 from typing import Any
 
+import orjson
 from fastapi import FastAPI, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
@@ -13,12 +14,17 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field
 
 from server import __version__
+from server.api.admission import Admission
 from server.api.limits import MAX_BODY_BYTES, BodySizeLimit
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routers import ROUTERS
 from server.models.core.errors import ModelInputError
 
 _INDEX = re.compile(r"\[(\d+)\]")
+#: Characters of an input (or of its JSON) an error message shows back; the rest is cut, marked "…".
+ECHO_CHARS = 100
+#: Characters of an error's message (a model's reason may quote a name of the input).
+MESSAGE_CHARS = 300
 
 
 class HealthOut(BaseModel):
@@ -43,26 +49,52 @@ async def _model_input_error(_: Request, exc: Exception) -> JSONResponse:
         raise exc
     return JSONResponse(
         status_code=422,
-        content={"detail": [{"loc": _loc(exc.field), "msg": exc.reason, "type": "value_error"}]},
+        content={"detail": [{"loc": _loc(_cut(exc.field, MESSAGE_CHARS)), "msg": _cut(exc.reason, MESSAGE_CHARS),
+                             "type": "value_error"}]},
     )
 
 
-def _json_safe(value: Any) -> Any:
-    """Echoed inputs may hold NaN or ±inf (Python's JSON parser accepts them): show them as text."""
+def _cut(text: str, size: int = ECHO_CHARS) -> str:
+    return text if len(text) <= size else text[:size] + "…"
+
+
+def _short(value: Any) -> Any:
+    """An input as an error shows it back: a short prefix at most (a 2 MB name comes back as its first
+    ECHO_CHARS characters and "…"), NaN or ±inf (Python's JSON parser accepts them) as text, always JSON."""
     if isinstance(value, float) and not math.isfinite(value):
         return str(value)
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    return value
+    if isinstance(value, str):
+        return _cut(value)
+    if isinstance(value, (bytes, bytearray)):
+        return _cut(bytes(value[:4 * ECHO_CHARS]).decode("utf-8", errors="replace"))
+    if value is None or isinstance(value, (bool, int, float)):
+        return value
+    try:
+        text = orjson.dumps(value, default=str).decode()
+    except (TypeError, orjson.JSONEncodeError):    # nested beyond orjson's depth, or not JSON at all
+        return _cut(f"{type(value).__name__} of {len(value) if hasattr(value, '__len__') else '?'} items")
+    if len(text) > ECHO_CHARS:
+        return _cut(text)
+    if isinstance(value, dict):                  # short: shown whole, its NaN and ±inf as text
+        return {str(k): _short(v) for k, v in value.items()}
+    return [_short(v) for v in value] if isinstance(value, (list, tuple)) else text
+
+
+def _error(error: dict[str, Any]) -> dict[str, Any]:
+    """One validation error as answered: no ``ctx`` (it may hold objects), the input short, the message bounded."""
+    shown = {k: v for k, v in error.items() if k not in ("ctx", "input", "url")}
+    shown["loc"] = [part if isinstance(part, int) else _cut(str(part)) for part in error.get("loc", ())][:20]
+    shown["msg"] = _cut(str(error.get("msg", "")), MESSAGE_CHARS)
+    if "input" in error:
+        shown["input"] = _short(error["input"])
+    return shown
 
 
 async def _request_validation_error(_: Request, exc: Exception) -> JSONResponse:
     if not isinstance(exc, RequestValidationError):
         raise exc
-    errors = [{k: v for k, v in error.items() if k != "ctx"} for error in exc.errors()]
-    return JSONResponse(status_code=422, content={"detail": _json_safe(jsonable_encoder(errors))})
+    errors = [_error(error) for error in exc.errors()[:50]]
+    return JSONResponse(status_code=422, content={"detail": jsonable_encoder(errors)})
 
 
 def create_app() -> FastAPI:
@@ -82,10 +114,11 @@ def create_app() -> FastAPI:
     app.add_exception_handler(RequestValidationError, _request_validation_error)
 
     app.add_middleware(BodySizeLimit, max_bytes=MAX_BODY_BYTES)
+    app.add_middleware(Admission)           # outermost: a refusal costs no body read
 
     @app.get("/health", tags=["service"], response_model=HealthOut)
-    def health() -> NumpyJSONResponse:
-        """Liveness probe: the service answers and says its version."""
+    async def health() -> NumpyJSONResponse:
+        """Liveness probe: the service answers and says its version (on the event loop, needing no thread)."""
         return NumpyJSONResponse(out(HealthOut, None, status="ok", version=__version__))
 
     for router in ROUTERS:

@@ -1,34 +1,201 @@
-"""A route class that decodes JSON request bodies with orjson (several times faster than the standard
-library on the large numeric arrays of batch requests)."""
+"""The API's route class: a JSON request body is decoded (orjson) and validated off the event loop, strictly.
+
+- Off the loop: a large body (an 8 MB batch) takes seconds to decode and validate; done in the event loop it
+  would stall every other request, ``/health`` included. Here it runs in a worker thread, and FastAPI's own
+  validation of the body is handed the result.
+- Strict: a JSON ``true`` is not the number 1, nor a string a number. Bodies are validated in pydantic's strict
+  mode (which still takes an integer for a float), and a boolean where the schema admits no boolean (a
+  ``Literal[0, 1]`` such as ``sigma``) is refused too.
+- Every decoding problem is a 422 naming it: not UTF-8 (UTF-16 included), malformed, nested too deeply.
+"""
 from __future__ import annotations
 
+import email.message
 import json
 from typing import Any, Callable
 
+import fastapi.routing
 import orjson
 from fastapi import Request
+from fastapi.exceptions import RequestValidationError
 from fastapi.routing import APIRoute
+from pydantic import ValidationError
+from starlette.concurrency import run_in_threadpool
+
+#: Depth of nested JSON arrays and objects read at most (no schema of the API needs a tenth of it); orjson's own.
+MAX_JSON_DEPTH = 1024
+
+_Loc = tuple[str | int, ...]
 
 
-class _OrjsonRequest(Request):
-    async def json(self) -> Any:
-        if not hasattr(self, "_json"):
-            body = await self.body()
-            try:
-                self._json = orjson.loads(body)
-            except orjson.JSONDecodeError:
-                # orjson refuses NaN and Infinity; the standard parser takes them, so that validation can
-                # name the field that is not finite (and reports malformed JSON as FastAPI always does).
-                self._json = json.loads(body)
-        return self._json
+class _Checked:
+    """A request body decoded and validated in a worker thread: the value, or the validation errors."""
+
+    __slots__ = ("value", "errors")
+
+    def __init__(self, value: Any, errors: list[dict[str, Any]]) -> None:
+        self.value = value
+        self.errors = errors
+
+
+def _decode_error(kind: str, msg: str, where: int | str = 0) -> RequestValidationError:
+    return RequestValidationError([{"type": kind, "loc": ("body", where), "msg": msg, "input": {}}])
+
+
+def decode_json(body: bytes) -> Any:
+    """The JSON value of ``body``; RequestValidationError naming the problem when it is not UTF-8 JSON."""
+    try:
+        return orjson.loads(body)
+    except orjson.JSONDecodeError:
+        pass
+    if body[:2] in (b"\xff\xfe", b"\xfe\xff") or (len(body) > 1 and (body[0] == 0 or body[1] == 0)):
+        raise _decode_error("json_invalid", "JSON bodies must be UTF-8; this one looks like UTF-16")
+    try:
+        text = body.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise _decode_error("json_invalid", f"JSON bodies must be UTF-8; byte {exc.start} is not", exc.start) from None
+    try:
+        # orjson refuses NaN and Infinity; the standard parser takes them, so that validation can name the
+        # field that is not finite
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise _decode_error("json_invalid", f"malformed JSON: {exc.msg} (character {exc.pos})", exc.pos) from None
+    except RecursionError:
+        raise _decode_error("json_invalid", f"JSON nested more than {MAX_JSON_DEPTH} levels deep") from None
+
+
+def _resolve(schema: dict[str, Any], defs: dict[str, Any]) -> dict[str, Any]:
+    while "$ref" in schema:
+        schema = defs.get(schema["$ref"].rsplit("/", 1)[-1], {})
+    return schema
+
+
+def _admits_bool(schema: dict[str, Any], defs: dict[str, Any]) -> bool:
+    schema = _resolve(schema, defs)
+    branches = schema.get("anyOf") or schema.get("oneOf")
+    if branches:
+        return any(_admits_bool(b, defs) for b in branches)
+    if "const" in schema:
+        return type(schema["const"]) is bool
+    if "enum" in schema:
+        return any(type(e) is bool for e in schema["enum"])
+    kind = schema.get("type")
+    if kind is None:
+        return True                                         # any JSON value
+    return kind == "boolean" or (isinstance(kind, list) and "boolean" in kind)
+
+
+_JSON_TYPES: dict[type, tuple[str, ...]] = {dict: ("object",), list: ("array",), str: ("string",),
+                                            int: ("integer", "number"), float: ("number",), type(None): ("null",)}
+
+
+def _fits(value: Any, schema: dict[str, Any]) -> bool:
+    kind = schema.get("type")
+    if kind is None:
+        return True
+    kinds = kind if isinstance(kind, list) else [kind]
+    return any(k in kinds for k in _JSON_TYPES.get(type(value), ()))
+
+
+def misplaced_booleans(value: Any, schema: dict[str, Any], defs: dict[str, Any], loc: _Loc = ()) -> list[_Loc]:
+    """Where ``value`` holds a JSON boolean that ``schema`` (a JSON schema, refs in ``defs``) admits no boolean at."""
+    schema = _resolve(schema, defs)
+    if type(value) is bool:
+        return [] if _admits_bool(schema, defs) else [loc]
+    if len(loc) > MAX_JSON_DEPTH:
+        return []
+    branches = schema.get("anyOf") or schema.get("oneOf")
+    if branches:
+        resolved = [_resolve(b, defs) for b in branches]
+        first: list[_Loc] | None = None
+        for branch in [b for b in resolved if _fits(value, b)] or resolved:
+            found = misplaced_booleans(value, branch, defs, loc)
+            if not found:
+                return []
+            first = found if first is None else first
+        return first or []
+    if isinstance(value, dict):
+        properties, extra = schema.get("properties", {}), schema.get("additionalProperties")
+        found = []
+        for key, item in value.items():
+            sub = properties.get(key, extra if isinstance(extra, dict) else None)
+            if sub is not None:
+                found += misplaced_booleans(item, sub, defs, (*loc, key))
+        return found
+    if isinstance(value, list):
+        prefix, items = schema.get("prefixItems", []), schema.get("items")
+        if not prefix and isinstance(items, dict):
+            plain = _resolve(items, defs)
+            if plain.get("type") in ("number", "integer") and not _admits_bool(plain, defs):
+                # the large arrays of numbers: one pass, no call per number
+                return [(*loc, i) for i, v in enumerate(value) if v.__class__ is bool]
+        found = []
+        for i, item in enumerate(value):
+            sub = prefix[i] if i < len(prefix) else items
+            if isinstance(sub, dict):
+                found += misplaced_booleans(item, sub, defs, (*loc, i))
+        return found
+    return []
+
+
+class _Body:
+    """How one route's JSON body is validated: its FastAPI field's type adapter, strictly, and its JSON schema."""
+
+    def __init__(self, field: Any) -> None:
+        self.field = field
+        self.adapter = field._type_adapter
+        schema = self.adapter.json_schema(mode="validation")
+        self.defs: dict[str, Any] = schema.pop("$defs", {})
+        self.schema: dict[str, Any] = schema
+        fastapi_validate = field.validate
+
+        def validate(value: Any, values: Any = None, *, loc: _Loc = ()) -> tuple[Any, list[dict[str, Any]]]:
+            if isinstance(value, _Checked):
+                return value.value, value.errors
+            return fastapi_validate(value, values or {}, loc=loc)
+
+        field.validate = validate
+
+    def check(self, body: bytes) -> _Checked:
+        data = decode_json(body)
+        try:
+            value = self.adapter.validate_python(data, strict=True)
+        except ValidationError as exc:
+            return _Checked(None, [{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)])
+        wrong = misplaced_booleans(data, self.schema, self.defs)
+        if wrong:
+            return _Checked(None, [{"type": "number_type", "loc": ("body", *where), "input": True,
+                                    "msg": "Input should be a number, not a boolean"} for where in wrong[:20]])
+        return _Checked(value, [])
+
+
+def _is_json(request: Request) -> bool:
+    content_type = request.headers.get("content-type")
+    if not content_type:
+        return True
+    message = email.message.Message()
+    message["content-type"] = content_type
+    subtype = message.get_content_subtype()
+    return message.get_content_maintype() == "application" and (subtype == "json" or subtype.endswith("+json"))
 
 
 class OrjsonRoute(APIRoute):
-    """APIRoute whose handler reads the JSON body with orjson."""
+    """APIRoute whose JSON body is decoded with orjson and validated strictly, in a worker thread."""
 
     def get_route_handler(self) -> Callable:
         handler = super().get_route_handler()
+        # FastAPI builds one handler per place the route is included, each over its own dependant (as its own
+        # get_route_handler picks it); the body field validated is that one's
+        effective = getattr(fastapi.routing, "_effective_route_context_var", None)
+        context = effective.get() if effective is not None else None
+        route = context if context is not None and context.original_route is self else self
+        params = route.dependant.body_params
+        body_spec = _Body(params[0]) if len(params) == 1 and not route._embed_body_fields else None
 
         async def route_handler(request: Request):
-            return await handler(_OrjsonRequest(request.scope, request.receive))
+            if body_spec is not None and _is_json(request):
+                body = await request.body()
+                if body:
+                    request._json = await run_in_threadpool(body_spec.check, body)
+            return await handler(request)
         return route_handler

@@ -46,7 +46,10 @@ def answers_json(route: APIRoute, status: int) -> bool:
 
 
 def declared_schema(route: APIRoute, status: int) -> Any | None:
-    """The schema the route declares for ``status``: its ``responses`` entry's model, else its response_model."""
+    """The schema the route declares for ``status``: its ``responses`` entry's model, else its response_model;
+    a 204 (No Content) declares its empty body, None."""
+    if status == 204:
+        return type(None)
     entry = route.responses.get(status) or route.responses.get(str(status)) or {}
     if "model" in entry:
         return entry["model"]

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
@@ -10,7 +10,6 @@ from server.api.schemas import FiniteFloat, Representation
 from server.models.core.spatial import convert
 
 router = APIRouter(prefix="/v1/rotations", tags=["rotations"], route_class=OrjsonRoute)
-
 
 
 class ConvertRequest(BaseModel):
@@ -21,6 +20,14 @@ class ConvertRequest(BaseModel):
                     "quaternion [η, ε_x, ε_y, ε_z]; partial_cosines [x_n; z_n]; matrix 3×3 rows (rad)",
         examples=[[0.1, 0.2, 0.3]])
     to: Representation
+
+    @field_validator("value")
+    @classmethod
+    def _rows_of_one_length(cls, value: list[float] | list[list[float]]) -> list[float] | list[list[float]]:
+        # a ragged list of rows is no matrix: said here, before numpy is asked to make an array of it
+        if value and isinstance(value[0], list) and len({len(row) for row in value}) > 1:
+            raise ValueError("the rows of a matrix value must all have the same length")
+        return value
 
 
 class ConvertResponse(BaseModel):
