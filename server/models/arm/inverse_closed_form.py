@@ -53,7 +53,19 @@ def _is(angle: float, value: float) -> bool:
 
 def recognise(robot: Robot) -> ClosedForm | None:
     """The closed-form family of ``robot`` from its DHM table, or None when there is none (kept on the
-    immutable robot after the first call)."""
+    immutable robot after the first call).
+
+    Examples
+    --------
+    The Stanford-type RRPRRR arm of ch. 4 has a spherical wrist, the UR5 three parallel axes; the 7-joint Panda
+    has no closed form here (redundant: its MGI is numeric):
+
+    >>> from server.models.presets import load_preset
+    >>> [recognise(load_preset(name)).family for name in ("planar_2r", "rrprrr", "ur5")]
+    ['parallel', 'wrist', 'three_parallel']
+    >>> recognise(load_preset("rrprrr")).task, recognise(load_preset("panda")) is None
+    ('full', True)
+    """
     return robot.memo("closed_form", lambda: _recognise(robot))
 
 
