@@ -38,7 +38,18 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Callable
 
-from web.panels import derivation, differential, dynamics, geometric, inverse, mobile, redundancy, robot, trajectory
+from web.panels import (
+    derivation,
+    differential,
+    dynamics,
+    geometric,
+    inverse,
+    mobile,
+    redundancy,
+    robot,
+    trajectory,
+    workspace,
+)
 
 if TYPE_CHECKING:
     import viser
@@ -49,6 +60,7 @@ PanelBuild = Callable[["LabSession", "viser.GuiTabHandle"], None]
 
 PANELS: list[tuple[str, PanelBuild]] = [
     ("robot", robot.build),
+    ("workspace", workspace.build),
     ("geometric", geometric.build),
     ("inverse", inverse.build),
     ("differential", differential.build),
