@@ -72,3 +72,40 @@ def test_role_switches_while_moving_never_deadlock():
         th.join(timeout=5)
     assert not any(th.is_alive() for th in threads), "a tab's thread is stuck"
     assert stage.flush(timeout=5)
+
+
+def test_with_a_key_only_the_instructor_presents():
+    stage = Stage(key="s3cret")
+    teacher, student = _tab(stage), _tab(stage)
+    assert not stage.present(student)                  # no key
+    assert not stage.present(student, "guess")
+    assert stage.presenter is None
+    assert stage.present(teacher, " s3cret ")
+    assert stage.presenter is teacher
+
+
+def test_the_key_comes_from_the_environment_or_is_new(monkeypatch):
+    from web.presenter import PRESENTER_KEY_ENV, presenter_key_from_env
+
+    monkeypatch.setenv(PRESENTER_KEY_ENV, "from-env")
+    assert presenter_key_from_env() == "from-env"
+    monkeypatch.delenv(PRESENTER_KEY_ENV)
+    first, second = presenter_key_from_env(), presenter_key_from_env()
+    assert len(first) >= 8 and first != second
+
+
+def test_a_follower_that_moves_on_its_own_is_told_it_drifted_and_comes_back():
+    stage = Stage()
+    teacher, student = _tab(stage), _tab(stage)
+    told = []
+    stage.on_presenter_change(student, lambda: told.append(student in stage.drifted))
+    stage.present(teacher)
+    stage.follow(student)
+    assert stage.flush()
+    assert student not in stage.drifted
+    student.set_q(np.array([0.4, -0.3]))               # the student's own slider
+    assert student in stage.drifted and told[-1] is True
+    teacher.set_q(np.array([0.1, 0.1]))                # the presenter's next change brings it back
+    assert stage.flush()
+    assert student not in stage.drifted and told[-1] is False
+    np.testing.assert_array_equal(student.q, teacher.q)

@@ -7,6 +7,8 @@ presentation (large text) switches, the robot in 3D, and one GUI tab per panel o
 """
 from __future__ import annotations
 
+import html
+import json
 import math
 import threading
 import weakref
@@ -27,12 +29,16 @@ from web.widgets import set_value
 DEFAULT_PRESET = "puma560"
 LANGUAGES: dict[str, Language] = {"English": "en", "Français": "fr"}
 BRAND_COLOR = (40, 90, 160)
-# Projector theme: the whole control panel and the scene labels grow by this factor.
+# Projector theme: the panel's text and controls, and the scene labels, grow by this factor.
 PRESENTATION_ZOOM = 1.4
-# Zoom the outermost panels only (a folder is a Paper inside the control panel's Paper).
+# Mantine sizes its fonts, inputs and spacing in rem × --mantine-scale: scaling that variable makes every control
+# larger while the page keeps its layout (a CSS zoom of the panel moved it off-screen and shifted the canvas).
+# viser bounds the panel's scroll area by a height in rem, which that scale would grow past the window: bound it by
+# the window instead (the element holding the panel's ScrollArea), so every control stays reachable.
 _PRESENTATION_CSS = (
-    "<style>.mantine-Paper-root:not(.mantine-Paper-root .mantine-Paper-root) {zoom: %s;}</style>"
-    % PRESENTATION_ZOOM
+    "<style>:root {--mantine-scale: %s !important;}"
+    " .mantine-Paper-root div:has(> div > .mantine-ScrollArea-root) {max-height: calc(100vh - 100px) !important;}"
+    "</style>" % PRESENTATION_ZOOM
 )
 
 _sessions: weakref.WeakKeyDictionary[viser.ViserServer, dict[int, LabSession]] = weakref.WeakKeyDictionary()
@@ -49,14 +55,18 @@ def stage(server: viser.ViserServer) -> Stage:
     return _stages.setdefault(server, Stage())
 
 
-def create_lab(host: str = "127.0.0.1", port: int = 8080) -> viser.ViserServer:
-    """Start the lab's viser server on host:port (non-blocking) and return it."""
+def create_lab(host: str = "127.0.0.1", port: int = 8080, presenter_key: str | None = None) -> viser.ViserServer:
+    """Start the lab's viser server on host:port (non-blocking) and return it.
+
+    ``presenter_key``: when set, a tab presents only once the instructor's key is typed beside "Present this tab"
+    (``web.presenter.presenter_key_from_env()`` gives ``$ROBOLAB_PRESENTER_KEY`` or a new random key)."""
     server = viser.ViserServer(host=host, port=port, label="Robot Modeling Lab", verbose=False)
     server.scene.set_up_direction("+z")
     list_presets()  # load (and check) every preset now, so the first browser tab opens at once
     live = sessions(server)
     lock = threading.Lock()
     presenting = stage(server)
+    presenting.key = presenter_key
 
     @server.on_client_connect
     def _connect(client: viser.ClientHandle) -> None:
@@ -94,6 +104,7 @@ def build_gui(session: LabSession) -> None:
             show_share_button=False,
         )
         client.gui.add_markdown(f"**{t(session, 'app.title')}**")
+        client.gui.add_html(_page_title(session))
         language = client.gui.add_dropdown(
             t(session, "app.language"),
             tuple(LANGUAGES),
@@ -135,12 +146,14 @@ def build_gui(session: LabSession) -> None:
 
 
 def _presenter_controls(session: LabSession, st: Stage) -> None:
-    """The "present" and "follow" switches of a tab, and a line saying who presents."""
+    """The "present" and "follow" switches of a tab (and the instructor's key, when the lab has one), and a line
+    saying who presents, or that this follower has drifted from the presenter."""
     client = session.client
+    key = _key_input(session) if st.key is not None else None
     present = client.gui.add_checkbox(t(session, "app.present"), st.presenter is session)
     follow = client.gui.add_checkbox(t(session, "app.follow"), session in st.followers)
     status = client.gui.add_html("")
-    syncing = {"on": False}
+    syncing = {"on": False, "refused": False}
 
     def refresh() -> None:
         """Show the tab's role (the stage calls it whenever a tab starts or stops presenting or following)."""
@@ -153,38 +166,64 @@ def _presenter_controls(session: LabSession, st: Stage) -> None:
             syncing["on"] = False
         if presenting:
             text = t(session, "app.presenting", n=len(st.followers))
+        elif following and session in st.drifted:
+            text = t(session, "app.drifted")
         elif following:
             text = t(session, "app.following") if st.presenter is not None else t(session, "app.no_presenter")
         else:
-            text = ""
-        status.content = note_html(text, testid="presenter-status") if text else ""
+            text = t(session, "app.wrong_key") if syncing["refused"] else ""
+        level = "error" if syncing["refused"] and not presenting else "warning" if session in st.drifted else "info"
+        status.content = note_html(text, level=level, testid="presenter-status") if text else ""
+
+    def start_presenting(s: LabSession) -> None:
+        syncing["refused"] = not st.present(s, None if key is None else key.value)
+        if syncing["refused"]:
+            refresh()
 
     def switch(box: viser.GuiCheckboxHandle, on: Callable[[LabSession], None], off: Callable[[LabSession], None]) -> None:
         """A user's tick calls ``on(session)``, un-tick ``off(session)``; ``refresh``'s own updates call nothing."""
         box.on_update(lambda _: None if syncing["on"] else (on if box.value else off)(session))
 
-    switch(present, st.present, st.stop_presenting)
+    switch(present, start_presenting, st.stop_presenting)
     switch(follow, st.follow, st.unfollow)
     st.on_presenter_change(session, refresh)
     st.attach(session)
     refresh()
 
 
+def _key_input(session: LabSession) -> viser.GuiTextHandle:
+    """The instructor's key: a text input whose characters are masked like a password's."""
+    box = session.client.gui.add_text(t(session, "app.presenter_key"), "", hint=t(session, "app.key_needed"))
+    session.client.gui.add_html(f"<style>[id='{box._impl.uuid}'] {{-webkit-text-security: disc;}}</style>")
+    return box
+
+
+def _page_title(session: LabSession) -> str:
+    """HTML that sets the browser tab's title to the lab's, in the session's language (viser's page says "Viser")."""
+    title = html.escape(json.dumps(t(session, "app.title")), quote=True)
+    return f"<img src='data:,' alt='' style='display:none' onerror=\"document.title = {title}\">"
+
+
 def redraw_robot(session: LabSession) -> None:
-    """Draw the session's robot at q under the "robot" layer (replacing the previous drawing)."""
-    if session.drawing is not None:
-        session.drawing.remove()
+    """Draw the session's robot at q under the "robot" layer (replacing the previous drawing).
+
+    Everything is computed and drawn before the previous drawing goes: if drawing the robot fails, the nodes
+    already added are removed (``RobotDrawing`` cleans up after itself) and the previous drawing stays."""
+    size = characteristic_length(session.robot)
+    ground = dict(width=4 * size, height=4 * size, cell_size=_round_length(size / 10),
+                  section_size=_round_length(size / 2), position=(0.0, 0.0, _ground_height(session)))
     session.layer("robot")
-    session.drawing = RobotDrawing(
-        session.client.scene, "/robot/arm", session.robot, session.q,
+    previous = session.drawing
+    prefix = "/robot/arm_b" if previous is not None and previous.prefix == "/robot/arm" else "/robot/arm"
+    drawing = RobotDrawing(  # on failure it removes its own nodes and raises: the previous drawing stays, whole
+        session.client.scene, prefix, session.robot, session.q,
         show_frames=session.show_frames, show_labels=session.show_labels,
         label_scale=PRESENTATION_ZOOM if session.presentation else 1.0,
     )
-    size = session.drawing.size
-    session.client.scene.add_grid(
-        "/robot/ground", width=4 * size, height=4 * size, cell_size=_round_length(size / 10),
-        section_size=_round_length(size / 2), position=(0.0, 0.0, _ground_height(session)),
-    )
+    if previous is not None:
+        previous.remove()
+    session.drawing = drawing
+    session.client.scene.add_grid("/robot/ground", **ground)  # type: ignore[arg-type]
 
 
 def _attach_drawing(session: LabSession) -> None:
@@ -237,6 +276,8 @@ def _ground_height(session: LabSession) -> float:
 
 
 def _round_length(length: float) -> float:
-    """The 1-2-5 grid spacing (m) nearest below ``length``."""
-    decade = 10.0 ** math.floor(math.log10(length))
-    return max(step * decade for step in (1.0, 2.0, 5.0) if step * decade <= length)
+    """The 1-2-5 grid spacing (m) nearest below ``length`` (> 0), robust to float noise: 0.0999…9 gives 0.1."""
+    length = max(float(length), 1e-6)
+    exponent = math.floor(math.log10(length))
+    candidates = [step * 10.0 ** e for e in (exponent - 1, exponent, exponent + 1) for step in (1.0, 2.0, 5.0)]
+    return max(c for c in candidates if c <= length * (1.0 + 1e-9))

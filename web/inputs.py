@@ -46,7 +46,7 @@ def dhm_rows(text: str, field: str) -> np.ndarray:
     rows = []
     for k, line in enumerate(lines, start=1):
         try:
-            row = [float(x) for x in re.split(r"[\s,]+", line.strip())]
+            row = [float(x) for x in _dhm_fields(line)]
         except ValueError:
             raise ModelInputError(field, f"row {k}: type numbers only (σ a α r θ)") from None
         if len(row) != 5 or not all(np.isfinite(row)):
@@ -55,6 +55,15 @@ def dhm_rows(text: str, field: str) -> np.ndarray:
             raise ModelInputError(field, f"row {k}: σ is 0 (revolute) or 1 (prismatic)")
         rows.append(row)
     return np.array(rows)
+
+
+def _dhm_fields(line: str) -> list[str]:
+    """The five fields of a typed DHM row: separated by spaces (then "0,3" is a French decimal comma, and a comma
+    after a field is a separator: "0, 0.3, 90") or, with no space at all, by commas ("0,0.3,90,0,0")."""
+    parts = line.split()
+    if len(parts) == 1:
+        return [field for field in parts[0].split(",") if field]
+    return [part.strip(",").replace(",", ".") for part in parts if part.strip(",")]
 
 
 def vector(values: np.ndarray) -> Sequence[float]:

@@ -14,7 +14,10 @@ replaced before the worker got to them are skipped (the followers see the presen
 """
 from __future__ import annotations
 
+import hmac
 import logging
+import os
+import secrets
 import threading
 from typing import Any, Callable
 
@@ -24,14 +27,28 @@ from web.session import LabSession
 
 Listener = Callable[[], None]
 _log = logging.getLogger(__name__)
+#: The environment variable that holds the instructor's key (``robolab serve`` reads it).
+PRESENTER_KEY_ENV = "ROBOLAB_PRESENTER_KEY"
+
+
+def presenter_key_from_env() -> str:
+    """The instructor's key: ``$ROBOLAB_PRESENTER_KEY`` when set (and not blank), else a new random key (print it
+    for the instructor: ``create_lab(..., presenter_key=key)``)."""
+    return os.environ.get(PRESENTER_KEY_ENV, "").strip() or secrets.token_urlsafe(6)
 
 
 class Stage:
     """Who presents and who follows, on one lab server."""
 
-    def __init__(self) -> None:
+    def __init__(self, key: str | None = None) -> None:
+        #: The instructor's key: when set, only a tab that gives it may present.
+        self.key = key
         self.presenter: LabSession | None = None
         self.followers: set[LabSession] = set()
+        #: Followers that moved on their own since the presenter's last change (told so; the next change of the
+        #: presenter brings them back).
+        self.drifted: set[LabSession] = set()
+        self._applying: set[LabSession] = set()     # followers the worker is updating now: not their own moves
         self._listeners: dict[LabSession, Listener] = {}
         self._lock = threading.Condition()
         self._pending: dict[str, Any] = {}          # what the worker has still to apply (latest wins)
@@ -41,13 +58,22 @@ class Stage:
 
     # --- roles -----------------------------------------------------------------------------------
 
-    def present(self, session: LabSession) -> None:
-        """Make ``session`` the presenter; its followers copy it at once."""
+    def key_accepted(self, key: str | None) -> bool:
+        """True when no key is needed or ``key`` is the instructor's (compared in constant time)."""
+        return self.key is None or (key is not None and hmac.compare_digest(key.strip(), self.key))
+
+    def present(self, session: LabSession, key: str | None = None) -> bool:
+        """Make ``session`` the presenter (if ``key`` is the instructor's, when the stage has one); its followers
+        copy it at once. False, and nothing changes, for a wrong key."""
+        if not self.key_accepted(key):
+            return False
         with self._lock:
             self.followers.discard(session)
+            self.drifted.discard(session)
             self.presenter = session
             self._camera_stamp = -1.0
         self._post(announce=True, join=True)
+        return True
 
     def stop_presenting(self, session: LabSession) -> None:
         with self._lock:
@@ -69,6 +95,7 @@ class Stage:
             if session not in self.followers:
                 return
             self.followers.discard(session)
+            self.drifted.discard(session)
         self._post(announce=True)
 
     def leave(self, session: LabSession) -> None:
@@ -92,9 +119,18 @@ class Stage:
         session.on_q_change(self.copy_state)
 
     def copy_state(self, source: LabSession) -> None:
-        """``source`` changed its robot or q (called under its lock): its followers will take both."""
+        """``source`` changed its robot or q (called under its lock): its followers will take both; a follower
+        that changed them itself has drifted (its tab is told so)."""
         if source is self.presenter:
             self._post(state=(source.robot, source.q.copy()))
+            return
+        with self._lock:
+            drifted = source in self.followers and source not in self._applying and source not in self.drifted
+            if drifted:
+                self.drifted.add(source)
+            listener = self._listeners.get(source) if drifted else None
+        if listener is not None:
+            _guarded(listener)
 
     def copy_camera(self, source: LabSession) -> None:
         """``source``'s camera moved: its followers will look from the same place."""
@@ -138,7 +174,18 @@ class Stage:
                     pending["state"] = (presenter.robot, presenter.q.copy())
                 pending["camera"] = _camera_view(presenter) or pending.get("camera")
             for follower in followers:
-                _apply(follower, pending.get("state"), pending.get("camera"))
+                with self._lock:
+                    self._applying.add(follower)
+                    back = follower in self.drifted and pending.get("state") is not None
+                    if back:
+                        self.drifted.discard(follower)
+                try:
+                    _apply(follower, pending.get("state"), pending.get("camera"))
+                finally:
+                    with self._lock:
+                        self._applying.discard(follower)
+                if back and not listeners and follower in self._listeners:
+                    _guarded(self._listeners[follower])
             for listener in listeners:
                 _guarded(listener)
 

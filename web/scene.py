@@ -147,7 +147,12 @@ class RobotDrawing:
         self._frames: list[viser.FrameHandle] = []
         self._meshes: list[tuple[int, np.ndarray, viser.SceneNodeHandle]] = []
         self._links: viser.LineSegmentsHandle | None = None
-        self._build(q)
+        self._base: viser.SceneNodeHandle | None = None
+        try:
+            self._build(q)
+        except Exception:  # leave no stray node in the scene: the caller keeps the previous drawing
+            self.remove()
+            raise
 
     @property
     def axes_length(self) -> float:
@@ -235,10 +240,14 @@ class RobotDrawing:
     def remove(self) -> None:
         """Remove every node of this drawing."""
         for handle in [self._base, *self._joints, *self._frames, *(m[2] for m in self._meshes)]:
-            handle.remove()
+            if handle is not None:
+                handle.remove()
         if self._links is not None:
             self._links.remove()
         self._joints, self._frames, self._meshes, self._links = [], [], [], None
+        root = self.scene.get_handle_by_name(self.prefix)   # the frame viser made to hold the nodes
+        if root is not None:
+            root.remove()
 
 
 def frame_camera(client: viser.ClientHandle, robot: Robot, q: np.ndarray) -> None:

@@ -23,7 +23,8 @@ How panels talk to each other
     ``set_q(q)`` and reacts to the others with ``on_robot_change(cb)`` / ``on_q_change(cb)``;
     a callback receives the session. ``set_robot(robot, q=None)`` sets ``q`` (default: the
     robot's home configuration, 0 where the limits allow it; the Robot panel passes the old q
-    when it edits a cell) and fires only the robot callbacks: they must redraw with the new q.
+    when it edits a cell) and fires only the robot callbacks: they must redraw with the new q. It is atomic: when a callback
+    raises, the previous robot and q are restored (the callbacks run again) and ``RobotChangeError`` is raised.
     ``set_q`` with an unchanged ``q`` (within ``Q_ECHO_TOLERANCE``) fires nothing, so a slider that
     echoes a rounded value back cannot loop. Still, guard your own echo: assigning
     ``handle.value`` from Python runs that widget's ``on_update`` synchronously, so set a
@@ -45,6 +46,7 @@ Rebuilds
 """
 from __future__ import annotations
 
+import logging
 import threading
 from typing import TYPE_CHECKING, Callable, Literal
 
@@ -59,10 +61,19 @@ if TYPE_CHECKING:
     from web.presenter import Stage
     from web.scene import RobotDrawing
 
+_log = logging.getLogger(__name__)
 Language = Literal["en", "fr"]
 #: A change of q below this (rad or m, per joint) is a widget echoing rounded values: ignored.
 Q_ECHO_TOLERANCE = 1e-7
 SessionCallback = Callable[["LabSession"], None]
+
+
+class RobotChangeError(Exception):
+    """A new robot could not be shown; the session is back on its previous robot and q."""
+
+    def __init__(self, robot: Robot, cause: Exception) -> None:
+        super().__init__(f"{robot.name or 'robot'}: {cause}")
+        self.robot, self.cause = robot, cause
 
 
 class LabSession:
@@ -90,15 +101,28 @@ class LabSession:
         self.mobile_view: MobileView | None = None
 
     def set_robot(self, robot: Robot, q: np.ndarray | None = None) -> None:
-        """Replace the robot and set q (default: its home configuration); fire the robot callbacks."""
+        """Replace the robot and set q (default: its home configuration); fire the robot callbacks.
+
+        The change is all or nothing: if a callback raises (a panel or the drawing cannot show the new robot),
+        the previous robot and q come back, every callback runs again for them, and :class:`RobotChangeError`
+        (carrying the cause) is raised for the caller to show."""
         with self.lock:
-            self.robot = robot
+            previous_robot, previous_q = self.robot, self.q
             home = robot.q_home()
             if q is not None and np.size(q) == robot.dof:
                 home = np.clip(np.asarray(q, dtype=float).reshape(-1), robot.q_lower, robot.q_upper)
-            self.q = home
-            for callback in list(self._robot_callbacks):
-                callback(self)
+            self.robot, self.q = robot, home
+            try:
+                for callback in list(self._robot_callbacks):
+                    callback(self)
+            except Exception as error:  # noqa: BLE001 - undone, then reported to the caller
+                self.robot, self.q = previous_robot, previous_q
+                for callback in list(self._robot_callbacks):
+                    try:
+                        callback(self)
+                    except Exception:  # noqa: BLE001 - the previous robot was shown before: keep going
+                        _log.warning("restoring the previous robot: a callback failed", exc_info=True)
+                raise RobotChangeError(robot, error) from error
 
     def set_q(self, q: np.ndarray) -> None:
         """Set the configuration q (n,) in SI units, clipped into the joint limits; fire the q callbacks."""

@@ -9,6 +9,7 @@
 """
 from __future__ import annotations
 
+import math
 import threading
 import time
 from typing import TYPE_CHECKING, Any, Callable, Sequence
@@ -42,6 +43,19 @@ def slider_label(i: int, prismatic: bool) -> str:
     return f"q{i} ({'m' if prismatic else '°'})"
 
 
+def slider_range(lower: float, upper: float, prismatic: bool) -> tuple[float, float, float]:
+    """(min, max, step) of a joint's slider in the GUI's unit: the limits (rad or m) rounded to 0.1° or 1 mm, so
+    the ends read "-160" and not "-159.998464", and a round step (0.5°; 1-2-5 × 10^k m, about 1/SLIDER_STEPS of
+    the stroke) so a dragged value stays short (the session clips q into the exact limits)."""
+    if not prismatic:
+        return round(math.degrees(lower), 1), round(math.degrees(upper), 1), 0.5
+    low, high = float(round(lower, 3)), float(round(upper, 3))
+    span = max(high - low, 1e-3) / SLIDER_STEPS
+    exponent = math.floor(math.log10(span))
+    step = max(c * 10.0 ** exponent for c in (1.0, 2.0, 5.0) if c * 10.0 ** exponent <= span * (1 + 1e-9))
+    return low, high, step
+
+
 class JointSliders:
     """One slider per joint of the session's robot in a folder: a user's move sets q (``session.set_q``),
     :meth:`sync` copies q into the sliders. Revolute joints in degrees, prismatic in metres, within the limits.
@@ -67,11 +81,10 @@ class JointSliders:
 
     def _add(self, gui: viser.GuiApi, i: int, prismatic: bool, lower: float, upper: float, value: float,
              marks: bool) -> viser.GuiSliderHandle[float]:
-        low, high = to_display(lower, not prismatic), to_display(upper, not prismatic)
+        low, high, step = slider_range(lower, upper, prismatic)
         digits = 3 if prismatic else 0
         slider = gui.add_slider(
-            slider_label(i + 1, prismatic), min=low, max=high,
-            step=(high - low) / SLIDER_STEPS if prismatic else 0.5,
+            slider_label(i + 1, prismatic), min=low, max=high, step=step,
             initial_value=float(np.clip(to_display(value, not prismatic), low, high)),
             marks=((low, f"{low:.{digits}f}"), (high, f"{high:.{digits}f}")) if marks else None,
         )
@@ -190,12 +203,25 @@ def switch_axis(t_f: float, switches: Sequence[float], color: str) -> uplot.Axis
             "ticks": {"show": True, "stroke": color}}
 
 
+#: Colour of the time cursor drawn on the charts during a replay.
+CURSOR_COLOR = "#212529"
+
+
+def cursor_axis(t_s: float) -> uplot.Axis:
+    """A top axis whose one grid line marks the time t_s (s): the replay's cursor on a chart."""
+    return {"scale": "x", "side": 0, "splits": (float(t_s),), "values": ("",), "stroke": CURSOR_COLOR,
+            "grid": {"show": True, "stroke": CURSOR_COLOR, "width": 2.0}, "ticks": {"show": False}, "size": 4}
+
+
 class Plots:
     """The uPlot charts a panel shows in its tab, replaced together (:meth:`clear` then :meth:`add`)."""
 
     def __init__(self, gui: viser.GuiApi, tab: viser.GuiTabHandle) -> None:
         self.gui, self.tab = gui, tab
         self.handles: list[viser.GuiUplotHandle] = []
+        self._axes: list[tuple[uplot.Axis, ...]] = []      # each chart's own axes, the cursor's added after
+        #: The time (s) the cursor marks on every chart, None when it is not shown.
+        self.cursor_at: float | None = None
 
     def add(self, title: str, t_s: np.ndarray, columns: Sequence[np.ndarray], names: Sequence[str], *,
             unit: str | None = None, extra_axes: Sequence[uplot.Axis] = (), colors: Sequence[str] = CURVE_COLORS,
@@ -211,13 +237,20 @@ class Plots:
                                         axes=axes, legend={"show": True} if legend else None, height=height,
                                         aspect=aspect, order=order, visible=visible)
         self.handles.append(handle)
+        self._axes.append(axes if axes is not None else ({}, {}))
         return handle
+
+    def cursor(self, t_s: float | None) -> None:
+        """Mark the time t_s (s) on every chart with a vertical line (None: no line)."""
+        self.cursor_at = t_s
+        for handle, axes in zip(self.handles, self._axes):
+            handle.axes = axes if t_s is None else (*axes, cursor_axis(t_s))
 
     def clear(self) -> None:
         """Remove every chart."""
         for handle in self.handles:
             handle.remove()
-        self.handles = []
+        self.handles, self._axes, self.cursor_at = [], [], None
 
 
 class MatrixDisplay:
@@ -232,9 +265,10 @@ class MatrixDisplay:
 
     @staticmethod
     def matrix(M: Any, title: str = "", *, digits: int | Sequence[int] = 4, testid: str | None = None,
-               headers: Sequence[str] | None = None) -> str:
-        """The block of M (a matrix, a vector or a list of numbers) for :meth:`show`."""
-        return matrix_html(np.asarray(M, dtype=float), title, digits=digits, testid=testid, headers=headers)
+               headers: Sequence[str] | None = None, comma: bool = False) -> str:
+        """The block of M (a matrix, a vector or a list of numbers) for :meth:`show`; ``comma``: French decimals."""
+        return matrix_html(np.asarray(M, dtype=float), title, digits=digits, testid=testid, headers=headers,
+                           comma=comma)
 
     def clear(self) -> None:
         """Show nothing."""

@@ -152,7 +152,7 @@ class LabUI:
         """The numbers in the cells of the block ``data-testid=testid`` (see ``web.display``), row-major."""
         block = page.locator(f"[data-testid='{testid}']").first
         block.wait_for(state="attached", timeout=CONNECT_TIMEOUT_S * 1000)
-        return np.array([float(text) for text in block.locator("td").all_text_contents()])
+        return np.array([float(text.replace(",", ".")) for text in block.locator("td").all_text_contents()])
 
     @staticmethod
     def canvas_png(page) -> bytes:
@@ -187,6 +187,13 @@ class LabUI:
     def open_tab(page, name: str) -> None:
         """Click the lab's tab ``name`` (e.g. "Robot", "Geometric")."""
         page.get_by_role("tab", name=name).click()
+
+    @staticmethod
+    def visible_labels(page, pattern: str) -> list[str]:
+        """The texts of the shown GUI labels (of the open tab and the top controls) that match the regex."""
+        import re
+
+        return [text for text in page.locator("label:visible").all_text_contents() if re.fullmatch(pattern, text)]
 
     @classmethod
     def choose(cls, page, label: str, option: str) -> None:

@@ -16,7 +16,7 @@ from viser import uplot
 
 from server.models.arm import dynamics
 from server.models.core.errors import ModelInputError
-from web.display import note_html
+from web.display import note_html, reason_text
 from web.i18n import t
 from web.widgets import JointSliders, MatrixDisplay, Plots, Replay, StatusLine
 
@@ -80,8 +80,9 @@ class DynamicsPanel:
             self.note = gui.add_html("", order=_ORDER_NOTE)
             self.terms = MatrixDisplay(gui, order=_ORDER_TERMS)
             with gui.add_folder(t(session, "dynamics.simulation"), order=_ORDER_SIM):
-                self.controller = gui.add_dropdown(t(session, "dynamics.controller"), dynamics.CONTROL_KINDS,
-                                                   initial_value="zero")
+                self.control_kinds = {t(session, f"dynamics.control.{k}"): k for k in dynamics.CONTROL_KINDS}
+                self.controller = gui.add_dropdown(t(session, "dynamics.controller"), tuple(self.control_kinds),
+                                                   initial_value=t(session, "dynamics.control.zero"))
                 gui.add_html(note_html(t(session, "dynamics.controllers")))
                 self.duration = gui.add_number(t(session, "dynamics.duration"), 3.0, min=0.1, max=20.0, step=0.1)
                 self.goal_button = gui.add_button(t(session, "dynamics.set_goal"))
@@ -169,7 +170,7 @@ class DynamicsPanel:
             try:
                 terms = dynamics.dynamic_terms(s.robot, s.q, qd, qdd, self.gravity_vector(), self.friction.value)
             except ModelInputError as exc:
-                self.note.content = note_html(exc.reason, level="error", testid="dynamics-error")
+                self.note.content = note_html(reason_text(s, exc.reason), level="error", testid="dynamics-error")
                 self.terms.clear()
                 self.bars.visible = False
                 self.simulate_button.disabled = True
@@ -179,13 +180,11 @@ class DynamicsPanel:
             self.simulate_button.disabled = False
             parts = np.vstack([terms.inertial, terms.coriolis, terms.g, terms.friction])
             self.bars.data = bar_data(parts)
-            digits = 4 if s.robot.dof <= 4 else 3
-            m = MatrixDisplay.matrix
-            self.terms.show(m(terms.tau, t(s, "dynamics.tau"), testid="dynamics-tau", digits=digits),
-                            m(parts, t(s, "dynamics.parts"), testid="dynamics-parts", digits=digits),
-                            m(terms.A, "A(q)", testid="dynamics-A", digits=digits),
-                            m(terms.C, "C(q, q̇)", testid="dynamics-C", digits=digits),
-                            m(terms.g, "g(q)", testid="dynamics-g", digits=digits))
+            digits, comma = (4 if s.robot.dof <= 4 else 3), s.language == "fr"
+            blocks = ((terms.tau, "dynamics.tau", "tau"), (parts, "dynamics.parts", "parts"), (terms.A, "A(q)", "A"),
+                      (terms.C, "C(q, q̇)", "C"), (terms.g, "g(q)", "g"))
+            self.terms.show(*(MatrixDisplay.matrix(M, t(s, title), testid=f"dynamics-{key}", digits=digits,
+                                                   comma=comma) for M, title, key in blocks))
 
     def draw_gravity(self) -> None:
         """The arrow g₀ beside the robot's base, under the "dynamics" layer."""
@@ -208,12 +207,13 @@ class DynamicsPanel:
         self.show_goal()
 
     def show_goal(self) -> None:
-        self.goal_html.show(MatrixDisplay.matrix(self.goal, t(self.session, "dynamics.goal"), testid="dynamics-goal"))
+        self.goal_html.show(MatrixDisplay.matrix(self.goal, t(self.session, "dynamics.goal"), testid="dynamics-goal",
+                                                 comma=self.session.language == "fr"))
 
     # --- simulation ------------------------------------------------------------------------------------
 
     def control(self, qd: np.ndarray, qdd: np.ndarray) -> dynamics.Control:
-        s, kind = self.session, self.controller.value
+        s, kind = self.session, self.control_kinds[self.controller.value]
         if kind == "constant":
             tau = dynamics.inverse_dynamics(s.robot, s.q, qd, qdd, self.gravity_vector(), self.friction.value)
             return dynamics.Control(kind, tau=tau)
@@ -231,10 +231,10 @@ class DynamicsPanel:
                 sim = dynamics.simulate(s.robot, s.q, qd, float(self.duration.value), SIM_STEP,
                                         self.control(qd, qdd), self.gravity_vector(), self.friction.value)
             except ModelInputError as exc:
-                self.sim_status.show(exc.reason, "error")
+                self.sim_status.show(reason_text(s, exc.reason), "error")
                 return
             done = t(s, "dynamics.sim_done", n=len(sim.t))
-            self.sim_status.show(*((sim.reason, "warning") if sim.diverged else (done, "info")))
+            self.sim_status.show(*((reason_text(s, sim.reason), "warning") if sim.diverged else (done, "info")))
             every = max(1, len(sim.t) // 1000)
             q_plot, e_plot = self.plots.handles
             q_plot.data = (sim.t[::every], *sim.q[::every].T)
@@ -248,6 +248,7 @@ class DynamicsPanel:
         if self.session.robot is not robot:
             return False
         self.session.set_q(sim.q[min(int(np.searchsorted(sim.t, now)), len(sim.t) - 1)])
+        self.plots.cursor(now)
         return True
 
     # --- wiring --------------------------------------------------------------------------------------

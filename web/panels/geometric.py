@@ -14,7 +14,7 @@ import viser
 
 from server.models.arm import geometric
 from server.models.core import spatial
-from web.display import matrix_html, note_html
+from web.display import matrix_html, note_html, reason_text
 from web.i18n import t
 from web.inputs import vector
 from web.scene import frame_name
@@ -55,17 +55,18 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         model = geometric.forward(s.robot, vector(s.q))
         T_0n = model.T_0n
         position, orientation = geometric.operational_coordinates(model.T, representations[representation.value])
-        n = s.robot.dof
+        n, comma = s.robot.dof, s.language == "fr"
         rows = [
-            matrix_html(model.T, t(s, "geometric.tool"), testid="geometric-T"),
-            matrix_html(T_0n, f"T_{{0,{n}}}", testid="geometric-T0n"),
+            matrix_html(model.T, t(s, "geometric.tool"), testid="geometric-T", comma=comma),
+            matrix_html(T_0n, f"T_{{0,{n}}}", testid="geometric-T0n", comma=comma),
             matrix_html(position, t(s, "geometric.position"), testid="geometric-position",
-                        headers=("x", "y", "z")),
+                        headers=("x", "y", "z"), comma=comma),
             _orientation_html(s, orientation),
         ]
         results.content = "".join(rows)
         transforms.content = "".join(
-            matrix_html(T, f"T_{{{i - 1},{i}}}  ({frame_name(i - 1)} → {frame_name(i)})", testid=f"geometric-T{i - 1}{i}")
+            matrix_html(T, f"T_{{{i - 1},{i}}}  ({frame_name(i - 1)} → {frame_name(i)})", testid=f"geometric-T{i - 1}{i}",
+                        comma=comma)
             for i, T in enumerate(model.transforms, start=1)
         )
 
@@ -96,16 +97,16 @@ def _orientation_html(session: LabSession, orientation: spatial.Orientation) -> 
     """X_r in its representation, angles also shown in degrees, with the singular-case note."""
     name = orientation.representation
     title = f"X_r — {t(session, f'rep.{name}')}"
-    value = np.asarray(orientation.value, dtype=float)
+    value, comma = np.asarray(orientation.value, dtype=float), session.language == "fr"
     if name == "matrix":
-        block = matrix_html(value.reshape(3, 3), title, testid="geometric-orientation")
+        block = matrix_html(value.reshape(3, 3), title, testid="geometric-orientation", comma=comma)
     else:
-        block = matrix_html(value.reshape(-1), title, testid="geometric-orientation")
+        block = matrix_html(value.reshape(-1), title, testid="geometric-orientation", comma=comma)
         if name in ("bryant", "euler_zxz", "rpy"):
-            block += matrix_html(np.degrees(value.reshape(-1)), "(°)", digits=2)
+            block += matrix_html(np.degrees(value.reshape(-1)), "(°)", digits=2, comma=comma)
         elif name == "axis_angle":
-            block += matrix_html(np.array([math.degrees(value[3])]), "θ (°)", digits=2)
+            block += matrix_html(np.array([math.degrees(value[3])]), "θ (°)", digits=2, comma=comma)
     if orientation.singular:
-        block += note_html(f"{t(session, 'geometric.singular')}: {orientation.note}", level="warning",
-                           testid="geometric-singular")
+        block += note_html(f"{t(session, 'geometric.singular')}: {reason_text(session, orientation.note)}",
+                           level="warning", testid="geometric-singular")
     return block

@@ -21,7 +21,7 @@ from server.models.arm.geometric import check_within_limits, forward_batch, tool
 from server.models.arm.trajectory_cartesian import CartesianSamples, TaskTrajectory
 from server.models.arm.trajectory_joint import PROFILES, JointTrajectory, default_step, robot_joint_trajectory
 from server.models.core.errors import ModelInputError
-from web.display import note_html
+from web.display import joints_from_display, joints_to_display, note_html, reason_text
 from web.i18n import t
 from web.inputs import numbers, points, rows, vector
 from web.scene import segments
@@ -42,7 +42,7 @@ SOURCES = ("current", "stored", "typed")
 
 
 def _format(values: Any) -> str:
-    return ", ".join(f"{float(v):.4g}" for v in values)
+    return ", ".join(f"{float(v):.6g}" for v in values)
 
 
 @dataclass
@@ -87,6 +87,7 @@ class TrajectoryPanel:
         self.mode = gui.add_dropdown(t(session, "trajectory.mode"),
                                      (t(session, "trajectory.joint"), t(session, "trajectory.cartesian")), order=1)
         with gui.add_folder(t(session, "trajectory.ends"), order=2):
+            gui.add_html(note_html(t(session, "trajectory.units")))
             self.start_src = gui.add_dropdown(t(session, "trajectory.start"), sources, initial_value=typed)
             self.start_text = gui.add_text(t(session, "trajectory.start_q"), "")
             self.end_src = gui.add_dropdown(t(session, "trajectory.end"), sources, initial_value=typed)
@@ -94,7 +95,9 @@ class TrajectoryPanel:
             self.stored = gui.add_dropdown(t(session, "trajectory.stored"), ("—",))
             self.store = gui.add_button(t(session, "trajectory.store"))
         with gui.add_folder(t(session, "trajectory.law"), order=3):
-            self.profile = gui.add_dropdown(t(session, "trajectory.profile"), PROFILES, initial_value="trapezoid")
+            self.profiles = {t(session, f"trajectory.profile.{p}"): p for p in PROFILES}
+            self.profile = gui.add_dropdown(t(session, "trajectory.profile"), tuple(self.profiles),
+                                            initial_value=t(session, "trajectory.profile.trapezoid"))
             self.sync = gui.add_checkbox(t(session, "trajectory.sync"), True)
             self.kv = gui.add_text(t(session, "trajectory.kv"), "")
             self.ka = gui.add_text(t(session, "trajectory.ka"), "")
@@ -129,10 +132,9 @@ class TrajectoryPanel:
         j = np.arange(s.robot.dof)
         span = np.where(s.robot.sigma == 1, 0.1, 0.9) * (1.0 - 0.13 * j) * np.where(j % 2 == 0, 1.0, -1.0)
         q_end = np.clip(q + span, s.robot.q_lower, s.robot.q_upper)
-        set_value(self.start_text, _format(q))
-        set_value(self.end_text, _format(q_end))
-        set_value(self.kv, _format(s.robot.qd_max))
-        set_value(self.ka, _format(s.robot.qdd_max))
+        shown = [joints_to_display(v, s.robot.sigma) for v in (q, q_end, s.robot.qd_max, s.robot.qdd_max)]
+        for box, values in zip((self.start_text, self.end_text, self.kv, self.ka), shown):
+            set_value(box, _format(values))
         self.view.stored = []
         self.stored.options = ("—",)
 
@@ -146,7 +148,8 @@ class TrajectoryPanel:
                 raise ModelInputError(name, t(session, "trajectory.no_stored"))
             options = list(self.stored.options)
             return self.view.stored[options.index(self.stored.value) if self.stored.value in options else 0].copy()
-        return check_within_limits(session.robot, vector(numbers(text, session.robot.dof, name)), name)
+        typed = joints_from_display(numbers(text, session.robot.dof, name), session.robot.sigma)
+        return check_within_limits(session.robot, vector(typed), name)
 
     def clear_path(self) -> None:
         for handle in (self.view.path, self.view.tool):
@@ -176,9 +179,10 @@ class TrajectoryPanel:
                                              float(self.amax.value))
             path = cartesian.sample_joint_path(robot, task, default_step(task.tf, cartesian.CARTESIAN_SAMPLES), q0=q_a)
             return TrajectoryResult("cartesian", task, path.t, path.q, path.position, path)
-        joint = robot_joint_trajectory(robot, q_a, q_b, numbers(self.kv.value, robot.dof, "kv", fill=True),
-                                       numbers(self.ka.value, robot.dof, "ka", fill=True),
-                                       cast("Profile", self.profile.value), self.sync.value)
+        kv, ka = (joints_from_display(numbers(box.value, robot.dof, name, fill=True), robot.sigma)
+                  for box, name in ((self.kv, "kv"), (self.ka, "ka")))
+        joint = robot_joint_trajectory(robot, q_a, q_b, kv, ka, cast("Profile", self.profiles[self.profile.value]),
+                                       self.sync.value)
         s = joint.sample(default_step(joint.tf, JOINT_SAMPLES))
         return TrajectoryResult("joint", joint, s.t, s.q, forward_batch(robot, rows(s.q))[:, :3, 3], s)
 
@@ -189,7 +193,8 @@ class TrajectoryPanel:
             try:
                 result = self.trajectory()
             except ModelInputError as exc:
-                self.status.show(f"{t(self.session, 'trajectory.refused')} — {exc.field}: {exc.reason}", "error")
+                self.status.show(f"{t(self.session, 'trajectory.refused')} — {exc.field}: "
+                                 f"{reason_text(self.session, exc.reason)}", "error")
                 return
             self.view.result = result
             self.plot(result)
@@ -206,13 +211,14 @@ class TrajectoryPanel:
         self.plots.clear()
         names = [f"q{j + 1}" for j in range(self.session.robot.dof)]
         switches = [x for x in result.traj.switching_times if x > 0]
-        s = result.samples
+        s, sigma = result.samples, self.session.robot.sigma
+        q_block = ("q(t)", joints_to_display(s.q, sigma), "q (° | m)", names)
         if isinstance(s, CartesianSamples):
-            blocks = [("q(t)", s.q, "q (rad | m)", names), ("P(t)", s.position, "P (m)", ["x", "y", "z"]),
+            blocks = [q_block, ("P(t)", s.position, "P (m)", ["x", "y", "z"]),
                       ("Ṗ(t)", s.velocity, "Ṗ (m/s)", ["ẋ", "ẏ", "ż"])]
         else:
-            blocks = [("q(t)", s.q, "q (rad | m)", names), ("q̇(t)", s.qd, "q̇ (rad/s | m/s)", names),
-                      ("q̈(t)", s.qdd, "q̈ (rad/s² | m/s²)", names)]
+            blocks = [q_block, ("q̇(t)", joints_to_display(s.qd, sigma), "q̇ (°/s | m/s)", names),
+                      ("q̈(t)", joints_to_display(s.qdd, sigma), "q̈ (°/s² | m/s²)", names)]
         axis = switch_axis(float(result.t[-1]), switches, SWITCH_COLOR)
         for k, (title, Y, unit, labels) in enumerate(blocks):
             self.plots.add(title, result.t, list(Y.T), labels, unit=unit, extra_axes=(axis,), height=PLOT_HEIGHT,
@@ -251,6 +257,7 @@ class TrajectoryPanel:
         if self.view.tool is not None:
             self.view.tool.position = (float(point[0]), float(point[1]), float(point[2]))
         self.view.t = t_now
+        self.plots.cursor(t_now)
         if q.shape == session.q.shape:
             session.set_q(q)
 
@@ -271,7 +278,8 @@ class TrajectoryPanel:
 
     def store_pose(self) -> None:
         self.view.stored.append(self.session.q.copy())
-        labels = tuple(f"#{k + 1}: {_format(q)}" for k, q in enumerate(self.view.stored))
+        labels = tuple(f"#{k + 1}: {_format(joints_to_display(q, self.session.robot.sigma))}"
+                       for k, q in enumerate(self.view.stored))
         self.stored.options = labels
         set_value(self.stored, labels[-1])
 

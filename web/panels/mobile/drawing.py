@@ -123,16 +123,20 @@ class MobileScene:
         self.hidden.clear()
 
     def frame_camera(self, points: np.ndarray) -> None:
-        """Look at ``points`` (k, 2) from above and behind, once (after the browser reported its camera)."""
-        if self.framed or len(points) == 0:
+        """Look at ``points`` (k, 2) from above and behind, the whole path in view and clear of the control panel
+        on the right (the view's centre is moved right, so the path sits in the left part of the canvas)."""
+        if len(points) == 0:
             return
-        self.framed = True
         lo, hi = points.min(axis=0), points.max(axis=0)
         centre, span = (lo + hi) / 2, max(float(np.max(hi - lo)), 2.0)
+        look_at = (float(centre[0]) + 0.3 * span, float(centre[1]), 0.0)
         try:
-            self.session.client.camera.position = (float(centre[0]), float(centre[1]) - 1.1 * span, 0.9 * span)
-            self.session.client.camera.look_at = (float(centre[0]), float(centre[1]), 0.0)
-        except AssertionError:          # the browser has not reported its camera yet
+            with self.session.client.atomic():
+                self.session.client.camera.position = (look_at[0], look_at[1] - 1.3 * span, 1.3 * span)
+                self.session.client.camera.look_at = look_at
+                self.session.client.camera.up_direction = (0.0, 0.0, 1.0)
+            self.framed = True
+        except (AssertionError, ValueError):          # the browser has not reported its camera yet
             self.framed = False
 
     def draw_vehicle(self, vehicle: Vehicle, X: np.ndarray, visible: bool) -> VehicleDrawing:

@@ -44,7 +44,7 @@ class MobileForm:
             self._add_steerable(gui)
             self.stop = gui.add_button(t(session, "mobile.stop"), order=6)
             self.reset = gui.add_button(t(session, "mobile.reset"), order=7)
-            self.show = gui.add_checkbox(t(session, "mobile.show"), False, order=8)
+            self.show = gui.add_checkbox(t(session, "mobile.show"), False, order=0)   # first: the tab's own view
             self.status = gui.add_html("", order=9)
             self.lie = gui.add_html("", order=10)
 

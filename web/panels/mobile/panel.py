@@ -17,7 +17,7 @@ from server.models.mobile import (
     simulate_spec,
     steerable_wheel_commands,
 )
-from web.display import note_html
+from web.display import note_html, reason_text
 from web.i18n import t
 from web.inputs import points as parse_points
 from web.inputs import rows, vector
@@ -93,7 +93,8 @@ class MobilePanel:
         self.form.start.label = t(self.session, "mobile.start_drive")
 
     def refused(self, exc: ModelInputError) -> None:
-        self.form.status.content = note_html(f"{t(self.session, 'mobile.refused')} — {exc.field}: {exc.reason}",
+        self.form.status.content = note_html(f"{t(self.session, 'mobile.refused')} — {exc.field}: "
+                                             f"{reason_text(self.session, exc.reason)}",
                                              level="error", testid="mobile-status")
 
     def apply_vehicle(self) -> bool:
@@ -248,7 +249,9 @@ class MobilePanel:
 
     def on_params(self) -> None:
         self.stop()
-        self.apply_vehicle()
+        with self.session.lock:
+            self.display(True)
+            self.apply_vehicle()
 
     def reset(self) -> None:
         self.stop()

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from server.models.mobile import Car, Controllability, Simulation, Vehicle, WheelCommands
-from web.display import matrix_html, note_html
+from web.display import decimal, matrix_html, note_html, reason_text
 from web.i18n import t
 
 if TYPE_CHECKING:
@@ -22,8 +22,9 @@ def controllability_html(session: LabSession, c: Controllability) -> str:
     verdict = t(session, "mobile.controllable" if c.controllable else "mobile.not_controllable")
     lines.append(t(session, "mobile.lie_rank", rank=c.rank, n=c.dimension, verdict=verdict))
     lines.append(t(session, "mobile.brockett_holds" if c.brockett_satisfied else "mobile.brockett_fails",
-                   consequence=c.brockett_consequence))
-    return "".join(note_html(line, testid="mobile-lie" if k == 0 else None) for k, line in enumerate(lines))
+                   consequence=reason_text(session, c.brockett_consequence)))
+    return "".join(note_html(decimal(line, session.language == "fr"), testid="mobile-lie" if k == 0 else None)
+                   for k, line in enumerate(lines))
 
 
 def run_html(session: LabSession, sim: Simulation, vehicle: Vehicle, posture: bool) -> str:
@@ -31,10 +32,11 @@ def run_html(session: LabSession, sim: Simulation, vehicle: Vehicle, posture: bo
     final = ", ".join(f"{n} = {abs(v[-1]):.3g} (≤ {sim.tolerance.get(n, float('nan')):.3g})"
                       if n in sim.tolerance else f"{n} = {abs(v[-1]):.3g}" for n, v in sim.errors.items())
     key = "mobile.converged" if sim.converged else "mobile.not_converged"
-    text = note_html(t(session, key, t=f"{sim.t[-1]:.3g}", errors=final),
+    comma = session.language == "fr"
+    text = note_html(decimal(t(session, key, t=f"{sim.t[-1]:.3g}", errors=final), comma),
                      level="info" if sim.converged else "warning", testid="mobile-status")
     if isinstance(vehicle, Car):
-        text += note_html(t(session, "mobile.r_min", r=f"{vehicle.r_min:.3g}"))
+        text += note_html(decimal(t(session, "mobile.r_min", r=f"{vehicle.r_min:.3g}"), comma))
         if sim.steering_saturated:
             text += note_html(t(session, "mobile.saturated", n=sim.steering_saturated), level="warning")
     if posture:

@@ -3,7 +3,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from web.display import to_display
+import numpy as np
+
+from server.models.robot import robot_from_dict
+from web.display import from_display, to_display
 
 if TYPE_CHECKING:
     from server.models.robot import Robot
@@ -46,3 +49,11 @@ def file_stem(name: str) -> str:
     """A file name made of the robot's name: letters, digits, '-' and '_'."""
     stem = "".join(c if c.isalnum() or c in "-_" else "_" for c in name).strip("_")
     return stem or "robot"
+
+
+def typed_robot(rows: np.ndarray, name: str) -> Robot:
+    """A new robot from a typed DHM table (n, 5) "σ a α r θ" (angles in degrees): nothing of the previous robot
+    is kept (no tool offset, the model's default limits); raises ModelInputError."""
+    return robot_from_dict({"name": name, "joints": [
+        {"sigma": int(sigma), "a": a, "alpha": from_display(alpha, True), "r": r, "theta": from_display(theta, True)}
+        for sigma, a, alpha, r, theta in rows.tolist()]})

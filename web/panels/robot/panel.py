@@ -13,10 +13,11 @@ from server.models import presets as robot_presets
 from server.models.core.errors import ModelInputError
 from server.models.robot import robot_from_dict
 from server.models.urdf import robot_from_urdf, robot_to_urdf
-from web.display import from_display
+from web.display import from_display, reason_text
 from web.i18n import t
 from web.inputs import dhm_rows
-from web.panels.robot.cells import SIGMA_OPTIONS, cell_label, cell_values, file_stem, is_angle
+from web.panels.robot.cells import SIGMA_OPTIONS, cell_label, cell_values, file_stem, is_angle, typed_robot
+from web.session import RobotChangeError
 from web.widgets import MatrixDisplay, StatusLine, set_value
 
 if TYPE_CHECKING:
@@ -56,7 +57,9 @@ class RobotPanel:
         with gui.add_folder(t(session, "robot.typed"), order=_ORDER_EDIT + 0.2, expand_by_default=False):
             gui.add_markdown(t(session, "robot.typed_help"))
             self.typed = gui.add_text(t(session, "robot.typed_table"), "", multiline=True)
+            self.typed_name = gui.add_text(t(session, "robot.typed_name"), t(session, "robot.typed_default"))
             self.apply_table = gui.add_button(t(session, "robot.apply_table"))
+            self.typed_status = StatusLine(gui, "robot-typed-status")
         self.save = gui.add_button(t(session, "robot.save"), icon=viser.Icon.DEVICE_FLOPPY, order=_ORDER_EDIT + 0.3)
         with gui.add_folder(t(session, "robot.tool"), order=_ORDER_TOOL, expand_by_default=False):
             self.tool_xyz = gui.add_vector3(t(session, "robot.tool_xyz"), (0.0, 0.0, 0.0), step=0.001)
@@ -81,14 +84,23 @@ class RobotPanel:
         return next((name for name, pid in self.by_name.items() if pid == robot.id), self.custom)
 
     def show_status(self, text: str = "", level: str = "info") -> None:
-        if text:
-            self.status.show(text, level)
-        else:
-            self.status.clear()
+        self.status.show(text, level) if text else self.status.clear()
 
-    def refuse(self, error: ModelInputError) -> None:
+    def refuse(self, error: ModelInputError, line: StatusLine | None = None) -> None:
         where = f"{error.field}: " if error.field else ""
-        self.show_status(f"{t(self.session, 'robot.error')} — {where}{error.reason}", "error")
+        text = f"{t(self.session, 'robot.error')} — {where}{reason_text(self.session, error.reason)}"
+        (line or self.status).show(text, "error")
+
+    def change(self, robot: Robot, q: np.ndarray | None = None, line: StatusLine | None = None) -> bool:
+        """``session.set_robot``; when the new robot cannot be shown, the session stays on the previous robot
+        (``set_robot`` is atomic) and the reason is shown. True when the robot changed."""
+        try:
+            self.session.set_robot(robot, q=q)
+        except RobotChangeError as error:
+            (line or self.status).show(f"{t(self.session, 'robot.not_shown', name=robot.name)} — {error.cause}",
+                                       "error")
+            return False
+        return True
 
     def apply(self, edit: Callable[[dict[str, Any]], None]) -> bool:
         """Apply ``edit`` to the robot's JSON description; True when the model accepted it."""
@@ -103,8 +115,7 @@ class RobotPanel:
                 return False
             self.show_status()
             keep_q = session.q if robot.dof == session.robot.dof else None
-            session.set_robot(robot, q=keep_q)
-            return True
+            return self.change(robot, keep_q)
 
     def edit_joints(self, add: bool) -> None:
         """Append a revolute joint with a zero DHM row, or remove the last joint."""
@@ -202,29 +213,26 @@ class RobotPanel:
             self.sync_grid(self.session)
 
     def on_table(self) -> None:
-        """The typed table replaces the DHM rows (a joint whose σ is kept keeps its limits and inertia)."""
+        """The typed table is a new robot: its own name, no tool offset, default limits, q at its home."""
+        line = self.typed_status
         try:
             rows = dhm_rows(self.typed.value, t(self.session, "robot.typed_table"))
+            name = self.typed_name.value.strip() or t(self.session, "robot.typed_default")
+            robot = typed_robot(rows, name)
         except ModelInputError as error:
-            self.refuse(error)
+            self.refuse(error, line)
             return
-
-        def edit(d: dict[str, Any]) -> None:
-            joints = []
-            for k, (sigma, a, alpha, r, theta) in enumerate(rows.tolist()):
-                kept = d["joints"][k] if k < len(d["joints"]) and d["joints"][k]["sigma"] == sigma else {}
-                joints.append({**kept, "sigma": int(sigma), "a": a, "alpha": from_display(alpha, True), "r": r,
-                               "theta": from_display(theta, True)})
-            d["joints"] = joints
-
-        self.apply(edit)
+        with self.session.lock:
+            self.show_status()
+            if self.change(robot, line=line):
+                line.show(t(self.session, "robot.typed_applied", name=name, n=robot.dof))
 
     def on_save(self) -> None:
         session = self.session
         with session.lock:
             saved = storage.save_robot(session.robot)
-            session.set_robot(saved, q=session.q)
-            self.show_status(t(session, "robot.saved", id=saved.id))
+            if self.change(saved, q=session.q):
+                self.show_status(t(session, "robot.saved", id=saved.id))
 
     # --- presets and URDF -------------------------------------------------------------------
 
@@ -235,7 +243,7 @@ class RobotPanel:
         with session.lock:
             if self.by_name[name] != session.robot.id:
                 self.show_status()
-                session.set_robot(robot_presets.load_preset(self.by_name[name]))
+                self.change(robot_presets.load_preset(self.by_name[name]))
 
     def on_export(self) -> None:
         with self.session.lock:
@@ -256,15 +264,16 @@ class RobotPanel:
             self.refuse(error)
             return
         with self.session.lock:
-            self.show_status(f"{uploaded.name}: {t(self.session, 'robot.ok')}")
-            self.session.set_robot(robot)
+            if self.change(robot):
+                self.show_status(f"{uploaded.name}: {t(self.session, 'robot.ok')}")
 
     # --- reacting to the session -------------------------------------------------------------
 
     def show_robot(self, s: LabSession) -> None:
         """The robot's name, structure and DHM table; the grid rebuilt for a new structure, else updated."""
         robot = s.robot
-        source = robot.source if robot.id is None else f"{robot.source} “{robot.id}”"
+        kind = t(s, f"robot.source.{robot.source}")
+        source = kind if robot.id is None else f"{kind} “{robot.id}”"
         self.info.content = (
             f"<div data-testid='robot-info' style='font-size:0.9em'><b>{html.escape(robot.name)}</b> — "
             f"{t(s, 'robot.joints', n=robot.dof)}, {robot.structure} — {html.escape(source)}"
@@ -272,7 +281,8 @@ class RobotPanel:
         )
         rows = np.array([[j.sigma, j.a, math.degrees(j.alpha), j.r, math.degrees(j.theta)] for j in robot.joints])
         self.table.show(MatrixDisplay.matrix(rows, t(s, "robot.dhm"), digits=(0, 4, 2, 4, 2), testid="robot-dhm",
-                                             headers=("σ_i", "a_{i-1} m", "α_{i-1} °", "r_i m", "θ_i °")))
+                                             headers=("σ_i", "a_{i-1} m", "α_{i-1} °", "r_i m", "θ_i °"),
+                                             comma=s.language == "fr"))
         self.syncing = True
         try:
             set_value(self.preset, self.dropdown_value(robot))
