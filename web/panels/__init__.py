@@ -42,6 +42,7 @@ from web.panels import (
     derivation,
     differential,
     dynamics,
+    exercise,
     geometric,
     inverse,
     mobile,
@@ -69,4 +70,5 @@ PANELS: list[tuple[str, PanelBuild]] = [
     ("dynamics", dynamics.build),
     ("mobile", mobile.build),
     ("derivation", derivation.build),
+    ("exercise", exercise.build),
 ]
