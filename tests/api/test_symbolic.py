@@ -72,11 +72,12 @@ def test_bad_symbol_names_are_422_with_their_path(client):
 
 def test_over_bound_derivation_says_so_and_the_server_keeps_serving(client, monkeypatch):
     monkeypatch.setattr(limits, "SYMBOLIC_TIMEOUT_S", 3.0)
-    r = client.post("/v1/symbolic/jacobian", json={"robot": "prrrrp"})
+    r = client.post("/v1/symbolic/jacobian", json={"robot": "ur5"})     # J in time, its det (no spherical wrist) not
     assert r.status_code == 200
     body = r.json()
     assert body["timed_out"] is True and body["complete"] is False and "3 s bound" in body["reason"]
     assert body.get("det") is None
+    monkeypatch.setattr(limits, "SYMBOLIC_TIMEOUT_S", 20.0)   # the killed worker's replacement may still be importing
     ok = client.post("/v1/symbolic/fk", json={"robot": "planar_2r"})
     assert ok.status_code == 200 and ok.json()["complete"] is True
     assert client.get("/v1/robots").status_code == 200

@@ -188,8 +188,8 @@ def test_symbol_names_are_checked():
 
 
 def test_bounded_runner_times_out_then_keeps_serving():
-    # PRRRRP: J has rank 5, so its det is the Gram det(J_t·J_tᵀ) of 4 task rows: far beyond 4 s
-    bounded = derive("jacobian", load_preset("prrrrp"), timeout=4.0)
+    # UR5: J comes in ~1.5 s, its 6×6 det (no spherical wrist: expanded in an intermediate frame) takes 8–13 s
+    bounded = derive("jacobian", load_preset("ur5"), timeout=4.0)
     assert bounded.timed_out is True and bounded.complete is False
     assert bounded.reason is not None and "4 s bound" in bounded.reason
     assert bounded.answer is not None and bounded.answer.J and bounded.answer.det is None  # the part finished in time

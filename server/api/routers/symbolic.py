@@ -87,6 +87,12 @@ class JacobianSymbolicAnswer(BaseModel):
     det_q: str | None = Field(None, description="the determinant as a function of q (trigonometric)")
     det_of: str | None = Field(None, description="which determinant: det J_t or det(J_t·J_tᵀ)")
     task: str | None = Field(None, description="the task whose rows give the determinant")
+    det_method: str | None = Field(None, description="how the determinant is obtained: 'wrist blocks' (spherical "
+                                   "wrist: det A·det C of J at the wrist centre in R_3), 'intermediate frame' (J in "
+                                   "R_{n/2}, expanded), 'square' (det J_t), 'gram' (det(J_t·J_tᵀ)), 'identically zero' "
+                                   "(J_t has rank < its rows everywhere) or 'refused' (det(J_t·J_tᵀ) of more than 5 "
+                                   "joints does not finish within the bound: not started)")
+    det_note: str | None = Field(None, description="why there is no determinant, or what the technique did")
     singular_configurations: list[SingularConfigurationOut] | None = None
     latex: str | None = None
     mathml: dict[str, list[str]] | None = None

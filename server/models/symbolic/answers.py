@@ -56,6 +56,8 @@ class JacobianAnswer:
     det_q: str | None                  # as a function of q (trigonometric)
     det_of: str                        # which determinant: det J_t or det(J_t·J_tᵀ)
     task: str                          # the task whose rows give the determinant
+    det_method: str                    # how: wrist blocks, intermediate frame, square, gram, identically zero, refused
+    det_note: str | None               # why there is no determinant, or what the technique did
     singular_configurations: list[SingularConfiguration]
     latex: str
     mathml: dict[str, list[str]]

@@ -8,6 +8,11 @@ is killed (and replaced by a fresh one) and the answer says so: ``timed_out`` wi
 caller (the API, the lab) never waits longer than the bound, and at most
 :data:`~server.models.core.limits.MAX_SYMBOLIC_WORKERS` derivations run at once. Malformed input
 (:class:`ModelInputError`) is re-raised in the caller.
+
+Admission: a robot of ``HEAVY_JOINTS`` joints or more (whose derivations may run to the bound) takes one of
+``MAX_SYMBOLIC_WORKERS − 1`` heavy slots before a worker, so such robots never hold every worker: one always
+stays for the smaller robots of the course. A derivation known not to finish (the Gram determinant of a
+6-joint robot, see :mod:`.jacobian`) is not started by the derivation itself.
 """
 from __future__ import annotations
 
@@ -58,6 +63,11 @@ class _Worker:
 _LOCK = threading.Lock()
 _IDLE: list[_Worker] = []
 _SLOTS = threading.BoundedSemaphore(limits.MAX_SYMBOLIC_WORKERS)
+#: Joints from which a robot's derivations may take the whole bound (5–8-joint robots measured up to 20 s).
+HEAVY_JOINTS = 5
+#: Workers the heavy robots may hold together: all but one.
+HEAVY_SLOTS = max(1, limits.MAX_SYMBOLIC_WORKERS - 1)
+_HEAVY = threading.BoundedSemaphore(HEAVY_SLOTS)
 
 
 def _take() -> _Worker:
@@ -106,13 +116,24 @@ def derive(task: str, robot: Robot, timeout: float | None = None, **kwargs: Any)
     cap = limits.SYMBOLIC_TIMEOUT_S
     bound = cap if timeout is None else min(float(timeout), cap)
     start = time.monotonic()
-    if not _SLOTS.acquire(timeout=bound):
+    heavy = robot.dof >= HEAVY_JOINTS
+    if heavy and not _HEAVY.acquire(timeout=bound):
         return BoundedAnswer(None, timed_out=True, complete=False, seconds=round(time.monotonic() - start, 3),
-                             reason=f"all {limits.MAX_SYMBOLIC_WORKERS} symbolic workers stayed busy for {bound:g} s")
+                             reason=f"the {HEAVY_SLOTS} symbolic worker(s) for robots of {HEAVY_JOINTS} joints or more "
+                                    f"stayed busy for {bound:g} s (one worker is kept for smaller robots)")
     try:
-        return _run(task, robot, kwargs, start, bound)
+        remaining = bound - (time.monotonic() - start)
+        if not _SLOTS.acquire(timeout=max(0.0, remaining)):
+            return BoundedAnswer(None, timed_out=True, complete=False, seconds=round(time.monotonic() - start, 3),
+                                 reason=f"all {limits.MAX_SYMBOLIC_WORKERS} symbolic workers stayed busy for "
+                                        f"{bound:g} s")
+        try:
+            return _run(task, robot, kwargs, start, bound)
+        finally:
+            _SLOTS.release()
     finally:
-        _SLOTS.release()
+        if heavy:
+            _HEAVY.release()
 
 
 def run_bounded(task: str, robot: Robot, timeout: float | None = None, **kwargs: Any) -> dict[str, Any]:

@@ -7,15 +7,33 @@ task (:func:`server.models.arm.differential.default_task`: the largest task its 
 (v_x, v_y) for a planar 2R, all six rows for a 6-joint arm): det J_t when J_t is square, otherwise the
 Gram determinant det(J_t·J_tᵀ), which vanishes exactly where J_t loses rank. Singular configurations
 solve det = 0 factor by factor where sympy can.
+
+How the determinant is obtained is planned before any expansion (:func:`plan_determinant`, numeric and cheap),
+and said in the answer (``det_method``, ``det_note``):
+
+* "wrist blocks" — a 6-joint arm with a spherical wrist (joints 4–6 revolute, a_4 = r_5 = a_5 = 0: z_4, z_5, z_6
+  meet at the wrist centre P = O_4 = O_5). det J does not depend on the point (moving it multiplies J by the
+  unimodular [[I, −[d]×], [0, I]]) nor on the axes (diag(R, R), det 1), so take J of P in the axes of R_3
+  (the course's preferred frame, j = n/2): the wrist columns have no linear part, J = [[A, 0], [B, C]], and
+  det J = det A · det C with A the 3×3 linear block of joints 1–3 and C = [z_4 z_5 z_6] in R_3 (course ch. 5).
+* "intermediate frame" — another square 6×6 J: J of O_n in the axes of R_{n/2} (far smaller entries), expanded.
+* "square" / "gram" — a smaller task: det J_t, or det(J_t·J_tᵀ) when J_t has fewer rows than joints.
+* "identically zero" — J_t has rank < its rows at every configuration (checked at random q): det ≡ 0, said,
+  not expanded.
+* "refused" — det(J_t·J_tᵀ) of a robot of ``MAX_GRAM_JOINTS`` + 1 joints or more (e.g. the PRRRRP's 4×6
+  position-yaw task, the Panda's 6×7 J): the Gram expansion does not finish within the bound (measured: both
+  exceed 20 s), so it is not started; the note says why, and the rank of the 6-row J.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Sequence
 
+import numpy as np
 import sympy as sp
 
-from server.models.arm.differential import TASKS, default_task
+from server.models.arm.differential import ROW_NAMES, TASKS, default_task, tool_jacobian
+from server.models.arm.geometric import forward
 from server.models.robot import Robot
 from server.models.symbolic import render
 from server.models.symbolic.answers import JacobianAnswer, SingularConfiguration
@@ -23,7 +41,11 @@ from server.models.symbolic.bounds import require_size
 from server.models.symbolic.notation import Notation
 from server.models.symbolic.table import SymbolicRobot, frames, inverse_transform, point_columns, symbolic_robot
 
-ROW_NAMES = ("v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z")
+#: Largest number of joints for which det(J_t·J_tᵀ) of a non-square task is expanded (6 joints measured over
+#: the 20 s bound: PRRRRP 4×6, Panda 6×7).
+MAX_GRAM_JOINTS = 5
+#: Random configurations at which the structural rank of J_t is read.
+RANK_PROBES = 3
 
 
 @dataclass(frozen=True)
@@ -48,6 +70,8 @@ class JacobianDerivation:
     square: bool                   # det J_t (True) or det(J_t·J_tᵀ) (False)
     det: sp.Expr | None = None     # simplified, as a function of q (trig); None until computed
     singular: list[Singularity] = field(default_factory=list)
+    det_method: str = ""           # how det is obtained (see the module docstring)
+    det_note: str | None = None    # why there is no determinant, or what the technique did
 
     @property
     def det_of(self) -> str:
@@ -91,6 +115,8 @@ class JacobianDerivation:
             det_q=None if self.det is None else render.text(self.det),
             det_of=self.det_of,
             task=self.task,
+            det_method=self.det_method,
+            det_note=self.det_note,
             singular_configurations=[SingularConfiguration(s.condition, s.latex, s.solutions, s.note)
                                      for s in self.singular],
             latex=self.latex(),
@@ -154,18 +180,90 @@ def jacobian_derivation(robot: Robot, symbols: Sequence[str] = (), determinant: 
     task = default_task(robot)
     rows = TASKS[task]
     derivation = JacobianDerivation(table, chain, J, task, rows, len(rows) == n)
+    derivation.det_method, derivation.det_note = plan_determinant(robot, rows)
     return add_determinant(derivation, robot) if determinant else derivation
 
 
+def spherical_wrist(robot: Robot) -> bool:
+    """Joints 4–6 revolute with a_4 = r_5 = a_5 = 0 (DHM): z_4, z_5, z_6 meet at O_4 = O_5 (6-joint arms)."""
+    if robot.dof != 6:
+        return False
+    j4, j5, j6 = robot.joints[3], robot.joints[4], robot.joints[5]
+    return (not (j4.is_prismatic or j5.is_prismatic or j6.is_prismatic)
+            and j5.a == 0.0 and j5.r == 0.0 and j6.a == 0.0)
+
+
+def structural_rank(robot: Robot, rows: Sequence[int]) -> int:
+    """The largest numerical rank of the ``rows`` of the tool Jacobian at RANK_PROBES random configurations
+    within the limits (a rank lower everywhere is the structure's, not a singularity's)."""
+    rng = np.random.default_rng(7)
+    best = 0
+    for _ in range(RANK_PROBES):
+        q = rng.uniform(np.maximum(robot.q_lower, -3.0), np.minimum(robot.q_upper, 3.0))
+        J = tool_jacobian(robot, forward(robot, q))[list(rows)]
+        best = max(best, int(np.linalg.matrix_rank(J, tol=1e-9 * max(1.0, float(np.abs(J).max())))))
+    return best
+
+
+def plan_determinant(robot: Robot, rows: Sequence[int]) -> tuple[str, str | None]:
+    """(det_method, det_note) of the task ``rows``, decided before any symbolic expansion (module docstring)."""
+    m, n = len(rows), robot.dof
+    names = ", ".join(ROW_NAMES[r] for r in rows)
+    rank = structural_rank(robot, rows)
+    if rank < min(m, n):
+        return "identically zero", (f"J_t (rows {names}) has rank {rank} < {min(m, n)} at every configuration: "
+                                    "its determinant is identically 0 (the structure, not a singularity)")
+    if m == n:
+        if m == 6 and spherical_wrist(robot):
+            return "wrist blocks", ("spherical wrist: J of the wrist centre O_4 = O_5 in the axes of R_3 is block "
+                                    "triangular [[A, 0], [B, C]], det J = det A · det C")
+        if m == 6:
+            return "intermediate frame", f"J of O_n in the axes of R_{max(1, n // 2)}, expanded (no spherical wrist)"
+        return "square", None
+    if n > MAX_GRAM_JOINTS:
+        full = structural_rank(robot, range(6))
+        why = (f"the 6-row J has rank {full} < 6 at every configuration: det J ≡ 0 and no full-pose task"
+               if full < 6 and n == 6 else f"{n} joints for {m} rows: {n - m} redundant")
+        return "refused", (f"J_t (rows {names}) is {m}×{n}: it has no determinant ({why}). Its singularities are "
+                           f"where all its {m}×{m} minors vanish; det(J_t·J_tᵀ) is not expanded for more than "
+                           f"{MAX_GRAM_JOINTS} joints (it does not finish within the bound)")
+    return "gram", None
+
+
+def _wrist_blocks(table: SymbolicRobot, robot: Robot) -> sp.Expr:
+    """det A · det C of J at the wrist centre P = O_4 = O_5 in the axes of R_3 (see the module docstring)."""
+    notation, Ts, n, k = table.notation, table.transforms, len(table.transforms), 3
+    rel: dict[int, sp.Matrix] = {k: sp.eye(4)}        # T_{3,j}
+    for j in range(k + 1, n + 1):
+        rel[j] = (rel[j - 1] * Ts[j - 1]).applyfunc(notation.regroup)
+    back = sp.eye(4)
+    for j in range(k - 1, -1, -1):
+        back = (Ts[j] * back).applyfunc(notation.regroup)
+        rel[j] = inverse_transform(back).applyfunc(notation.regroup)
+    P = rel[5][:3, 3]
+    J = point_columns([rel[j] for j in range(1, n + 1)], robot.joints, P).applyfunc(notation.regroup)
+    A, C = J[:3, :3], J[3:, 3:]
+    return notation.reduce(A.det(method="berkowitz")) * notation.reduce(C.det(method="berkowitz"))
+
+
 def add_determinant(d: JacobianDerivation, robot: Robot) -> JacobianDerivation:
-    """Fill in d.det (simplified, trig form) and d.singular."""
+    """Fill in d.det (simplified, trig form) and d.singular, by the planned ``d.det_method``."""
     notation, n = d.table.notation, d.J.cols
-    if d.task == "full" and d.square:
-        M = _jacobian_in_frame(d.table, robot, max(1, n // 2))
+    method = d.det_method or plan_determinant(robot, d.rows)[0]
+    if method == "refused":
+        return d
+    if method == "identically zero":
+        d.det = sp.Integer(0)
+        return d
+    if method == "wrist blocks":
+        det = notation.reduce(_wrist_blocks(d.table, robot))
     else:
-        Jt = d.J.extract(list(d.rows), list(range(n)))
-        M = Jt if d.square else Jt * Jt.T
-    det = notation.reduce(M.det(method="berkowitz"))
+        if method == "intermediate frame":
+            M = _jacobian_in_frame(d.table, robot, max(1, n // 2))
+        else:
+            Jt = d.J.extract(list(d.rows), list(range(n)))
+            M = Jt if d.square else Jt * Jt.T
+        det = notation.reduce(M.det(method="berkowitz"))
     d.det = sp.Mul(*[notation.to_trig(f) for f in sp.Mul.make_args(det)])
     d.singular = _singularities(notation, d.det)
     return d
