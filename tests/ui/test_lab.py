@@ -39,10 +39,13 @@ def test_french_labels_and_the_presentation_theme(lab_page, ui):
     ui.choose(lab_page, "Language", "Français")
     lab_page.get_by_role("tab", name="Géométrique").wait_for()
     assert lab_page.session.language == "fr"
+    label = ui.row(lab_page, "Présentation").locator("label").first
+    size = float(label.evaluate("e => parseFloat(getComputedStyle(e).fontSize)"))
     ui.row(lab_page, "Présentation").get_by_role("checkbox").click()
     ui.wait_until(lambda: lab_page.session.presentation, "the presentation theme")
-    zoom = lab_page.locator(".mantine-Paper-root").first
-    ui.wait_until(lambda: float(zoom.evaluate("e => getComputedStyle(e).zoom")) > 1.3, "the large text")
+    label = ui.row(lab_page, "Présentation").locator("label").first
+    ui.wait_until(lambda: float(label.evaluate("e => parseFloat(getComputedStyle(e).fontSize)")) > 1.3 * size,
+                  "the large text")   # the controls grow (no CSS zoom: test_class_theme checks the layout)
     lab_page.get_by_role("tab", name="Géométrique").click()
     ui.row(lab_page, "q1 (°)").wait_for()  # the panels were rebuilt, in French, and still work
 
@@ -162,9 +165,10 @@ def test_a_typed_table_builds_the_robot_and_save_gives_a_rest_id(lab_page, ui):
 
     box.fill("0 0 0 0\n0 0.2 90 0 0")                       # 4 numbers in row 1: refused, nothing changes
     page.get_by_role("button", name="Apply the table").click()
-    status = page.locator("[data-testid='robot-status']")
-    ui.wait_until(lambda: "row 1" in status.text_content(), "the reason of the refusal")
+    typed_status = page.locator("[data-testid='robot-typed-status']")   # next to "Apply", not at the top
+    ui.wait_until(lambda: "row 1" in typed_status.text_content(), "the reason of the refusal")
     assert page.session.robot is robot
+    status = page.locator("[data-testid='robot-status']")
 
     page.get_by_role("button", name="Save for the REST API").click()
     ui.wait_until(lambda: page.session.robot.id is not None, "the saved id")
@@ -175,3 +179,26 @@ def test_a_typed_table_builds_the_robot_and_save_gives_a_rest_id(lab_page, ui):
     assert answer.status_code == 200
     np.testing.assert_allclose(answer.json()["T"], tool_transform(robot, q), atol=1e-12)
 
+
+
+def test_a_typed_table_is_a_new_robot_and_takes_french_decimal_commas(lab_page, ui):
+    from server.models.presets import load_preset
+
+    page = lab_page
+    ui.wait_until(lambda: page.session.robot.id == "puma560", "the default Puma 560")
+    prrrrp = load_preset("prrrrp")
+    ui.open_tab(page, "Robot")
+    page.get_by_text("Type or paste the table").click()
+    rows = [f"{j.sigma} {j.a:g} {np.degrees(j.alpha):g} {j.r:g} {np.degrees(j.theta):g}".replace(".", ",")
+            for j in prrrrp.joints]                         # "0,3": the French decimal comma
+    ui.row(page, "DHM rows").get_by_role("textbox").fill("\n".join(rows))
+    page.get_by_role("button", name="Apply the table").click()
+    ui.wait_until(lambda: page.session.robot.structure == "PRRRRP", "the typed PRRRRP")
+    robot = page.session.robot
+    assert robot.name == "typed robot" and robot.id is None      # not "Puma 560"
+    np.testing.assert_allclose([j.a for j in robot.joints], [j.a for j in prrrrp.joints])
+    np.testing.assert_array_equal(robot.tool, np.eye(4))         # the Puma's tool frame is not inherited
+    np.testing.assert_allclose(page.session.q, robot.q_home())  # q at its home, not the Puma's clipped q
+    assert robot.q_upper[1] > 3.0                                # not the Puma's 2nd joint limit (0.785 rad)
+    info = page.locator("[data-testid='robot-info']")
+    ui.wait_until(lambda: "typed robot" in info.text_content(), "the new name shown")
