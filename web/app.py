@@ -103,6 +103,7 @@ def build_gui(session: LabSession) -> None:
             brand_color=BRAND_COLOR,
             show_share_button=False,
         )
+        client.gui.set_panel_label(t(session, "app.title"))
         client.gui.add_markdown(f"**{t(session, 'app.title')}**")
         client.gui.add_html(_page_title(session))
         language = client.gui.add_dropdown(
