@@ -17,7 +17,9 @@ _CHARTS = "() => Object.values(window.__viserTestpoints?.uplots ?? {}).map(u => 
 
 
 def _typed(ui, page, label: str) -> np.ndarray:
-    return np.array([float(x) for x in ui.row(page, label).get_by_role("textbox").input_value().split(",")])
+    """The typed configuration in SI units: the field shows degrees for a revolute joint, metres for a prismatic."""
+    shown = np.array([float(x) for x in ui.row(page, label).get_by_role("textbox").input_value().split(",")])
+    return np.where(page.session.robot.sigma == 0, np.radians(shown), shown)
 
 
 def _color_pixels(png: bytes, hex_color: str, tol: int = 40) -> int:
@@ -55,6 +57,7 @@ def test_pressing_play_moves_the_robot(lab_page, ui):
     page, session = lab_page, lab_page.session
     ui.open_tab(page, "Trajectory")
     ui.choose(page, "Profile", "cubic")
+    assert "(° | m)" in ui.row(page, "q end").text_content()      # degrees, as in Geometric and Dynamics
     page.wait_for_function("() => Object.keys(window.__viserTestpoints?.uplots ?? {}).length >= 3",
                            timeout=20_000)
     qf = _typed(ui, page, "q end")
@@ -76,8 +79,14 @@ def test_pressing_play_moves_the_robot(lab_page, ui):
     # halfway through: the robot on the law at t, the marker at its tool point
     view = session.trajectory_view
     traj = view.result.traj
+    ui.wait_until(lambda: page.session.trajectory_view is view and view.t >= traj.tf, "the replay's end")
     ui.type_into(page, "t (s)", f"{float(traj.tf) / 2:.4f}")
-    ui.wait_until(lambda: 0 < view.t < traj.tf, "the panel to show a time halfway")
+    ui.wait_until(lambda: 0 < view.t < traj.tf, "the time halfway")
+    # the time cursor: every chart sent to the browser has a grid line at the time shown
+    from web.widgets import CURSOR_COLOR
+    assert view.plots.cursor_at == view.t
+    cursors = [[a["splits"] for a in h.axes if a.get("stroke") == CURSOR_COLOR] for h in view.plots.handles]
+    assert len(cursors) == 3 and all(c == [(view.t,)] for c in cursors)
     ui.wait_until(lambda: np.allclose(session.q, traj.evaluate([view.t])[0][0], atol=1e-9),
                   "the robot on the law at the time shown")
     tool = np.array(view.tool.position)

@@ -66,6 +66,7 @@ class TrajectoryView:
     stored: list[np.ndarray] = field(default_factory=list)
     path: viser.LineSegmentsHandle | None = None
     tool: viser.IcosphereHandle | None = None        # the marker on the path
+    plots: Plots | None = None                       # the charts (their time cursor at ``t``)
 
 
 class TrajectoryPanel:
@@ -76,7 +77,7 @@ class TrajectoryPanel:
         self.view = session.trajectory_view = TrajectoryView()
         self.source_labels = {t(session, f"trajectory.src_{s}"): s for s in SOURCES}
         self.replay = Replay(session, FRAME_PERIOD)
-        self.plots = Plots(session.client.gui, tab)
+        self.plots = self.view.plots = Plots(session.client.gui, tab)
         with tab:
             self._add_widgets()
         self._wire()
