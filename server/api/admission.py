@@ -42,7 +42,7 @@ def default_families() -> list[Family]:
         # two derivations per sympy worker: one running, one ready to start when it ends
         Family("symbolic", ("/v1/symbolic",), 2 * MAX_SYMBOLIC_WORKERS),
         Family("simulation", ("/v1/dynamics/simulate", "/v1/mobile/simulate"), _cores()),
-        Family("batch", ("/v1/fk/batch", "/v1/trajectories"), _cores()),
+        Family("batch", ("/v1/fk/batch", "/v1/trajectories", "/v1/workspace"), _cores()),
         Family("ik", ("/v1/ik",), 2 * _cores()),
     ]
 

@@ -60,7 +60,8 @@ def test_a_slot_is_taken_while_the_request_runs_and_given_back_after_an_error():
 def test_the_expensive_families_are_all_bounded(app):
     families = {f.name: f for f in default_families()}
     assert set(families) == {"symbolic", "simulation", "batch", "ik"}
-    for path in ("/v1/symbolic/dynamics", "/v1/dynamics/simulate", "/v1/mobile/simulate", "/v1/fk/batch", "/v1/ik"):
+    for path in ("/v1/symbolic/dynamics", "/v1/dynamics/simulate", "/v1/mobile/simulate", "/v1/fk/batch", "/v1/ik",
+                 "/v1/workspace"):
         assert any(f.serves(path) for f in families.values()), path
     assert not any(f.serves(path) for f in families.values() for path in ("/health", "/v1/fk", "/v1/jacobian"))
     assert any(m.cls is Admission for m in app.user_middleware)
