@@ -72,7 +72,8 @@ def test_bad_symbol_names_are_422_with_their_path(client):
 
 def test_over_bound_derivation_says_so_and_the_server_keeps_serving(client, monkeypatch):
     monkeypatch.setattr(limits, "SYMBOLIC_TIMEOUT_S", 3.0)
-    r = client.post("/v1/symbolic/jacobian", json={"robot": "ur5"})     # J in time, its det (no spherical wrist) not
+    five = {"name": "PRRRR", "joints": load_preset("prrrrp").to_dict()["joints"][:5]}   # J ~4 s, its Gram det ~11 s
+    r = client.post("/v1/symbolic/jacobian", json={"robot": five})
     assert r.status_code == 200
     body = r.json()
     assert body["timed_out"] is True and body["complete"] is False and "3 s bound" in body["reason"]

@@ -13,6 +13,7 @@ from server.models.arm.differential import geometric_jacobian
 from server.models.arm.geometric import forward
 from server.models.core.errors import ModelInputError
 from server.models.presets import list_presets, load_preset
+from server.models.robot import robot_from_dict
 from server.models.symbolic import derive, run_bounded
 from server.models.symbolic.fk import forward_derivation
 from server.models.symbolic.jacobian import jacobian_derivation
@@ -188,10 +189,12 @@ def test_symbol_names_are_checked():
 
 
 def test_bounded_runner_times_out_then_keeps_serving():
-    # UR5: J comes in ~1.5 s, its 6×6 det (no spherical wrist: expanded in an intermediate frame) takes 8–13 s
-    bounded = derive("jacobian", load_preset("ur5"), timeout=4.0)
+    # the PRRRRP without its last joint: J comes in 2–4 s, the Gram det(J_t·J_tᵀ) of its 4×5 task in 7–11 s more
+    description = load_preset("prrrrp").to_dict()
+    five = robot_from_dict({"name": "PRRRR", "joints": description["joints"][:5]})
+    bounded = derive("jacobian", five, timeout=6.0)
     assert bounded.timed_out is True and bounded.complete is False
-    assert bounded.reason is not None and "4 s bound" in bounded.reason
+    assert bounded.reason is not None and "6 s bound" in bounded.reason
     assert bounded.answer is not None and bounded.answer.J and bounded.answer.det is None  # the part finished in time
     again = derive("fk", load_preset("planar_2r"))
     assert again.timed_out is False and again.complete is True

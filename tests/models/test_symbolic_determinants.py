@@ -69,3 +69,12 @@ def test_heavy_robots_leave_a_worker_for_small_ones():
     finally:
         for _ in held:
             bounded._HEAVY.release()
+
+
+def test_a_6x6_jacobian_without_spherical_wrist_from_the_preferred_frame_and_point():
+    robot = load_preset("ur5")                      # z_2 ∥ z_3 ∥ z_4: no spherical wrist
+    start = time.monotonic()
+    d = jacobian_derivation(robot)
+    assert time.monotonic() - start < 15            # before: O_6 in R_3, 8–13 s for the det alone
+    assert d.det_method == "intermediate frame"
+    _numeric_check(robot, d)

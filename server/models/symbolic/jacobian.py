@@ -16,7 +16,8 @@ and said in the answer (``det_method``, ``det_note``):
   unimodular [[I, −[d]×], [0, I]]) nor on the axes (diag(R, R), det 1), so take J of P in the axes of R_3
   (the course's preferred frame, j = n/2): the wrist columns have no linear part, J = [[A, 0], [B, C]], and
   det J = det A · det C with A the 3×3 linear block of joints 1–3 and C = [z_4 z_5 z_6] in R_3 (course ch. 5).
-* "intermediate frame" — another square 6×6 J: J of O_n in the axes of R_{n/2} (far smaller entries), expanded.
+* "intermediate frame" — another square 6×6 J: J in the axes of R_j or R_{j+1} (j = n/2) of the point O_j or
+  O_{j+1}, whichever leaves the most zero entries (far smaller entries), expanded.
 * "square" / "gram" — a smaller task: det J_t, or det(J_t·J_tᵀ) when J_t has fewer rows than joints.
 * "identically zero" — J_t has rank < its rows at every configuration (checked at random q): det ≡ 0, said,
   not expanded.
@@ -148,11 +149,11 @@ def _singularities(notation: Notation, det: sp.Expr) -> list[Singularity]:
     return out
 
 
-def _jacobian_in_frame(table: SymbolicRobot, robot: Robot, k: int) -> sp.Matrix:
-    """^kJ of the point O_n in the axes of R_k (1 ≤ k ≤ n). For a 6×6 J, det J = det ^kJ: rotating both
-    row blocks by R_{k,0} and moving the point (a unimodular [[I, −[d]×], [0, I]]) keep the determinant,
-    and the entries are far smaller (the course's "Jacobian in an intermediate frame"); with a spherical
-    wrist (O_{n-2} = O_{n-1} = O_n) the matrix is block triangular."""
+def _jacobian_in_frame(table: SymbolicRobot, robot: Robot, k: int, point: int | None = None) -> sp.Matrix:
+    """^kJ of the point O_point (default O_n) in the axes of R_k (1 ≤ k ≤ n). For a 6×6 J, det J = det ^kJ:
+    rotating both row blocks by R_{k,0} and moving the point (a unimodular [[I, −[d]×], [0, I]]) keep the
+    determinant, and the entries are far smaller (the course's "Jacobian in an intermediate frame"); with a
+    spherical wrist (O_{n-2} = O_{n-1} = O_n) the matrix is block triangular."""
     notation, Ts, n = table.notation, table.transforms, len(table.transforms)
     rel: dict[int, sp.Matrix] = {k: sp.eye(4)}        # T_{k,j}
     for j in range(k + 1, n + 1):
@@ -161,8 +162,19 @@ def _jacobian_in_frame(table: SymbolicRobot, robot: Robot, k: int) -> sp.Matrix:
     for j in range(k - 1, -1, -1):
         back = (Ts[j] * back).applyfunc(notation.regroup)
         rel[j] = inverse_transform(back).applyfunc(notation.regroup)
-    J = point_columns([rel[j] for j in range(1, n + 1)], robot.joints, rel[n][:3, 3])
+    J = point_columns([rel[j] for j in range(1, n + 1)], robot.joints, rel[n if point is None else point][:3, 3])
     return J.applyfunc(notation.regroup)
+
+
+def _preferred_jacobian(table: SymbolicRobot, robot: Robot) -> sp.Matrix:
+    """The course's preferred form of a 6×6 J (ch. 5: frame R_j, j = Ent(n/2), point O_{j+1}), tried with the
+    frames R_j, R_{j+1} and the points O_j, O_{j+1} (det is the same for all): the one with the most zero
+    entries, then the fewest operations, is expanded. On the UR5 the Berkowitz expansion and its reduction
+    take 0.5 s from O_4 in R_4 against 8 s from O_6 in R_3."""
+    n = robot.dof
+    j = max(1, n // 2)
+    options = [_jacobian_in_frame(table, robot, k, p) for k in (j, min(j + 1, n)) for p in (k, min(k + 1, n))]
+    return min(options, key=lambda M: (-sum(1 for e in M if e == 0), sum(sp.count_ops(e) for e in M)))
 
 
 def jacobian_derivation(robot: Robot, symbols: Sequence[str] = (), determinant: bool = True) -> JacobianDerivation:
@@ -218,7 +230,9 @@ def plan_determinant(robot: Robot, rows: Sequence[int]) -> tuple[str, str | None
             return "wrist blocks", ("spherical wrist: J of the wrist centre O_4 = O_5 in the axes of R_3 is block "
                                     "triangular [[A, 0], [B, C]], det J = det A · det C")
         if m == 6:
-            return "intermediate frame", f"J of O_n in the axes of R_{max(1, n // 2)}, expanded (no spherical wrist)"
+            return "intermediate frame", (f"J in the axes of R_{max(1, n // 2)} or R_{max(1, n // 2) + 1}, of the "
+                                          "point among O_j, O_{j+1} that leaves the most zeros, expanded (no "
+                                          "spherical wrist)")
         return "square", None
     if n > MAX_GRAM_JOINTS:
         full = structural_rank(robot, range(6))
@@ -259,7 +273,7 @@ def add_determinant(d: JacobianDerivation, robot: Robot) -> JacobianDerivation:
         det = notation.reduce(_wrist_blocks(d.table, robot))
     else:
         if method == "intermediate frame":
-            M = _jacobian_in_frame(d.table, robot, max(1, n // 2))
+            M = _preferred_jacobian(d.table, robot)
         else:
             Jt = d.J.extract(list(d.rows), list(range(n)))
             M = Jt if d.square else Jt * Jt.T
