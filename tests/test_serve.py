@@ -108,7 +108,7 @@ def test_serve_starts_the_api_and_the_lab_together():
 
 
 def test_serve_with_two_api_workers_shares_saved_robots_and_stops_on_sigterm():
-    proc, api, _, _ = _serve("--workers", "2")
+    proc, api, _, output = _serve("--workers", "2")
     try:
         saved = _post(api, "/v1/robots", {"robot": {"name": "RP", "joints": [
             {"sigma": 0, "a": 0, "alpha": 0, "r": 0.3, "theta": 0},
@@ -118,8 +118,8 @@ def test_serve_with_two_api_workers_shares_saved_robots_and_stops_on_sigterm():
             assert _post(api, "/v1/fk", {"robot": saved["id"], "q": [0.0, 0.1]})["position"] == \
                 pytest.approx([0.2, -0.1, 0.3])
         proc.send_signal(signal.SIGTERM)
-        out, _ = proc.communicate(timeout=30)
-        assert proc.returncode == 0 and "stopped" in out
+        assert proc.wait(timeout=30) == 0
+        assert "stopped" in output.wait_for("stopped", timeout=5)
     finally:
         if proc.poll() is None:
             proc.kill()

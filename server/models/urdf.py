@@ -99,9 +99,10 @@ def robot_from_urdf(text: str, base_dir: Path | None = None, tool_link: str | No
         raise ModelInputError("urdf", f"not well-formed XML: {str(exc)[:200]}") from exc
     if root.tag != "robot" or not root.get("name"):
         raise ModelInputError("urdf", "a URDF document is a <robot name=\"...\"> element")
-    try:
-        urdf = yourdfpy.URDF.load(io.BytesIO(text.encode()), load_meshes=False, build_scene_graph=False,
-                                  build_collision_scene_graph=False, load_collision_meshes=False)
+    try:  # NaN or inf in an origin reach yourdfpy's own products before our checks (_tree) refuse them
+        with np.errstate(invalid="ignore", over="ignore"):
+            urdf = yourdfpy.URDF.load(io.BytesIO(text.encode()), load_meshes=False, build_scene_graph=False,
+                                      build_collision_scene_graph=False, load_collision_meshes=False)
     except Exception as exc:  # yourdfpy raises many kinds of errors on bad XML
         raise ModelInputError("urdf", f"not a readable URDF document: {str(exc)[:200]}") from exc
     model = urdf.robot
