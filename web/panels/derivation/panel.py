@@ -71,13 +71,19 @@ class _Derivation:
     generation: int = 0
     latex: str | None = None
     kind: str = "fk"
+    built: int = 0                  # the session's GUI generation these widgets belong to
+
+    def current(self, session: LabSession, generation: int) -> bool:
+        """True while derivation ``generation`` is still wanted and its widgets still exist (a language switch
+        rebuilds the GUI and removes them)."""
+        return generation == self.generation and session.gui_generation == self.built
 
 
 def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
     """Add the Derivation panel into ``tab``."""
     gui = session.client.gui
     labels = {t(session, f"derivation.model.{k}"): k for k in KINDS}
-    state = _Derivation()
+    state = _Derivation(built=session.gui_generation)
 
     with tab:
         model = gui.add_dropdown(t(session, "derivation.model"), tuple(labels), initial_value=next(iter(labels)))
@@ -90,8 +96,8 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         code = gui.add_markdown("")
 
     def show(generation: int, kind: str, bounded: BoundedAnswer[Any], robot_name: str) -> None:
-        if generation != state.generation:
-            return                      # a newer derivation was asked for meanwhile
+        if not state.current(session, generation):
+            return                      # a newer derivation was asked for meanwhile, or the GUI was rebuilt
         if bounded.timed_out or not bounded.complete:
             status.content = note_html(t(session, "derivation.timed_out", reason=bounded.reason or ""),
                                        level="warning", testid="derivation-status")
@@ -112,7 +118,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             extra = {"p": p} if kind == "paul" else {}
             answer = derive(kind, robot, symbols=names, **extra)
         except ModelInputError as exc:
-            if generation == state.generation:
+            if state.current(session, generation):
                 status.content = note_html(exc.reason, level="error", testid="derivation-status")
             return
         show(generation, kind, answer, robot.name)
