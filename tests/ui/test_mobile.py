@@ -3,6 +3,7 @@ server.models.mobile, draws the reference and the traced path on the ground and 
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -53,7 +54,7 @@ def test_choosing_a_controller_and_pressing_run_draws_the_path_and_moves_the_rob
 def test_car_path_following_respects_phi_max(lab_page, ui):
     page = lab_page
     ui.open_tab(page, "Mobile")
-    ui.choose(page, "Robot", "Car-like")
+    ui.choose(page, re.compile(r"^Robot$"), "Car-like")   # not the "show the mobile robot" box above it
     ui.wait_until(lambda: page.session.mobile_view.vehicle.model == "car", "the car")
     ui.choose(page, "Reference", "line")
     ui.type_into(page, "Duration", "15")
