@@ -71,12 +71,11 @@ def test_bad_symbol_names_are_422_with_their_path(client):
 
 
 def test_over_bound_derivation_says_so_and_the_server_keeps_serving(client, monkeypatch):
-    monkeypatch.setattr(limits, "SYMBOLIC_TIMEOUT_S", 3.0)
-    five = {"name": "PRRRR", "joints": load_preset("prrrrp").to_dict()["joints"][:5]}   # J ~4 s, its Gram det ~11 s
-    r = client.post("/v1/symbolic/jacobian", json={"robot": five})
+    monkeypatch.setattr(limits, "SYMBOLIC_TIMEOUT_S", 2.0)
+    r = client.post("/v1/symbolic/jacobian", json={"robot": "panda"})      # its 6×7 J alone takes sympy 6–24 s
     assert r.status_code == 200
     body = r.json()
-    assert body["timed_out"] is True and body["complete"] is False and "3 s bound" in body["reason"]
+    assert body["timed_out"] is True and body["complete"] is False and "2 s bound" in body["reason"]
     assert body.get("det") is None
     monkeypatch.setattr(limits, "SYMBOLIC_TIMEOUT_S", 20.0)   # the killed worker's replacement may still be importing
     ok = client.post("/v1/symbolic/fk", json={"robot": "planar_2r"})

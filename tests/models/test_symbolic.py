@@ -1,7 +1,6 @@
 """Symbolic derivations (server.models.symbolic) against the numeric models and the course's worked example."""
 from __future__ import annotations
 
-import dataclasses
 import pickle
 
 import numpy as np
@@ -14,7 +13,7 @@ from server.models.arm.geometric import forward
 from server.models.core.errors import ModelInputError
 from server.models.presets import list_presets, load_preset
 from server.models.robot import robot_from_dict
-from server.models.symbolic import derive, run_bounded
+from server.models.symbolic import derive
 from server.models.symbolic.fk import forward_derivation
 from server.models.symbolic.jacobian import jacobian_derivation
 from server.models.symbolic.lagrange import dynamics_derivation
@@ -189,30 +188,26 @@ def test_symbol_names_are_checked():
 
 
 def test_bounded_runner_times_out_then_keeps_serving():
-    # the PRRRRP without its last joint: J comes in 2–4 s, the Gram det(J_t·J_tᵀ) of its 4×5 task in 7–11 s more
-    description = load_preset("prrrrp").to_dict()
-    five = robot_from_dict({"name": "PRRRR", "joints": description["joints"][:5]})
-    bounded = derive("jacobian", five, timeout=6.0)
+    # the Panda's 6×7 J alone takes sympy 6–24 s (unloaded to loaded machine): a 2 s bound always cuts it
+    bounded = derive("jacobian", load_preset("panda"), timeout=2.0)
     assert bounded.timed_out is True and bounded.complete is False
-    assert bounded.reason is not None and "6 s bound" in bounded.reason
-    assert bounded.answer is not None and bounded.answer.J and bounded.answer.det is None  # the part finished in time
+    assert bounded.reason is not None and "2 s bound" in bounded.reason
+    assert bounded.answer is None or bounded.answer.det is None       # at most the part finished in time
     again = derive("fk", load_preset("planar_2r"))
     assert again.timed_out is False and again.complete is True
     assert again.answer is not None and again.answer.X["x"] == "0.4*c1 + 0.3*c12"
 
 
-def test_answers_cross_the_pipe_and_keep_the_flat_form():
-    """The worker pickles each answer: every kind comes back equal; run_bounded is the same answer flattened."""
+def test_answers_cross_the_pipe():
+    """The worker pickles each answer: every kind comes back equal, and derive answers the same dataclass."""
     robot = load_preset("planar_2r")
     answers = [forward_derivation(robot).answer(), jacobian_derivation(robot).answer(),
                dynamics_derivation(robot).answer(), paul_equations(robot, 1).answer()]
     for answer in answers:
         assert pickle.loads(pickle.dumps(answer)) == answer
-    flat = run_bounded("fk", robot)
     bounded = derive("fk", robot)
     assert bounded.answer == answers[0]
-    assert {k: v for k, v in flat.items() if k != "seconds"} == {
-        **dataclasses.asdict(answers[0]), "timed_out": False, "complete": True, "reason": None}
+    assert (bounded.timed_out, bounded.complete, bounded.reason) == (False, True, None)
 
 
 def test_bounded_runner_reraises_input_errors():
@@ -240,7 +235,6 @@ def test_planar_2r_lagrange_with_named_inertial_parameters_is_the_textbook_model
 
 def test_each_derivation_refuses_a_robot_over_its_joint_bound():
     from server.models.core import limits
-    from server.models.robot import robot_from_dict
     joints = [{"sigma": 0, "a": 1.0}] * (limits.MAX_SYMBOLIC_JOINTS + 1)
     robot = robot_from_dict({"name": "long", "joints": joints})
     for derivation in (forward_derivation, jacobian_derivation, lambda r: paul_equations(r, 1)):

@@ -9,8 +9,7 @@
 - :mod:`.render`    plain text, LaTeX, presentation MathML
 - :mod:`.bounds`    the joint bound of each derivation (a larger robot is refused before any work)
 - :mod:`.answers`   what the derivations answer, as plain data (sympy-free, pickled across the workers' pipes)
-- :mod:`.bounded`   :func:`derive`, the time-bounded worker every caller goes through (:func:`run_bounded`: the
-                    same answer as one flat dict, the lab's form)
+- :mod:`.bounded`   :func:`derive`, the time-bounded worker every caller goes through
 """
 from server.models.symbolic.answers import (
     BoundedAnswer,
@@ -23,7 +22,7 @@ from server.models.symbolic.answers import (
     PaulSystem,
     SingularConfiguration,
 )
-from server.models.symbolic.bounded import derive, run_bounded
+from server.models.symbolic.bounded import derive
 
 __all__ = ["BoundedAnswer", "DynamicsAnswer", "ForwardAnswer", "Intermediate", "JacobianAnswer", "PaulAnswer",
-           "PaulEquationAnswer", "PaulSystem", "SingularConfiguration", "derive", "run_bounded"]
+           "PaulEquationAnswer", "PaulSystem", "SingularConfiguration", "derive"]

@@ -21,7 +21,6 @@ import subprocess
 import sys
 import threading
 import time
-from dataclasses import asdict
 from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any, Literal, overload
@@ -134,16 +133,6 @@ def derive(task: str, robot: Robot, timeout: float | None = None, **kwargs: Any)
     finally:
         if heavy:
             _HEAVY.release()
-
-
-def run_bounded(task: str, robot: Robot, timeout: float | None = None, **kwargs: Any) -> dict[str, Any]:
-    """:func:`derive` as one flat dict: the answer's fields (nested answers as dicts) followed by
-    ``timed_out``, ``complete``, ``reason`` and ``seconds``. The form the lab's Derivation panel and
-    bench/bench_symbolic.py still read; new callers use :func:`derive` and its dataclasses."""
-    bounded = derive(task, robot, timeout, **kwargs)
-    answer = {} if bounded.answer is None else asdict(bounded.answer)
-    return {**answer, "timed_out": bounded.timed_out, "complete": bounded.complete, "reason": bounded.reason,
-            "seconds": bounded.seconds}
 
 
 def _run(task: str, robot: Robot, kwargs: dict[str, Any], start: float, bound: float) -> BoundedAnswer[Any]:

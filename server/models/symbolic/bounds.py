@@ -1,6 +1,6 @@
 """How large a robot each symbolic derivation accepts. The expressions grow with every joint (T_{0,n},
 J and Paul's equations of 32 joints take sympy minutes), so a robot over its bound is refused before
-any work: by :func:`~server.models.symbolic.bounded.run_bounded` before it takes a worker, and by
+any work: by :func:`~server.models.symbolic.bounded.derive` before it takes a worker, and by
 each derivation itself. Free of sympy, so that callers check without importing it."""
 from __future__ import annotations
 
