@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import socket
 import sys
 import threading
@@ -42,7 +43,7 @@ def _url(host: str, port: int, path: str = "") -> str:
     return f"http://{f'[{shown}]' if ':' in shown else shown}:{port}{path}"
 
 
-def _announce_when_listening(host: str, api_port: int, lab_port: int) -> None:
+def _announce_when_listening(host: str, api_port: int, lab_port: int, key: str) -> None:
     """Print the banner once the REST API answers /health (so that every URL it prints works)."""
     deadline = time.monotonic() + API_START_TIMEOUT
     while time.monotonic() < deadline:
@@ -57,7 +58,8 @@ def _announce_when_listening(host: str, api_port: int, lab_port: int) -> None:
               f"within {API_START_TIMEOUT:.0f} s", file=sys.stderr, flush=True)
         return
     print(f"Robot Modeling Lab\n  lab:      {_url(host, lab_port)}\n"
-          f"  REST API: {_url(host, api_port)}  (docs: {_url(host, api_port, '/docs')})", flush=True)
+          f"  REST API: {_url(host, api_port)}  (docs: {_url(host, api_port, '/docs')})\n"
+          f"  instructor's key (Present this tab, exercise results): {key}", flush=True)
 
 
 def _compile_with_progress() -> float:
@@ -92,17 +94,21 @@ def serve(host: str, api_port: int, lab_port: int, workers: int = 1) -> None:
     require_free_port(host, lab_port, "lab", "--lab-port")
     require_free_port(host, api_port, "REST API", "--api-port")
     from web.app import create_lab  # the lab is optional for API-only use, so import it here
+    from web.presenter import PRESENTER_KEY_ENV, presenter_key_from_env
+
+    key = presenter_key_from_env()
+    os.environ[PRESENTER_KEY_ENV] = key   # the API's processes check the same key (exercise results)
 
     print("Robot Modeling Lab: loading the compiled kernels (a fresh clone compiles them first: about 4 min on "
           "2 busy cores; then a few seconds)…", flush=True)
     seconds = _compile_with_progress()
     print(f"  ready in {seconds:.1f} s", flush=True)
-    lab = create_lab(host=host, port=lab_port)
+    lab = create_lab(host=host, port=lab_port, presenter_key=key)
     if lab.get_port() != lab_port:  # taken between the check and now: viser moved on, say so and stop
         lab.stop()
         raise PortTakenError(f"the lab port {lab_port} on {host} was taken while the kernels compiled: "
                              "choose another with --lab-port PORT")
-    threading.Thread(target=_announce_when_listening, args=(host, api_port, lab.get_port()), daemon=True,
+    threading.Thread(target=_announce_when_listening, args=(host, api_port, lab.get_port(), key), daemon=True,
                      name="robolab-banner").start()
     try:
         uvicorn.run("server.api.app:app", host=host, port=api_port, log_level="warning", workers=workers)

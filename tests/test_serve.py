@@ -117,6 +117,15 @@ def test_serve_with_two_api_workers_shares_saved_robots_and_stops_on_sigterm():
         for _ in range(12):
             assert _post(api, "/v1/fk", {"robot": saved["id"], "q": [0.0, 0.1]})["position"] == \
                 pytest.approx([0.2, -0.1, 0.3])
+        # the banner's instructor key is the one every API process checks
+        key = output.wait_for("instructor's key").split("instructor's key (Present this tab, exercise results): ")[1]
+        key = key.split()[0]
+        exercise = _post(api, "/v1/exercises", {"robot": "planar_2r", "kind": "T_0n", "q": [0.0, 0.5]})
+        for _ in range(4):
+            request = urllib.request.Request(f"http://127.0.0.1:{api}/v1/exercises/{exercise['id']}/results",
+                                             headers={"X-Instructor-Key": key})
+            with urllib.request.urlopen(request, timeout=10) as r:
+                assert r.status == 200
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=30) == 0
         assert "stopped" in output.wait_for("stopped", timeout=5)
