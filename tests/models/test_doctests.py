@@ -24,6 +24,7 @@ ENTRY_POINTS = {
     "server.models.arm.differential": ["geometric_jacobian", "jacobian_report", "solve_mdi", "statics"],
     "server.models.arm.trajectory_joint": ["joint_trajectory", "via_trajectory"],
     "server.models.arm.workspace": ["workspace"],
+    "server.models.arm.resolved_rate": ["play"],
     "server.models.arm.inverse_closed_form": ["recognise"],
     "server.models.exercises": ["check"],
     "server.models.arm.trajectory_cartesian": ["task_trajectory"],
