@@ -15,6 +15,7 @@ from pydantic import BaseModel, Field
 
 from server import __version__
 from server.api.admission import Admission
+from server.api.docs import mount_docs
 from server.api.limits import MAX_BODY_BYTES, BodySizeLimit
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routers import ROUTERS
@@ -109,7 +110,10 @@ def create_app() -> FastAPI:
             "that says so (`converged: false`, `reachable: false`, ...)."
         ),
         default_response_class=NumpyJSONResponse,
+        docs_url=None,          # served from local assets by mount_docs: FastAPI's own pages load a CDN
+        redoc_url=None,
     )
+    mount_docs(app)
     app.add_exception_handler(ModelInputError, _model_input_error)
     app.add_exception_handler(RequestValidationError, _request_validation_error)
 

@@ -23,7 +23,8 @@ def test_every_json_operation_declares_its_response_schema(app, contract):
                   and contract.schema(route, route.status_code or 200) is None]
     assert undeclared == []
     others = [f"{method} {route.path}" for method, route in ops if not contract.answers_json(route, route.status_code or 200)]
-    assert others == ["GET /v1/robots/{robot_id}/urdf"]          # XML, its media type declared instead
+    # XML and the HTML documentation pages, their media types declared instead
+    assert others == ["GET /docs", "GET /docs/oauth2-redirect", "GET /redoc", "GET /v1/robots/{robot_id}/urdf"]
 
 
 def test_an_answer_of_the_wrong_type_fails_the_check(app, contract, monkeypatch):
