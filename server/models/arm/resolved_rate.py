@@ -82,12 +82,13 @@ def play(robot: Robot, q0: npt.ArrayLike, request: Request, duration_s: float, f
 
     Examples
     --------
-    The planar 3R of the presets is redundant for a planar position task (ch. 7): with ẋ = 0 and the
-    joint-limit objective, the joints move while the tool point stays where it is:
+    The planar 3R of the presets is redundant for a planar position task (ch. 7): with ẋ = 0 and a secondary
+    motion q̇_0 = (0.3, 0.3, 0.3) rad/s, only its null-space part (I − J⁺J)·q̇_0 remains: the joints move while
+    the tool point stays where it is:
 
     >>> from server.models.presets import load_preset
     >>> robot = load_preset("planar_3r")
-    >>> still = Request("planar", np.zeros(2), "pinv", None, 0.05, "joint_limits", 1.0)
+    >>> still = Request("planar", np.zeros(2), "pinv", None, 0.05, np.full(3, 0.3), 1.0)
     >>> motion = play(robot, [0.9, 0.9, 0.9], still, duration_s=1.0, frame_s=0.1)
     >>> bool(np.abs(motion.q[-1] - motion.q[0]).max() > 0.1)
     True
