@@ -1,34 +1,36 @@
-"""Panel Trajectory (chapter 8): joint-space profiles and Cartesian paths, plotted and played on the robot.
+"""The Trajectory panel's widgets and their wiring (see the package's docstring).
 
-Joint mode: start and end configurations (the current pose, a stored pose, or typed, in rad or m), the
-profile (cubic, quintic, trapezoid), synchronisation on/off and K_v, K_a per axis give a
-``server.models.arm.trajectory_joint.JointTrajectory``; q(t), q̇(t), q̈(t) are plotted per axis with the
-switching times marked (dashed lines, top axis). Cartesian mode: the tool goes in a straight line (with
-via points) from the start pose to the end pose, through ``server.models.arm.trajectory_cartesian``; each
-sample is solved by the inverse geometric model; the path is drawn in 3D and the tool point follows it.
-Play/pause and the time slider move the robot (``session.set_q``). Units: SI (rad, m, s).
+Joint mode: start and end configurations (the current pose, a stored pose, or typed, in ° or m), the
+profile (cubic, quintic, trapezoid), synchronisation on/off, K_v, K_a per axis, an optional imposed t_f and
+optional via points give a ``JointTrajectory`` (or a ``ViaTrajectory``); q(t), q̇(t), q̈(t) are plotted per
+axis with the switching (or via) times marked (dashed lines, top axis). Cartesian mode: the tool goes in
+straight lines (with via points, segment speeds V_k and blend distance d_1) from the start pose to the end
+pose, through ``server.models.arm.trajectory_cartesian``; each sample is solved by the inverse geometric
+model; the path is drawn in 3D and the tool point follows it. Play/pause and the time slider move the robot
+(``session.set_q``). A refused value shows its reason in its folder and changes nothing.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal, cast
+from typing import TYPE_CHECKING
 
 import numpy as np
 import viser
 
 from server.models.arm import trajectory_cartesian as cartesian
 from server.models.arm.geometric import check_within_limits, forward_batch, tool_transform
-from server.models.arm.trajectory_cartesian import CartesianSamples, TaskTrajectory
-from server.models.arm.trajectory_joint import PROFILES, JointTrajectory, default_step, robot_joint_trajectory
+from server.models.arm.trajectory_cartesian import CartesianSamples
+from server.models.arm.trajectory_joint import PROFILES, JointTrajectory, ViaTrajectory, default_step
 from server.models.core.errors import ModelInputError
 from web.display import joints_from_display, joints_to_display, note_html, reason_text
 from web.i18n import t
-from web.inputs import numbers, points, rows, vector
+from web.inputs import numbers, rows, vector
+from web.panels.trajectory import law
+from web.panels.trajectory.state import TrajectoryResult, TrajectoryView
+from web.panels.trajectory.state import format_values as _format
 from web.scene import segments
 from web.widgets import CURVE_COLORS, Plots, Replay, StatusLine, set_value, switch_axis
 
 if TYPE_CHECKING:
-    from server.models.arm.trajectory_joint import Profile, TrajectorySamples
     from web.session import LabSession
 
 AXIS_COLORS = CURVE_COLORS
@@ -39,34 +41,6 @@ JOINT_SAMPLES = 600            # samples of a joint trajectory shown in the plot
 PLOT_HEIGHT = 250              # px
 PATH_WIDTH_PX = 3.0
 SOURCES = ("current", "stored", "typed")
-
-
-def _format(values: Any) -> str:
-    return ", ".join(f"{float(v):.6g}" for v in values)
-
-
-@dataclass
-class TrajectoryResult:
-    """One computed trajectory: its law, the samples shown (t, q) and the tool points drawn (k, 3)."""
-
-    kind: Literal["joint", "cartesian"]
-    traj: JointTrajectory | TaskTrajectory
-    t: np.ndarray
-    q: np.ndarray
-    points: np.ndarray
-    samples: TrajectorySamples | CartesianSamples
-
-
-@dataclass
-class TrajectoryView:
-    """What the panel shows (``session.trajectory_view``; the UI tests read it)."""
-
-    result: TrajectoryResult | None = None
-    t: float = 0.0                                   # s, the time shown
-    stored: list[np.ndarray] = field(default_factory=list)
-    path: viser.LineSegmentsHandle | None = None
-    tool: viser.IcosphereHandle | None = None        # the marker on the path
-    plots: Plots | None = None                       # the charts (their time cursor at ``t``)
 
 
 class TrajectoryPanel:
@@ -102,10 +76,16 @@ class TrajectoryPanel:
             self.sync = gui.add_checkbox(t(session, "trajectory.sync"), True)
             self.kv = gui.add_text(t(session, "trajectory.kv"), "")
             self.ka = gui.add_text(t(session, "trajectory.ka"), "")
+            self.tf = gui.add_text(t(session, "trajectory.tf"), "")
+            self.joint_via = gui.add_text(t(session, "trajectory.joint_via"), "")
+            self.law_error = StatusLine(gui, "trajectory-law-error")
         with gui.add_folder(t(session, "trajectory.task"), order=4, expand_by_default=False):
             self.vmax = gui.add_number(t(session, "trajectory.vmax"), 0.25, min=1e-3, step=0.01)
             self.amax = gui.add_number(t(session, "trajectory.amax"), 1.0, min=1e-3, step=0.05)
             self.via = gui.add_text(t(session, "trajectory.via"), "")
+            self.speeds = gui.add_text(t(session, "trajectory.speeds"), "")
+            self.blend = gui.add_text(t(session, "trajectory.blend"), "")
+            self.task_error = StatusLine(gui, "trajectory-task-error")
         self.generate = gui.add_button(t(session, "trajectory.generate"), order=5)
         self.status = StatusLine(gui, "trajectory-status", order=6)
         self.time_slider = gui.add_slider(t(session, "trajectory.time"), min=0.0, max=1.0, step=0.001,
@@ -136,6 +116,8 @@ class TrajectoryPanel:
         shown = [joints_to_display(v, s.robot.sigma) for v in (q, q_end, s.robot.qd_max, s.robot.qdd_max)]
         for box, values in zip((self.start_text, self.end_text, self.kv, self.ka), shown):
             set_value(box, _format(values))
+        for box in (self.tf, self.joint_via, self.speeds, self.blend):
+            set_value(box, "")
         self.view.stored = []
         self.stored.options = ("—",)
 
@@ -174,18 +156,33 @@ class TrajectoryPanel:
         robot = self.session.robot
         q_a = self.configuration(self.start_src.value, self.start_text.value, "start")
         q_b = self.configuration(self.end_src.value, self.end_text.value, "end")
-        if self.mode.value == t(self.session, "trajectory.cartesian"):
-            task = cartesian.task_trajectory(tool_transform(robot, vector(q_a)), tool_transform(robot, vector(q_b)),
-                                             points(self.via.value, 3, "via"), float(self.vmax.value),
-                                             float(self.amax.value))
+        if self.cartesian:
+            task = law.task_law(tool_transform(robot, vector(q_a)), tool_transform(robot, vector(q_b)), self.via.value,
+                                float(self.vmax.value), float(self.amax.value), self.speeds.value, self.blend.value)
             path = cartesian.sample_joint_path(robot, task, default_step(task.tf, cartesian.CARTESIAN_SAMPLES), q0=q_a)
             return TrajectoryResult("cartesian", task, path.t, path.q, path.position, path)
         kv, ka = (joints_from_display(numbers(box.value, robot.dof, name, fill=True), robot.sigma)
                   for box, name in ((self.kv, "kv"), (self.ka, "ka")))
-        joint = robot_joint_trajectory(robot, q_a, q_b, kv, ka, cast("Profile", self.profiles[self.profile.value]),
-                                       self.sync.value)
+        joint = law.joint_law(robot, q_a, q_b, kv, ka, self.profiles[self.profile.value], self.sync.value,
+                              self.tf.value, self.joint_via.value)
         s = joint.sample(default_step(joint.tf, JOINT_SAMPLES))
         return TrajectoryResult("joint", joint, s.t, s.q, forward_batch(robot, rows(s.q))[:, :3, 3], s)
+
+    @property
+    def cartesian(self) -> bool:
+        """True in task-space mode."""
+        return bool(self.mode.value == t(self.session, "trajectory.cartesian"))
+
+    def refuse(self, exc: ModelInputError) -> None:
+        """Show why the trajectory was refused: in the status line, and in the folder of the refused field."""
+        reason = f"{exc.field}: {reason_text(self.session, exc.reason)}"
+        self.status.show(f"{t(self.session, 'trajectory.refused')} — {reason}", "error")
+        folder = law.folder_of(exc.field, self.cartesian)
+        for name, line in (("law", self.law_error), ("task", self.task_error)):
+            if name == folder:
+                line.show(reason, "error")
+            else:
+                line.clear()
 
     def compute(self) -> None:
         """Build the trajectory from the widgets, plot it, draw its path; show the reason if refused."""
@@ -194,9 +191,10 @@ class TrajectoryPanel:
             try:
                 result = self.trajectory()
             except ModelInputError as exc:
-                self.status.show(f"{t(self.session, 'trajectory.refused')} — {exc.field}: "
-                                 f"{reason_text(self.session, exc.reason)}", "error")
+                self.refuse(exc)
                 return
+            self.law_error.clear()
+            self.task_error.clear()
             self.view.result = result
             self.plot(result)
             self.draw_path(result.points)
@@ -228,9 +226,13 @@ class TrajectoryPanel:
     def describe(self, result: TrajectoryResult) -> None:
         """The status: t_f and the law's figures, or (task space) whether every sample was reached."""
         session, traj, s = self.session, result.traj, result.samples
-        if isinstance(traj, JointTrajectory):
+        if isinstance(traj, (JointTrajectory, ViaTrajectory)):
             text = t(session, "trajectory.summary", tf=f"{traj.tf:.4g}",
                      tau="—" if traj.tau is None else f"{traj.tau:.4g}")
+            if traj.tf_min < traj.tf * (1 - 1e-9):
+                text += " " + t(session, "trajectory.tf_min", tf=f"{traj.tf_min:.4g}")
+            if traj.via_times:
+                text += " " + t(session, "trajectory.via_times", times=_format(np.round(traj.via_times, 4)))
             axes = "; ".join(f"q{j + 1}: λ={a.lam:.3g}, γ={a.gamma:.3g}" + (" △" if a.triangular else "")
                              for j, a in enumerate(traj.axes))
             self.status.show(text + (f" ({traj.case})" if traj.case else ""), extra=note_html(axes))
@@ -249,7 +251,7 @@ class TrajectoryPanel:
             return
         # joint space: the law itself at t, the marker at its tool point; task space: the sample at (or
         # just after) t, the marker at its point of the planned path
-        if isinstance(result.traj, JointTrajectory):
+        if isinstance(result.traj, (JointTrajectory, ViaTrajectory)):
             q = result.traj.evaluate(np.array([t_now]))[0][0]
             point = tool_transform(session.robot, vector(q))[:3, 3]
         else:
