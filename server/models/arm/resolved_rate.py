@@ -90,8 +90,8 @@ def play(robot: Robot, q0: npt.ArrayLike, request: Request, duration_s: float, f
     >>> robot = load_preset("planar_3r")
     >>> still = Request("planar", np.zeros(2), "pinv", None, 0.05, np.full(3, 0.3), 1.0)
     >>> motion = play(robot, [0.9, 0.9, 0.9], still, duration_s=1.0, frame_s=0.1)
-    >>> bool(np.abs(motion.q[-1] - motion.q[0]).max() > 0.1)
-    True
+    >>> np.round(motion.q[-1] - motion.q[0], 2) + 0.0          # rad: the self-motion of the first second
+    array([ 0.03, -0.07,  0.1 ])
     >>> bool(np.linalg.norm(motion.tool[-1][:3, 3] - motion.tool[0][:3, 3]) < 1e-6)
     True
     """
