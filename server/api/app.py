@@ -17,6 +17,7 @@ from server import __version__
 from server.api.admission import Admission
 from server.api.docs import mount_docs
 from server.api.limits import MAX_BODY_BYTES, BodySizeLimit
+from server.api.operations import document
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routers import ROUTERS
 from server.models.core.errors import ModelInputError
@@ -125,7 +126,9 @@ def create_app() -> FastAPI:
         """Liveness probe: the service answers and says its version (on the event loop, needing no thread)."""
         return NumpyJSONResponse(out(HealthOut, None, status="ok", version=__version__))
 
+    document(app.routes)
     for router in ROUTERS:
+        document(router.routes)
         app.include_router(router)
     return app
 

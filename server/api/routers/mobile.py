@@ -179,7 +179,7 @@ class ControllabilityIn(BaseModel):
         description="unicycle (x, y, θ), car (x, y, θ, φ), or one wheel rolling on the plane (x, y, θ, ψ)")
     state: dict[str, FiniteFloat] | None = Field(
         None, description="optional values (state names, L, r) where the rank is also evaluated",
-        examples=[{"theta": 0.5, "phi": 0.2}])
+        examples=[{"theta": 0.5}])
 
 
 class FieldOut(BaseModel):

@@ -30,7 +30,7 @@ _SIZE_DOC = (f"at most {MAX_SYMBOLIC_JOINTS} joints for fk, jacobian and paul, {
 class SymbolicRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef = Field(description=f"a preset id or an inline DHM description; {_SIZE_DOC}")
-    symbols: SymbolNames = Field(default_factory=list, description=_SYMBOLS_DOC, examples=[["a2", "r7"]])
+    symbols: SymbolNames = Field(default_factory=list, description=_SYMBOLS_DOC, examples=[["a1", "a2"]])
 
 
 class PaulRequest(BaseModel):
@@ -170,32 +170,33 @@ def _singular_out(s: SingularConfiguration) -> dict[str, Any]:
     return content
 
 
-@router.post("/fk", response_model=FKSymbolicResponse)
+@router.post("/fk", response_model=FKSymbolicResponse, description=(
+    "T_{i-1,i}, T_{0,n} computed from the right with the intermediate variables D_i, X, the MGD algorithm; "
+    f"robots of at most {MAX_SYMBOLIC_JOINTS} joints (else 422, see the robot field)."))
 def symbolic_fk(req: SymbolicRequest) -> NumpyJSONResponse:
-    """T_{i-1,i}, T_{0,n} computed from the right with the intermediate variables D_i, X, the MGD algorithm;
-    robots of at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
     return _answer_out(FKSymbolicAnswer, derive("fk", resolve_robot(req.robot), symbols=req.symbols))
 
 
-@router.post("/jacobian", response_model=JacobianSymbolicResponse)
+@router.post("/jacobian", response_model=JacobianSymbolicResponse, description=(
+    "The symbolic geometric Jacobian, its simplified determinant and the singular configurations; robots of "
+    f"at most {MAX_SYMBOLIC_JOINTS} joints (else 422, see the robot field)."))
 def symbolic_jacobian(req: SymbolicRequest) -> NumpyJSONResponse:
-    """The symbolic geometric Jacobian, its simplified determinant and the singular configurations; robots of
-    at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
     bounded = derive("jacobian", resolve_robot(req.robot), symbols=req.symbols)
     singular = [] if bounded.answer is None else [_singular_out(s) for s in bounded.answer.singular_configurations]
     return _answer_out(JacobianSymbolicAnswer, bounded, singular_configurations=singular)
 
 
-@router.post("/dynamics", response_model=DynamicsSymbolicResponse)
+@router.post("/dynamics", response_model=DynamicsSymbolicResponse, description=(
+    f"Lagrange: K, V, A(q), the c_ijk, C(q, q̇), g(q); robots of at most {MAX_SYMBOLIC_DYNAMICS_JOINTS} joints "
+    "(else 422, see the robot field)."))
 def symbolic_dynamics(req: SymbolicRequest) -> NumpyJSONResponse:
-    """Lagrange: K, V, A(q), the c_ijk, C(q, q̇), g(q); robots of at most 3 joints (else 422)."""
     return _answer_out(DynamicsSymbolicAnswer, derive("dynamics", resolve_robot(req.robot), symbols=req.symbols))
 
 
-@router.post("/paul", response_model=PaulSymbolicResponse)
+@router.post("/paul", response_model=PaulSymbolicResponse, description=(
+    "Paul's method: the matrix equation of split p, its scalar equations and their course types; robots of "
+    f"at most {MAX_SYMBOLIC_JOINTS} joints (else 422, see the robot field)."))
 def symbolic_paul(req: PaulRequest) -> NumpyJSONResponse:
-    """Paul's method: the matrix equation of split p, its scalar equations and their course types; robots of
-    at most MAX_SYMBOLIC_JOINTS joints (else 422, see the robot field)."""
     bounded = derive("paul", resolve_robot(req.robot), p=req.p)
     equations = [] if bounded.answer is None else [out(PaulEquationOut, e, with_=e.partner)
                                                    for e in bounded.answer.equations]
