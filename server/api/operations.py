@@ -199,7 +199,7 @@ def document(routes: Sequence[BaseRoute]) -> None:
     for route in routes:
         if not isinstance(route, APIRoute) or not route.include_in_schema:
             continue
-        for method in route.methods:
+        for method in route.methods or ():
             operation = OPERATIONS[(method, route.path)]
             route.summary = operation.summary
             if operation.examples:
