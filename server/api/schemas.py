@@ -71,14 +71,25 @@ class JointIn(BaseModel):
     fs: FiniteFloat = Field(0.0, ge=0, description="Coulomb friction F_s, N·m or N")
 
 
+_READ_ONLY = "read-only, as GET /v1/robots/{id} answers it: accepted and ignored"
+
+
 class RobotIn(BaseModel):
-    """An inline robot: a serial chain of DHM joints, with optional base and tool transforms."""
+    """An inline robot: a serial chain of DHM joints, with optional base and tool transforms. The answer of
+    GET /v1/robots/{id} is one as it stands (its id, source, dof, structure and description are ignored)."""
 
     model_config = ConfigDict(extra="forbid")
     name: str = Field("robot", max_length=64)
     joints: list[JointIn] = Field(min_length=1, max_length=MAX_JOINTS)
     base: Placement | None = Field(None, description="world → R_0")
     tool: Placement | None = Field(None, description="R_n → R_{n+1} (tool frame)")
+    # GET /v1/robots/{id} answers these beside the description; taken back and ignored, so that its answer
+    # posts back as an inline robot unchanged (exclude: they never reach the model)
+    id: str | None = Field(None, max_length=200, exclude=True, description=_READ_ONLY)
+    source: str | None = Field(None, max_length=200, exclude=True, description=_READ_ONLY)
+    dof: int | None = Field(None, exclude=True, description=_READ_ONLY)
+    structure: str | None = Field(None, max_length=MAX_JOINTS, exclude=True, description=_READ_ONLY)
+    description: str | None = Field(None, max_length=10_000, exclude=True, description=_READ_ONLY)
 
 
 def _robot_kind(value: Any) -> str:

@@ -152,7 +152,9 @@ def robots() -> NumpyJSONResponse:
 
 @router.get("/{robot_id}", response_model=RobotOut)
 def robot(robot_id: str) -> NumpyJSONResponse:
-    """The full description (DHM table, limits, inertial parameters, base and tool), usable inline."""
+    """The full description (DHM table, limits, inertial parameters, base and tool): the whole answer is usable
+    as an inline `robot` in any request (its id, source, dof, structure and description are read-only there,
+    and ignored)."""
     r = _robot(robot_id)
     return NumpyJSONResponse(out(RobotOut, r, id=robot_id, **r.to_dict()))
 
