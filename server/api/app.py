@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import math
+import os
 import re
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
 from typing import Any
 
 import orjson
@@ -12,6 +15,7 @@ from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field
+from starlette.concurrency import run_in_threadpool
 
 from server import __version__
 from server.api.admission import Admission
@@ -21,12 +25,27 @@ from server.api.operations import document
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routers import ROUTERS
 from server.models.core.errors import ModelInputError
+from server.models.warmup import compile_kernels
 
 _INDEX = re.compile(r"\[(\d+)\]")
 #: Characters of an input (or of its JSON) an error message shows back; the rest is cut, marked "…".
 ECHO_CHARS = 100
 #: Characters of an error's message (a model's reason may quote a name of the input).
 MESSAGE_CHARS = 300
+
+
+#: Set (to anything but "" or "0") to start without compiling the kernels: the tests' TestClients, whose
+#: process compiles them once on first use, would otherwise pay the cached load (~4 s) at every start.
+SKIP_WARMUP_VARIABLE = "ROBOLAB_SKIP_WARMUP"
+
+
+@asynccontextmanager
+async def _warm_kernels(_: FastAPI) -> AsyncIterator[None]:
+    """Before the first request, whatever launches the app (uvicorn, each of its --workers, robolab serve): the
+    compiled kernels are loaded (or compiled) in a worker thread, so the first IK answers at once."""
+    if os.environ.get(SKIP_WARMUP_VARIABLE, "") in ("", "0"):
+        await run_in_threadpool(compile_kernels)
+    yield
 
 
 class HealthOut(BaseModel):
@@ -111,6 +130,7 @@ def create_app() -> FastAPI:
             "that says so (`converged: false`, `reachable: false`, ...)."
         ),
         default_response_class=NumpyJSONResponse,
+        lifespan=_warm_kernels,
         docs_url=None,          # served from local assets by mount_docs: FastAPI's own pages load a CDN
         redoc_url=None,
     )
