@@ -109,26 +109,70 @@ _REASONS_FR: tuple[tuple[str, str], ...] = (
      r"fixed posture; use a discontinuous or time-varying law",
      r"rang(g_1, …, g_m) = \1 < n = \2 : aucun retour d'état statique continu U = K(X) ne stabilise une posture "
      r"fixe ; utiliser une loi discontinue ou instationnaire"),
+    # inverse models (MGI: inverse_geometric, MDI: differential.solve_mdi) and their notes
     (r"J is singular: J⁺ used instead of J⁻¹", "J est singulière : J⁺ utilisée au lieu de J⁻¹"),
+    (r"J is (\d+)×(\d+): the inverse needs a square J \(use pinv, weighted or dls\)",
+     r"J est \1×\2 : l'inverse demande une J carrée (utiliser pinv, weighted ou dls)"),
+    (r"W is too ill-conditioned: J_W⁺ loses a direction of J \(use weights within a ratio of about (\S+) of each "
+     r"other\)", r"W est trop mal conditionnée : J_W⁺ perd une direction de J (poids dans un rapport d'environ \1 "
+     r"au plus)"),
+    (r"ẋ has (\d+) finite values for this task, got (\d+)", r"ẋ a \1 valeurs finies pour cette tâche, \2 reçues"),
+    (r"the full pose was not reached by least squares on all six rows \((.*)\); task '(\w+)': ",
+     r"la situation complète n'est pas atteinte par moindres carrés sur les six lignes (\1) ; tâche '\2' : "),
+    (r"the asked target is not reached: rows (.+?) are left out \(J has rank (\d+) < 6: this robot cannot take a "
+     r"full-pose task here\) and miss by (\S+); the task '(\w+)' \((.+?)\) is met: ",
+     r"la cible demandée n'est pas atteinte : les lignes \1 sont laissées de côté (J est de rang \2 < 6 : ce robot "
+     r"ne peut pas suivre ici une tâche de situation complète) et manquent de \3 ; la tâche '\4' (\5) est "
+     r"remplie : "),
+    (r"not converged after (\d+) iterations and (\d+) restarts: the target seems out of reach "
+     r"\(best task error (\S+)\)",
+     r"pas de convergence après \1 itérations et \2 redémarrages : la cible semble hors d'atteinte "
+     r"(meilleure erreur de tâche \3)"),
+    (r"out of reach: every solution is beyond the joint limits \((\d+) solutions? outside the joint limits, ",
+     r"hors d'atteinte : toutes les solutions sont hors butées (\1 solution(s) hors butées, "),
     (r"out of reach: the target is outside the workspace", "hors d'atteinte : la cible est hors de l'espace de travail"),
     (r"out of reach", "hors d'atteinte"),
     (r"not converged after (\d+) iterations", r"pas de convergence après \1 itérations"),
+    (r"converged in (\d+) iterations after (\d+) restarts", r"convergence en \1 itérations après \2 redémarrages"),
     (r"converged in (\d+) iterations", r"convergence en \1 itérations"),
     (r"(\d+) solutions? within the joint limits, (\d+) outside",
      r"\1 solution(s) dans les butées, \2 hors butées"),
+    (r" \(Newton's J⁻¹ does not exist: J has rank < 6, J⁺ used\)",
+     " (le J⁻¹ de Newton n'existe pas : J est de rang < 6, J⁺ utilisée)"),
+    (r"; (\d+) more of the task '(\w+)' miss the asked orientation",
+     r" ; \1 autre(s) de la tâche '\2' manquent l'orientation demandée"),
+    (r"no closed-form MGI for (\S+) and task '(\w+)': use a numeric method \(newton, gradient, pinv, dls\)",
+     r"pas de MGI explicite pour \1 et la tâche '\2' : utiliser une méthode numérique (newton, gradient, pinv, dls)"),
+    # the closed forms' descriptions (inverse_closed_form.recognise)
+    (r"(\S+) with a spherical wrist \(types 1, 6/3, 2\)", r"\1 à poignet sphérique (types 1, 6/3, 2)"),
+    (r"parallel axes, (\S+): planar two-link arm \(type 6\)", r"axes parallèles, \1 : bras plan à deux segments (type 6)"),
+    (r"RRRRRR with z_2 ∥ z_3 ∥ z_4, no spherical wrist: UR type \(types 1, 1, 6\)",
+     "RRRRRR avec z_2 ∥ z_3 ∥ z_4, sans poignet sphérique : type UR (types 1, 1, 6)"),
+    # singularities of the orientation representations (spatial, differential.orientation_rate_map)
+    (r"θ = 0: the axis r is undefined, its rate has no value \(rows set to 0\)",
+     "θ = 0 : l'axe r n'est pas défini, sa dérivée n'a pas de valeur (lignes mises à 0)"),
+    (r"(\w+) is singular here \((.+)\): C = E⁺, not a true inverse",
+     r"\1 est singulière ici (\2) : C = E⁺, pas un vrai inverse"),
+    (r"t13 = ±1: μ = ±π/2, only t13·λ \+ ν is defined; λ = 0 chosen",
+     "t13 = ±1 : μ = ±π/2, seul t13·λ + ν est défini ; λ = 0 choisi"),
+    (r"t33 = ±1: θ = 0 or π, only ψ \+ t33·φ is defined; φ = 0 chosen",
+     "t33 = ±1 : θ = 0 ou π, seul ψ + t33·φ est défini ; φ = 0 choisi"),
+    (r"t31 = ±1: pitch β = ∓π/2, only γ ∓ α is defined; yaw α = 0 chosen",
+     "t31 = ±1 : tangage β = ∓π/2, seul γ ∓ α est défini ; lacet α = 0 choisi"),
     (r"the motion diverged \(\|q\| or \|q̇\| over (\S+)\) after t = (\S+) s",
      r"le mouvement a divergé (|q| ou |q̇| au-delà de \1) après t = \2 s"),
 )
 
 
 def reason_text(session: object, reason: str) -> str:
-    """A model's ``reason`` in the session's language: French sentences for the common patterns (the first
-    pattern found in the sentence is replaced), numbers with decimal commas; English as the model wrote it."""
+    """A model's ``reason`` in the session's language: French sentences for the common patterns, numbers with
+    decimal commas; English as the model wrote it. Every pattern found is replaced, in the table's order: a
+    model's sentence may hold another's (an IK reason quotes the closed form's description, a fallback the
+    first attempt's reason), so a longer pattern comes before the shorter one it contains."""
     if getattr(session, "language", "en") != "fr":
         return reason
     for pattern, french in _REASONS_FR:
-        if re.search(pattern, reason):
-            return decimal(re.sub(pattern, french, reason, count=1), True)
+        reason = re.sub(pattern, french, reason)
     return decimal(reason, True)
 
 

@@ -79,7 +79,7 @@ def test_a_typed_orientation_in_degrees_is_reached_and_the_gizmo_shows_on_solve(
     p = np.round(goal[:3, 3], 3)
     angles = np.round(np.degrees(spatial.matrix_to("bryant", goal[:3, :3]).value), 3)
     ui.open_tab(page, "Inverse")
-    ui.choose(page, "Orientation as", "bryant")
+    ui.choose(page, "Orientation as", "Bryant (λ, μ, ν)")
     ui.wait_until(lambda: "degrees" in page.locator("label", has_text="Target orientation").first.inner_text(),
                   "the label to say the angles are in degrees")
     boxes = ui.row(page, "Target position").get_by_role("textbox")

@@ -21,7 +21,7 @@ import viser
 from server.models.arm import differential
 from server.models.core import spatial
 from server.models.core.errors import ModelInputError
-from web.display import matrix_html, note_html, number
+from web.display import matrix_html, note_html, number, reason_text
 from web.i18n import t
 from web.inputs import vector
 from web.scene import characteristic_length, pose
@@ -97,16 +97,18 @@ class DifferentialPanel:
         gui = session.client.gui
         self.kinds = {t(session, f"differential.kind.{k}"): k for k in differential.JACOBIAN_KINDS}
         self.frames = frame_choices(session.robot.dof)
+        self.tasks = {t(session, f"task.{k}"): k for k in differential.TASKS}
+        self.representations = {t(session, f"rep.{r}"): r for r in spatial.REPRESENTATIONS}
         with tab:
             self.show = gui.add_checkbox(t(session, "differential.show"), initial_value=False)
             self.show_force = gui.add_checkbox(t(session, "differential.force_ellipsoid"), initial_value=False)
-            self.task = gui.add_dropdown(t(session, "differential.task"), tuple(differential.TASKS),
-                                         initial_value=differential.default_task(session.robot))
+            self.task = gui.add_dropdown(t(session, "differential.task"), tuple(self.tasks),
+                                         initial_value=t(session, f"task.{differential.default_task(session.robot)}"))
             self.kind = gui.add_dropdown(t(session, "differential.kind"), tuple(self.kinds),
                                          initial_value=next(iter(self.kinds)))
             self.frame = gui.add_dropdown(t(session, "differential.frame"), tuple(self.frames), initial_value="R_0")
             self.representation = gui.add_dropdown(t(session, "differential.representation"),
-                                                   tuple(spatial.REPRESENTATIONS), initial_value="rpy",
+                                                   tuple(self.representations), initial_value=t(session, "rep.rpy"),
                                                    visible=False)
             self.figures = MatrixDisplay(gui)
             self.jacobian = MatrixDisplay(gui)
@@ -149,7 +151,8 @@ class DifferentialPanel:
     def report(self, s: LabSession) -> differential.JacobianReport:
         kind = self.kinds.get(self.kind.value, "geometric")
         return differential.jacobian_report(s.robot, s.q, kind=kind, frame=self.frames.get(self.frame.value),
-                                            representation=self.representation.value, task=self.task.value)
+                                            representation=self.representations.get(self.representation.value, "rpy"),
+                                            task=self.tasks.get(self.task.value))
 
     def update(self, s: LabSession) -> None:
         analytic = self.kinds.get(self.kind.value) == "analytic"
@@ -157,7 +160,7 @@ class DifferentialPanel:
         try:
             report = self.report(s)
         except ModelInputError as exc:
-            self.figures.show(note_html(exc.reason, level="error", testid="differential-error"))
+            self.figures.show(note_html(reason_text(s, exc.reason), level="error", testid="differential-error"))
             return
         info, vel, frc = report.analysis, report.velocity, report.force
         self.draw("velocity", vel, DRAWN_TIME, VELOCITY_COLOR, True)
@@ -173,7 +176,7 @@ class DifferentialPanel:
             blocks.append(note_html(t(s, "differential.singular", rank=info.rank, m=len(report.J)), level="warning",
                                     testid="differential-singular"))
         if report.note:
-            blocks.append(note_html(report.note, level="warning", testid="differential-note"))
+            blocks.append(note_html(reason_text(s, report.note), level="warning", testid="differential-note"))
         self.figures.show(*(_SCROLL.format(b) for b in blocks))
         self.show_jacobian(s, report, analytic)
         self.show_torques(s)
@@ -193,7 +196,7 @@ class DifferentialPanel:
         try:
             tau = differential.statics(s.robot, s.q, [*self.force.value, *self.moment.value])
         except ModelInputError as exc:
-            self.torques.show(note_html(exc.reason, level="error"))
+            self.torques.show(note_html(reason_text(s, exc.reason), level="error"))
             return
         self.torques.show(matrix_html(tau, t(s, "differential.tau"), digits=4, testid="differential-tau"))
 
@@ -203,7 +206,7 @@ class DifferentialPanel:
         try:
             self.frame.options = tuple(self.frames)
             set_value(self.frame, "R_0")
-            set_value(self.task, differential.default_task(s.robot))
+            set_value(self.task, t(s, f"task.{differential.default_task(s.robot)}"))
         finally:
             self.syncing = False
         self.update(s)

@@ -18,7 +18,7 @@ import viser
 from server.models.arm import geometric, inverse_geometric
 from server.models.core import spatial
 from server.models.core.errors import ModelInputError
-from web.display import matrix_html, note_html, to_display
+from web.display import matrix_html, note_html, reason_text, to_display
 from web.i18n import t
 from web.inputs import numbers, rows, vector
 from web.scene import characteristic_length, pose
@@ -63,11 +63,12 @@ def solution_counts(result: inverse_geometric.IKResult) -> tuple[int, int | None
     return inside, len(flags) - inside
 
 
-def _methods(session: LabSession) -> tuple[str, ...]:
-    """``inverse_geometric.METHODS`` offered for the robot: "analytic" first when it has a closed form, else
-    the numeric methods with the model's default (inverse_geometric.DEFAULT_NUMERIC) first."""
+def _methods(session: LabSession) -> dict[str, str]:
+    """Label → ``inverse_geometric.METHODS`` offered for the robot: "analytic" first when it has a closed form,
+    else the numeric methods with the model's default (inverse_geometric.DEFAULT_NUMERIC) first."""
     numeric = sorted((m for m in inverse_geometric.METHODS if m != "analytic"), key=lambda m: m != inverse_geometric.DEFAULT_NUMERIC)
-    return ("analytic", *numeric) if inverse_geometric.has_closed_form(session.robot) else tuple(numeric)
+    methods = ("analytic", *numeric) if inverse_geometric.has_closed_form(session.robot) else tuple(numeric)
+    return {t(session, f"inverse.method.{m}"): m for m in methods}
 
 
 class InversePanel:
@@ -83,14 +84,16 @@ class InversePanel:
         self.gizmo: viser.TransformControlsHandle | None = None
         self.result: inverse_geometric.IKResult | None = None
         gui = session.client.gui
+        self.methods = _methods(session)
+        self.representations = {t(session, f"rep.{r}"): r for r in spatial.REPRESENTATIONS}
         with tab:
             self.show = gui.add_checkbox(t(session, "inverse.show"), initial_value=False)
-            self.method = gui.add_dropdown(t(session, "inverse.method"), _methods(session),
-                                           initial_value=_methods(session)[0])
+            self.method = gui.add_dropdown(t(session, "inverse.method"), tuple(self.methods),
+                                           initial_value=next(iter(self.methods)))
             self.target = gui.add_vector3(t(session, "inverse.target"), initial_value=(0.0, 0.0, 0.0), step=0.001)
             self.representation = gui.add_dropdown(t(session, "inverse.representation"),
-                                                   tuple(spatial.REPRESENTATIONS),
-                                                   initial_value=DEFAULT_REPRESENTATION)
+                                                   tuple(self.representations),
+                                                   initial_value=t(session, f"rep.{DEFAULT_REPRESENTATION}"))
             self.orientation = gui.add_text(self.orientation_label(DEFAULT_REPRESENTATION), initial_value="")
             self.solve = gui.add_button(t(session, "inverse.solve"))
             self.previous = gui.add_button(t(session, "inverse.previous"))
@@ -108,9 +111,15 @@ class InversePanel:
         session.on_q_change(self.on_q)
         session.on_robot_change(self.on_robot)
 
+    @property
+    def rep(self) -> str:
+        """The chosen representation's name in ``spatial.REPRESENTATIONS`` (the dropdown shows its label)."""
+        return self.representations.get(self.representation.value, DEFAULT_REPRESENTATION)
+
     def orientation_label(self, representation: str, key: str = "inverse.orientation") -> str:
         unit = "inverse.degrees" if representation in ANGLE_VALUES else "inverse.unitless"
-        return t(self.session, key, representation=representation, unit=t(self.session, unit))
+        return t(self.session, key, representation=t(self.session, f"rep.{representation}"),
+                 unit=t(self.session, unit))
 
     def used(self) -> None:
         """A choice made in this tab: show the gizmo (the user is looking at this tab)."""
@@ -119,14 +128,14 @@ class InversePanel:
 
     def on_representation(self) -> None:
         with self.session.lock:
-            self.orientation.label = self.orientation_label(self.representation.value)
+            self.orientation.label = self.orientation_label(self.rep)
             self.show_target(tool_T(self.session))
 
     def show_target(self, T: np.ndarray) -> None:
         """The target fields show the pose T (world → tool): position (m) and orientation (degrees for angles)."""
         x, y, z = (float(v) for v in np.round(T[:3, 3], 4))
         set_value(self.target, (x, y, z))
-        values = orientation_to_display(self.representation.value, T[:3, :3])
+        values = orientation_to_display(self.rep, T[:3, :3])
         set_value(self.orientation, ", ".join(f"{v:g}" for v in values))
 
     def place_gizmo(self, s: LabSession) -> None:
@@ -148,9 +157,9 @@ class InversePanel:
     def show_status(self, s: LabSession, result: inverse_geometric.IKResult) -> None:
         lines = []
         if result.converged:
-            lines.append(note_html(result.reason, testid="inverse-status"))
+            lines.append(note_html(reason_text(s, result.reason), testid="inverse-status"))
         else:
-            lines.append(note_html(t(s, "inverse.unreached", reason=result.reason), level="warning",
+            lines.append(note_html(t(s, "inverse.unreached", reason=reason_text(s, result.reason)), level="warning",
                                    testid="inverse-status"))
         n, outside = solution_counts(result)
         if n or outside:
@@ -170,8 +179,8 @@ class InversePanel:
         self.answer.content = (
             matrix_html(T[:3, 3], t(s, "inverse.reached_position"), digits=4, testid="inverse-reached-position",
                         headers=("x", "y", "z"))
-            + matrix_html(np.array(orientation_to_display(self.representation.value, T[:3, :3])),
-                          self.orientation_label(self.representation.value, "inverse.reached_orientation"), digits=4,
+            + matrix_html(np.array(orientation_to_display(self.rep, T[:3, :3])),
+                          self.orientation_label(self.rep, "inverse.reached_orientation"), digits=4,
                           testid="inverse-reached-orientation")
             + f"<div style='overflow-x:auto'>{matrix_html(np.array(q), 'q', digits=3, headers=units, testid='inverse-q')}</div>")
 
@@ -183,10 +192,11 @@ class InversePanel:
                 return
             self.busy = True
             try:
-                result = inverse_geometric.solve_ik(session.robot, T, self.method.value, q0=session.q,
+                result = inverse_geometric.solve_ik(session.robot, T, self.methods.get(self.method.value), q0=session.q,
                                                     restarts=restarts)
             except ModelInputError as exc:
-                self.status.content = note_html(exc.reason, level="error", testid="inverse-status")
+                self.status.content = note_html(reason_text(session, exc.reason), level="error",
+                                                testid="inverse-status")
                 self.busy = False
                 return
             self.solutions, self.index, self.result = list(result.solutions), 0, result
@@ -204,9 +214,10 @@ class InversePanel:
         with self.session.lock:
             self.used()
             try:
-                R = orientation_from_display(self.representation.value, self.orientation.value)
+                R = orientation_from_display(self.rep, self.orientation.value)
             except ModelInputError as exc:
-                self.status.content = note_html(exc.reason, level="error", testid="inverse-status")
+                self.status.content = note_html(reason_text(self.session, exc.reason), level="error",
+                                                testid="inverse-status")
                 return
             T = spatial.homogeneous(R, np.asarray(self.target.value, dtype=float))
         self.run(T, SOLVE_RESTARTS)
@@ -232,11 +243,11 @@ class InversePanel:
             self.place_gizmo(s)
 
     def on_robot(self, s: LabSession) -> None:
-        methods = _methods(s)
+        self.methods = _methods(s)
         self.syncing = True
         try:
-            self.method.options = methods
-            set_value(self.method, methods[0])
+            self.method.options = tuple(self.methods)
+            set_value(self.method, next(iter(self.methods)))
         finally:
             self.syncing = False
         self.solutions = []

@@ -12,7 +12,7 @@ import viser
 from server.models.core.errors import ModelInputError
 from server.models.core.limits import MAX_SYMBOLIC_DYNAMICS_JOINTS
 from server.models.symbolic import BoundedAnswer, PaulAnswer, derive
-from web.display import note_html
+from web.display import decimal, note_html, reason_text
 from web.i18n import t
 from web.panels.derivation.paul import paul_html, paul_latex
 from web.widgets import set_value
@@ -99,10 +99,10 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         if not state.current(session, generation):
             return                      # a newer derivation was asked for meanwhile, or the GUI was rebuilt
         if bounded.timed_out or not bounded.complete:
-            status.content = note_html(t(session, "derivation.timed_out", reason=bounded.reason or ""),
+            status.content = note_html(t(session, "derivation.timed_out", reason=reason_text(session, bounded.reason or "")),
                                        level="warning", testid="derivation-status")
         else:
-            status.content = note_html(t(session, "derivation.done", seconds=bounded.seconds),
+            status.content = note_html(t(session, "derivation.done", seconds=decimal(str(bounded.seconds), session.language == "fr")),
                                        testid="derivation-status")
         answer = bounded.answer
         body.content = "" if answer is None else math_html(session, kind, answer)
@@ -119,7 +119,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             answer = derive(kind, robot, symbols=names, **extra)
         except ModelInputError as exc:
             if state.current(session, generation):
-                status.content = note_html(exc.reason, level="error", testid="derivation-status")
+                status.content = note_html(reason_text(session, exc.reason), level="error", testid="derivation-status")
             return
         show(generation, kind, answer, robot.name)
 

@@ -11,7 +11,7 @@ import viser
 
 from server.models.core import spatial
 from server.models.core.errors import ModelInputError
-from web.display import note_html, number, reason_text
+from web.display import decimal, note_html, number, reason_text
 from web.i18n import t
 from web.inputs import numbers
 
@@ -85,7 +85,7 @@ def add_inputs(session: LabSession, f: Field, representation: str = "") -> None:
         f.errors.append(gui.add_html(""))
 
 
-def parse(f: Field) -> np.ndarray | None:
+def parse(session: LabSession, f: Field) -> np.ndarray | None:
     """The typed values of ``f`` in SI units, or None after showing each refusal next to its field."""
     rows: list[np.ndarray] = []
     count = f.shape[-1] if f.shape else 1
@@ -95,7 +95,8 @@ def parse(f: Field) -> np.ndarray | None:
             rows.append(numbers(text, count, f.name))
             error.content = ""
         except ModelInputError as exc:
-            error.content = note_html(exc.reason, level="error", testid=f"exercise-input-{f.name}-{k + 1}")
+            error.content = note_html(reason_text(session, exc.reason), level="error",
+                                      testid=f"exercise-input-{f.name}-{k + 1}")
     if len(rows) != len(f.inputs):
         return None
     values = np.concatenate(rows).reshape(f.shape) if f.shape else np.array(rows[0][0])
@@ -139,7 +140,7 @@ def graded_html(session: LabSession, f: Field, values: np.ndarray, wrong: list[s
 def verdict_html(session: LabSession, correct: bool, wrong: list[str], error: float, feedback: str) -> str:
     """The verdict: right, or which entries are off; the model's own sentence under it."""
     if correct:
-        text, level = t(session, "exercise.correct", error=f"{error:.3g}"), "info"
+        text, level = t(session, "exercise.correct", error=decimal(f"{error:.3g}", session.language == "fr")), "info"
     else:
         text, level = t(session, "exercise.wrong", wrong=", ".join(wrong)), "error"
     color = "#2b8a3e" if correct else "#c92a2a"

@@ -98,7 +98,7 @@ class ExercisePanel:
         if exercise is None:
             return
         with session.lock:
-            values = [parse(f) for f in self.fields]
+            values = [parse(session, f) for f in self.fields]
             if any(v is None for v in values):
                 self.verdict.content = note_html(t(session, "exercise.refused"), level="error",
                                                  testid="exercise-verdict")

@@ -9,7 +9,7 @@ import viser
 
 from server.models.arm import differential
 from server.models.core.errors import ModelInputError
-from web.display import note_html
+from web.display import decimal, note_html, reason_text
 from web.i18n import t
 from web.inputs import numbers
 from web.panels.redundancy import motion, table
@@ -48,12 +48,13 @@ class RedundancyPanel:
         gui = session.client.gui
         self.methods = {t(session, f"redundancy.method.{m}"): m for m in differential.MDI_METHODS}
         self.objectives = {t(session, f"redundancy.objective.{o}"): o for o in OBJECTIVES}
+        self.tasks = {t(session, f"task.{k}"): k for k in differential.TASKS}
         self.replay = Replay(session, FRAME_S)
         self.motion: motion.Motion | None = None
         with tab:
             gui.add_markdown(t(session, "redundancy.intro"))
-            self.task = gui.add_dropdown(t(session, "redundancy.task"), tuple(differential.TASKS),
-                                         initial_value=redundant_task(session.robot))
+            self.task = gui.add_dropdown(t(session, "redundancy.task"), tuple(self.tasks),
+                                         initial_value=t(session, f"task.{redundant_task(session.robot)}"))
             self.xdot = gui.add_text(t(session, "redundancy.xdot"), initial_value="")
             self.rows = gui.add_html("")
             self.method = gui.add_dropdown(t(session, "redundancy.method"), tuple(self.methods),
@@ -86,25 +87,30 @@ class RedundancyPanel:
 
     # --- the form ---------------------------------------------------------------------------
 
+    @property
+    def task_name(self) -> str:
+        """The chosen task's name in ``differential.TASKS`` (the dropdown shows its label)."""
+        return self.tasks.get(self.task.value, redundant_task(self.session.robot))
+
     def reset_fields(self, s: LabSession) -> None:
         """ẋ = 0 for the task's rows, W = 1 per joint, q̇_0 = 0 (the fields sized for the robot and task)."""
-        m = len(differential.task_rows(self.task.value))
+        m = len(differential.task_rows(self.task_name))
         set_value(self.xdot, ", ".join(["0"] * m))
         set_value(self.weights, ", ".join(["1"] * s.robot.dof))
         set_value(self.qdot0, ", ".join(["0"] * s.robot.dof))
-        names = [table.TWIST_NAMES[r] for r in differential.task_rows(self.task.value)]
+        names = [table.TWIST_NAMES[r] for r in differential.task_rows(self.task_name)]
         self.rows.content = note_html(t(s, "redundancy.rows", rows=", ".join(names)))
 
     def request(self, s: LabSession) -> motion.Request:
         """The form read into the model's inputs (ModelInputError naming the field for a malformed one)."""
-        rows = differential.task_rows(self.task.value)
+        rows = differential.task_rows(self.task_name)
         method = self.methods.get(self.method.value, "pinv")
         weights = numbers(self.weights.value, s.robot.dof, "W", fill=True) if method == "weighted" else None
         objective = self.objectives.get(self.objective.value, "none")
         qdot0: str | np.ndarray | None = None if objective == "none" else objective
         if objective == "typed":
             qdot0 = numbers(self.qdot0.value, s.robot.dof, "q̇_0", fill=True)
-        return motion.Request(self.task.value, numbers(self.xdot.value, len(rows), "ẋ", fill=True), method,
+        return motion.Request(self.task_name, numbers(self.xdot.value, len(rows), "ẋ", fill=True), method,
                               weights, float(self.damping.value), qdot0, float(self.gain.value))
 
     # --- what is shown ----------------------------------------------------------------------
@@ -114,7 +120,7 @@ class RedundancyPanel:
         try:
             request = self.request(s)
         except ModelInputError as exc:
-            self.status.show(exc.reason, "error")
+            self.status.show(reason_text(s, exc.reason), "error")
             return
         rows, refused, notes = [], [], []
         chosen: differential.MDIResult | None = None
@@ -122,11 +128,11 @@ class RedundancyPanel:
             try:
                 result = motion.qdot_at(s.robot, s.q, replace(request, method=method))
             except ModelInputError as exc:
-                refused.append((SYMBOLS[method], exc.reason))
+                refused.append((SYMBOLS[method], reason_text(s, exc.reason)))
                 continue
             rows.append((SYMBOLS[method], np.append(result.qdot, np.linalg.norm(result.qdot))))
             chosen = result if method == request.method else chosen
-            notes += [f"{SYMBOLS[method]}: {result.note}"] if result.note else []
+            notes += [f"{SYMBOLS[method]}: {reason_text(s, result.note)}"] if result.note else []
         headers = table.joint_headers([j.is_prismatic for j in s.robot.joints])
         blocks = [table.labelled_table(t(s, "redundancy.compare"), headers, rows, testid="redundancy-compare")]
         if request.qdot0 is not None:
@@ -137,7 +143,7 @@ class RedundancyPanel:
                                                    [("(I − J⁺J)·q̇_0", np.append(null, np.linalg.norm(null)))],
                                                    testid="redundancy-null"))
             except ModelInputError as exc:
-                refused.append(("q̇_0", exc.reason))
+                refused.append(("q̇_0", reason_text(s, exc.reason)))
         self.figures.show(*blocks, table.refusals(refused))
         self.show_status(s, chosen, notes)
 
@@ -146,7 +152,7 @@ class RedundancyPanel:
             self.status.show(t(s, "redundancy.refused"), "error")
         elif not chosen.compatible:
             self.status.show(t(s, "redundancy.incompatible",
-                               residual=f"{np.linalg.norm(chosen.residual):.4g}"), "warning")
+                               residual=decimal(f"{np.linalg.norm(chosen.residual):.4g}", s.language == "fr")), "warning")
         elif notes:
             self.status.show("; ".join(notes), "warning")
         else:
@@ -169,7 +175,7 @@ class RedundancyPanel:
 
     def on_robot(self, s: LabSession) -> None:
         self.replay.stop()
-        set_value(self.task, redundant_task(s.robot))   # its callback resets the fields and updates
+        set_value(self.task, t(s, f"task.{redundant_task(s.robot)}"))   # its callback resets the fields and updates
         self.reset_fields(s)
         self.plots.clear()
         self.update(s)
@@ -184,7 +190,7 @@ class RedundancyPanel:
                 self.motion = motion.play(session.robot, session.q.copy(), request, float(self.duration.value),
                                           FRAME_S)
             except ModelInputError as exc:
-                self.status.show(exc.reason, "error")
+                self.status.show(reason_text(session, exc.reason), "error")
                 return
             self.show_plots(session, self.motion, request)
             self.status.show(t(session, "redundancy.playing"))

@@ -11,6 +11,7 @@ import viser
 
 from server.models.arm import workspace as model
 from server.models.core.errors import ModelInputError
+from web.display import decimal, reason_text
 from web.i18n import t
 from web.panels.workspace.view import datasheet, draw_section_outline, reach_html, section_chart, w_colors, w_legend
 from web.scene import characteristic_length
@@ -116,7 +117,7 @@ class WorkspacePanel:
             with self.session.lock:
                 if generation == self.state.generation and self.session.gui_generation == self.built:
                     self.status.clear()
-                    self.input_error.show(exc.reason, "error")
+                    self.input_error.show(reason_text(self.session, exc.reason), "error")
             return
         with self.session.lock:
             if (generation != self.state.generation or robot is not self.session.robot
@@ -140,7 +141,7 @@ class WorkspacePanel:
         if self.state.chart is not None:
             self.state.chart.remove()
         self.state.chart = section_chart(session, self.gui, result, sheet, self.chart_order)
-        self.status.show(t(session, "workspace.done", n=result.samples, seconds=f"{self.state.seconds:.1f}"))
+        self.status.show(t(session, "workspace.done", n=result.samples, seconds=decimal(f"{self.state.seconds:.1f}", session.language == "fr")))
 
     def clear(self) -> None:
         """Forget the drawn workspace (another robot)."""
