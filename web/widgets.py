@@ -18,6 +18,7 @@ import numpy as np
 import viser
 from viser import uplot
 
+from web.chart_export import Chart, chart_csv, chart_of, chart_png, file_stem
 from web.display import from_display, matrix_html, note_html, to_display
 
 if TYPE_CHECKING:
@@ -213,12 +214,39 @@ def cursor_axis(t_s: float) -> uplot.Axis:
             "grid": {"show": True, "stroke": CURSOR_COLOR, "width": 2.0}, "ticks": {"show": False}, "size": 4}
 
 
+#: The files a chart's download row offers (the button's text is the file's extension).
+DOWNLOADS = ("CSV", "PNG")
+#: The download row sits just under its chart (its order is the chart's plus this).
+DOWNLOAD_ORDER_STEP = 1e-4
+
+
+def add_downloads(gui: viser.GuiApi, title: str, chart: Callable[[], Chart], *, order: float | None = None,
+                  visible: bool = True, picture: Callable[[], Chart] | None = None) -> viser.GuiButtonGroupHandle:
+    """A row "⤓ title [CSV] [PNG]": a click sends ``chart()`` (read at that moment) as a file to the browser tab
+    that clicked (``web.chart_export``: a header row with units then the samples; or the chart drawn as a PNG,
+    from ``picture()`` when given: e.g. a bar chart's outline while the CSV holds its bars' values)."""
+    row = gui.add_button_group(f"⤓ {title}", DOWNLOADS, order=order, visible=visible)
+
+    def clicked(event: viser.GuiEvent) -> None:
+        if event.client is None:
+            return
+        kind = row.value
+        current = chart() if kind == "CSV" or picture is None else picture()
+        content = chart_csv(current) if kind == "CSV" else chart_png(current)
+        event.client.send_file_download(f"{file_stem(current.title)}.{kind.lower()}", content, save_immediately=True)
+
+    row.on_click(clicked)
+    return row
+
+
 class Plots:
-    """The uPlot charts a panel shows in its tab, replaced together (:meth:`clear` then :meth:`add`)."""
+    """The uPlot charts a panel shows in its tab, replaced together (:meth:`clear` then :meth:`add`); each has a
+    download row under it (:func:`add_downloads`: CSV and PNG of the data the chart holds when clicked)."""
 
     def __init__(self, gui: viser.GuiApi, tab: viser.GuiTabHandle) -> None:
         self.gui, self.tab = gui, tab
         self.handles: list[viser.GuiUplotHandle] = []
+        self.downloads: list[viser.GuiButtonGroupHandle] = []
         self._axes: list[tuple[uplot.Axis, ...]] = []      # each chart's own axes, the cursor's added after
         #: The time (s) the cursor marks on every chart, None when it is not shown.
         self.cursor_at: float | None = None
@@ -232,13 +260,24 @@ class Plots:
         axes: tuple[uplot.Axis, ...] | None = None
         if unit is not None:
             axes = ({"label": "t (s)"}, {"label": unit}, *extra_axes)
+        own_axes = axes if axes is not None else ({}, {})
         with self.tab:
             handle = self.gui.add_uplot(data, line_series(names, colors, width), title=title, scales=TIME_SCALE,
                                         axes=axes, legend={"show": True} if legend else None, height=height,
                                         aspect=aspect, order=order, visible=visible)
+            self.downloads.append(add_downloads(
+                self.gui, title, lambda: chart_of(title, handle.data, handle.series, own_axes),
+                order=None if order is None else order + DOWNLOAD_ORDER_STEP, visible=visible))
         self.handles.append(handle)
-        self._axes.append(axes if axes is not None else ({}, {}))
+        self._axes.append(own_axes)
         return handle
+
+    def set_visible(self, visible: bool) -> None:
+        """Show (or hide) every chart and its download row."""
+        for handle in self.handles:
+            handle.visible = visible
+        for row in self.downloads:
+            row.visible = visible
 
     def cursor(self, t_s: float | None) -> None:
         """Mark the time t_s (s) on every chart with a vertical line (None: no line)."""
@@ -247,10 +286,12 @@ class Plots:
             handle.axes = axes if t_s is None else (*axes, cursor_axis(t_s))
 
     def clear(self) -> None:
-        """Remove every chart."""
+        """Remove every chart and its download row."""
         for handle in self.handles:
             handle.remove()
-        self.handles, self._axes, self.cursor_at = [], [], None
+        for row in self.downloads:
+            row.remove()
+        self.handles, self.downloads, self._axes, self.cursor_at = [], [], [], None
 
 
 class MatrixDisplay:

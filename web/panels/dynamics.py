@@ -16,9 +16,10 @@ from viser import uplot
 
 from server.models.arm import dynamics
 from server.models.core.errors import ModelInputError
+from web.chart_export import Chart, chart_of
 from web.display import note_html, reason_text
 from web.i18n import t
-from web.widgets import JointSliders, MatrixDisplay, Plots, Replay, StatusLine
+from web.widgets import DOWNLOAD_ORDER_STEP, JointSliders, MatrixDisplay, Plots, Replay, StatusLine, add_downloads
 
 if TYPE_CHECKING:
     from server.models.robot import Robot
@@ -69,6 +70,8 @@ class DynamicsPanel:
         self.sliders: JointSliders | None = None
         self.rates: list[viser.GuiVector2Handle] = []
         self.bars: viser.GuiUplotHandle | None = None
+        self.bars_downloads: viser.GuiButtonGroupHandle | None = None
+        self.parts = np.zeros((4, 0))      # the parts of τ the bars show (4, n)
         self.plots = Plots(gui, tab)
         self.goal = session.robot.q_home()
         self.replay = Replay(session, 1.0 / REPLAY_FPS)
@@ -136,8 +139,9 @@ class DynamicsPanel:
     def build_plots(self) -> None:
         """The τ bar chart and the (hidden until a simulation) q(t) and energy charts."""
         s, gui = self.session, self.gui
-        if self.bars is not None:
-            self.bars.remove()
+        for old in (self.bars, self.bars_downloads):
+            if old is not None:
+                old.remove()
         self.plots.clear()
         n = s.robot.dof
         names = [t(s, f"dynamics.part.{p}") for p in ("inertial", "coriolis", "gravity", "friction")]
@@ -151,12 +155,25 @@ class DynamicsPanel:
                 axes=({"splits": tuple(float(j) for j in range(1, n + 1)),
                        "values": tuple(f"q{j}" for j in range(1, n + 1))}, {"label": "N·m | N"}),
                 aspect=1.6, order=_ORDER_BARS)
+            bars = self.bars
+            self.bars_downloads = add_downloads(gui, t(s, "dynamics.bars"), self.parts_chart,
+                                                order=_ORDER_BARS + DOWNLOAD_ORDER_STEP,
+                                                picture=lambda: chart_of(bars.title or "", bars.data, bars.series,
+                                                                         bars.axes))
         empty = np.array([0.0, 1.0])
         self.plots.add(t(s, "dynamics.q_plot"), empty, [np.zeros(2)] * n, [f"q{j + 1}" for j in range(n)],
-                       colors=JOINT_COLORS, width=1.5, legend=False, aspect=1.6, order=_ORDER_PLOTS, visible=False)
-        self.plots.add(t(s, "dynamics.energy_plot"), empty, [np.zeros(2)] * 3, ["E = K + V", "K", "V"],
-                       colors=("#e03131", "#1c7ed6", "#2f9e44"), width=(2.0, 1.0, 1.0), legend=False, aspect=1.6,
+                       unit="q (rad | m)", colors=JOINT_COLORS, width=1.5, legend=False, aspect=1.6,
                        order=_ORDER_PLOTS, visible=False)
+        self.plots.add(t(s, "dynamics.energy_plot"), empty, [np.zeros(2)] * 3, ["E = K + V", "K", "V"], unit="E (J)",
+                       colors=("#e03131", "#1c7ed6", "#2f9e44"), width=(2.0, 1.0, 1.0), legend=False, aspect=1.6,
+                       order=_ORDER_PLOTS + 0.5, visible=False)     # after q(t) and its download row
+
+    def parts_chart(self) -> Chart:
+        """The parts of τ shown by the bars, per joint j (what the bars' CSV holds)."""
+        s = self.session
+        names = tuple(t(s, f"dynamics.part.{p}") for p in ("inertial", "coriolis", "gravity", "friction"))
+        return Chart(t(s, "dynamics.bars"), np.arange(1.0, self.parts.shape[1] + 1), tuple(self.parts), names,
+                     PART_COLORS, "j", "τ (N·m | N)")
 
     # --- display of the dynamic model at the current state --------------------------------------------
 
@@ -173,13 +190,18 @@ class DynamicsPanel:
                 self.note.content = note_html(reason_text(s, exc.reason), level="error", testid="dynamics-error")
                 self.terms.clear()
                 self.bars.visible = False
+                if self.bars_downloads is not None:
+                    self.bars_downloads.visible = False
                 self.simulate_button.disabled = True
                 return
             self.note.content = ""
             self.bars.visible = True
+            if self.bars_downloads is not None:
+                self.bars_downloads.visible = True
             self.simulate_button.disabled = False
             parts = np.vstack([terms.inertial, terms.coriolis, terms.g, terms.friction])
             self.bars.data = bar_data(parts)
+            self.parts = parts
             digits, comma = (4 if s.robot.dof <= 4 else 3), s.language == "fr"
             blocks = ((terms.tau, "dynamics.tau", "tau"), (parts, "dynamics.parts", "parts"), (terms.A, "A(q)", "A"),
                       (terms.C, "C(q, q̇)", "C"), (terms.g, "g(q)", "g"))
@@ -239,7 +261,7 @@ class DynamicsPanel:
             q_plot, e_plot = self.plots.handles
             q_plot.data = (sim.t[::every], *sim.q[::every].T)
             e_plot.data = (sim.t[::every], sim.energy[::every], sim.kinetic[::every], sim.potential[::every])
-            q_plot.visible = e_plot.visible = True
+            self.plots.set_visible(True)
             robot = s.robot
             self.replay.start(lambda now: self.replay_frame(robot, sim, now), float(sim.t[-1]))
 

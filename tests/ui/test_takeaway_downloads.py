@@ -1,0 +1,68 @@
+"""Browser tests of the charts' downloads (issue 16, "take results away"): every chart of ``widgets.Plots`` has a
+row "⤓ <title> [CSV] [PNG]"; the CSV holds a header row with units then the samples the chart shows, the PNG
+is the chart drawn on the server (viser 1.1.1 cannot read the page's canvas back)."""
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+from PIL import Image
+
+from server.models.arm import dynamics
+from web.panels.trajectory import AXIS_COLORS
+
+
+def _download(page, ui, row_label: str, kind: str):
+    with page.expect_download() as info:
+        ui.row(page, row_label).get_by_role("button", name=kind).click()
+    download = info.value
+    return download.suggested_filename, open(download.path(), "rb").read()
+
+
+def _generated(page, ui):
+    ui.open_tab(page, "Trajectory")
+    view = ui.wait_until(lambda: getattr(page.session, "trajectory_view", None), "the trajectory panel")
+    page.get_by_role("button", name="Generate").click()
+    return ui.wait_until(lambda: view.result, "a trajectory")
+
+
+def test_the_trajectory_charts_download_as_csv_and_png(lab_page, ui):
+    page, session = lab_page, lab_page.session
+    result = _generated(page, ui)
+    n = session.robot.dof
+    name, content = _download(page, ui, "⤓ q̇(t)", "CSV")
+    assert name == "qd_t.csv"
+    rows = list(csv.reader(io.StringIO(content.decode("utf-8"))))
+    assert rows[0] == ["t (s)"] + [f"q{j + 1} (°/s | m/s)" for j in range(n)]
+    table = np.array(rows[1:], dtype=float)
+    assert table.shape == (len(result.t), n + 1)
+    np.testing.assert_allclose(table[:, 0], result.t)
+    shown = np.where(session.robot.sigma == 0, np.degrees(result.samples.qd), result.samples.qd)
+    np.testing.assert_allclose(table[:, 1:], shown, rtol=1e-12, atol=1e-12)
+    name, content = _download(page, ui, "⤓ q(t)", "PNG")
+    assert name == "q_t.png"
+    image = np.asarray(Image.open(io.BytesIO(content)).convert("RGB"), dtype=float)
+    assert image.shape[:2] == (540, 960)
+    for color in AXIS_COLORS[:2]:   # the first curves are drawn in the chart's colours
+        rgb = np.array([int(color[i:i + 2], 16) for i in (1, 3, 5)], dtype=float)
+        assert int((np.abs(image - rgb).max(axis=2) < 30).sum()) > 200
+
+
+def test_the_dynamics_torques_download_as_csv(lab_page, ui):
+    page, session = lab_page, lab_page.session
+    ui.open_tab(page, "Dynamics")
+    row_label = "⤓ τ per joint"
+    ui.row(page, row_label).wait_for(state="visible")
+    name, content = _download(page, ui, row_label, "CSV")
+    assert name.endswith(".csv")
+    rows = list(csv.reader(io.StringIO(content.decode("utf-8"))))
+    assert rows[0] == ["j", "A(q) q̈ (N·m | N)", "C(q, q̇) q̇ (N·m | N)", "g(q) (N·m | N)", "friction (N·m | N)"]
+    table = np.array(rows[1:], dtype=float)
+    n = session.robot.dof
+    np.testing.assert_allclose(table[:, 0], np.arange(1, n + 1))
+    # at rest (q̇ = q̈ = 0): τ is g(q) alone, as the model computes it at the session's q
+    terms = dynamics.dynamic_terms(session.robot, session.q, np.zeros(n), np.zeros(n))
+    np.testing.assert_allclose(table[:, 3], terms.g, rtol=1e-9, atol=1e-9)
+    name, content = _download(page, ui, row_label, "PNG")
+    assert Image.open(io.BytesIO(content)).size == (960, 540)
