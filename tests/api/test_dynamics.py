@@ -43,13 +43,13 @@ def test_inverse_planar_2r_known_answer(client):
 
 
 def test_inverse_default_gravity_and_wrench(client):
-    """Default gravity is [0, 0, −9.81]: parallel to the planar 2R's axes, so g = 0; a force F_e = (0, −f)
-    on the tool of the stretched arm (q = 0, reach 0.7 m) needs τ = −Jᵀ F_e = (0.7 f, 0.3 f)."""
+    """Default gravity is [0, 0, −9.81]: parallel to the planar 2R's axes, so g = 0; the stretched arm (q = 0,
+    reach 0.7 m) pushing F_e = (0, −f) on the environment needs τ = Jᵀ F_e = (−0.7 f, −0.3 f)."""
     r = client.post("/v1/dynamics/inverse", json={"robot": "planar_2r", "q": [0, 0], "qd": [0, 0], "qdd": [0, 0],
                                                   "wrench": [0, -10.0, 0, 0, 0, 0]})
     assert r.status_code == 200, r.text
     np.testing.assert_allclose(r.json()["g"], [0, 0], atol=1e-12)
-    np.testing.assert_allclose(r.json()["tau"], [7.0, 3.0], atol=1e-12)
+    np.testing.assert_allclose(r.json()["tau"], [-7.0, -3.0], atol=1e-12)
 
 
 def test_forward_inverts_inverse(client):

@@ -218,7 +218,7 @@ def test_friction_opposes_motion():
 
 @pytest.mark.parametrize("robot_id", ["planar_2r", "rrp", "puma560", "panda"])
 def test_static_wrench_is_transposed_jacobian(robot_id):
-    """At rest without gravity, τ = Jᵀ F with F = −F_e the wrench the tool exerts (pinocchio's Jacobian)."""
+    """At rest without gravity, τ = Jᵀ F_e with F_e the wrench the tool exerts, the course's (pinocchio's J)."""
     robot = load_preset(robot_id)
     q, _, _ = random_state(robot, 8)
     F_e = np.array([4.0, -2.0, 1.0, 0.3, -0.5, 0.2])
@@ -226,7 +226,7 @@ def test_static_wrench_is_transposed_jacobian(robot_id):
     tau = D.inverse_dynamics(robot, q, zero, zero, gravity=(0, 0, 0), wrench=F_e)
     built = build_model(robot)
     J = pin.computeFrameJacobian(built.model, built.data, q, built.tool_frame_id, pin.LOCAL_WORLD_ALIGNED)
-    np.testing.assert_allclose(tau, J.T @ (-F_e), atol=1e-10)
+    np.testing.assert_allclose(tau, J.T @ F_e, atol=1e-10)
 
 
 def test_missing_inertia_is_refused_naming_the_links():

@@ -176,7 +176,7 @@ class StaticsRequest(BaseModel):
     robot: RobotRef
     q: JointVector
     wrench: Annotated[list[FiniteFloat], Field(min_length=6, max_length=6)] = Field(
-        description="F = [f; m] exerted by the tool at O_{n+1}, world axes, N and N·m")
+        description="F_e = [f; m] exerted BY the tool on the environment at O_{n+1} (the course's F_e, as /v1/dynamics), world axes, N and N·m")
 
 
 class StaticsResponse(BaseModel):

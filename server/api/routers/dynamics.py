@@ -31,19 +31,20 @@ class InverseRequest(BaseModel):
     qdd: JointVector = Field(description="q̈, rad/s² or m/s²", examples=[[0.0, 0.0]])
     gravity: Vec3 = GRAVITY_FIELD
     friction: bool = Field(True, description="add F_v q̇ + F_s sgn(q̇)")
-    wrench: Wrench | None = Field(None, description="F_e = [f; m] applied ON the tool by the environment "
-                                                    "(N, N·m, world axes, moment about O_{n+1})")
+    wrench: Wrench | None = Field(None, description="F_e = [f; m] exerted BY the tool on the environment (N, "
+                                                    "N·m, world axes, moment about O_{n+1}), the course's F_e and "
+                                                    "the same as /v1/statics: it adds Jᵀ F_e to τ")
 
 
 class InverseResponse(BaseModel):
-    tau: list[float] = Field(description="τ = A q̈ + C q̇ + g + friction − Jᵀ F_e, N·m or N")
+    tau: list[float] = Field(description="τ = A q̈ + C q̇ + g + friction + Jᵀ F_e, N·m or N")
     A: list[list[float]] = Field(description="inertia matrix A(q)")
     C: list[list[float]] = Field(description="C(q, q̇), C_kj = Σ_i c_ijk q̇_i")
     g: list[float] = Field(description="g(q) = ∂V/∂q")
     friction: list[float] = Field(description="F_v q̇ + F_s sgn(q̇) (zeros when friction is false)")
     inertial: list[float] = Field(description="A(q) q̈")
     coriolis: list[float] = Field(description="C(q, q̇) q̇ (centrifugal and Coriolis)")
-    external: list[float] = Field(description="−Jᵀ F_e")
+    external: list[float] = Field(description="Jᵀ F_e: the share of τ that exerts the wrench (as /v1/statics)")
 
 
 class ForwardRequest(BaseModel):
@@ -54,7 +55,8 @@ class ForwardRequest(BaseModel):
     tau: JointVector = Field(description="τ, N·m or N", examples=[[0.0, 0.0]])
     gravity: Vec3 = GRAVITY_FIELD
     friction: bool = Field(True, description="subtract F_v q̇ + F_s sgn(q̇)")
-    wrench: Wrench | None = Field(None, description="F_e applied ON the tool (see /v1/dynamics/inverse)")
+    wrench: Wrench | None = Field(None, description="F_e exerted BY the tool on the environment, as /v1/statics "
+                                                    "(see /v1/dynamics/inverse)")
 
 
 class ForwardResponse(BaseModel):

@@ -1,4 +1,4 @@
-"""Dynamic model (chapter 9): τ = A(q)·q̈ + C(q, q̇)·q̇ + g(q) + F_v·q̇ + F_s·sgn(q̇) − Jᵀ(q)·F_e.
+"""Dynamic model (chapter 9): τ = A(q)·q̈ + C(q, q̇)·q̇ + g(q) + F_v·q̇ + F_s·sgn(q̇) + Jᵀ(q)·F_e.
 
 Units: SI (rad or m for q, N·m or N for τ); "world" is R_0 placed by ``robot.base``; the gravity vector
 g₀ (m/s², world axes, default [0, 0, −9.81]) points down.
@@ -15,8 +15,9 @@ Derivation (Euler–Lagrange, course §9.2; signs re-derived, see the notes belo
     c_ijk = ½ (∂a_kj/∂q_i + ∂a_ki/∂q_j − ∂a_ij/∂q_k)   (c_ijk = c_jik), and
     C_kj = Σ_i c_ijk q̇_i, so that C(q, q̇)·q̇ = Σ_ij c_ijk q̇_i q̇_j and Ȧ − 2C is skew-symmetric.
     Friction opposes the motion: the actuators supply + F_v q̇ + F_s sgn(q̇) (sgn(0) = 0: no stiction model).
-    F_e = [f; m] is the wrench the environment applies ON the tool (world axes, moment about O_{n+1});
-    its virtual work gives the joint efforts Jᵀ F_e (J the tool Jacobian), hence the − Jᵀ F_e term.
+    F_e = [f; m] is the course's: the wrench the tool exerts ON the environment (world axes, moment about
+    O_{n+1}), the same F as the statics' τ = Jᵀ F_e (server.models.arm.differential.statics); the course's
+    A q̈ + B = τ − Jᵀ F_e puts the actuators' share Jᵀ F_e on the side of τ, hence the + Jᵀ F_e term.
 
 Notes on the printed course: V = gᵀ Σ O_{G_i} m_i has the wrong sign for a g₀ that points down; the
 friction line's "− F_S sgn(q̇)" must be "+"; r_kj = Σ_i c_ijk q̇_i sums over i (not j).
@@ -275,8 +276,8 @@ def friction_torque(robot: Robot, qd) -> np.ndarray:
 
 
 def external_torque(robot: Robot, q, wrench) -> np.ndarray:
-    """−Jᵀ F_e (n,): the joint efforts that balance the wrench F_e the environment applies on the tool."""
-    return -statics(robot, q, wrench)
+    """Jᵀ F_e (n,): the joint efforts with which the tool exerts the wrench F_e on the environment (the statics)."""
+    return statics(robot, q, wrench)
 
 
 def energy(robot: Robot, q, qd, gravity=None) -> tuple[float, float]:
@@ -295,7 +296,7 @@ class DynamicTerms:
     inertial: np.ndarray    # A(q)·q̈
     coriolis: np.ndarray    # C(q, q̇)·q̇
     friction: np.ndarray    # F_v q̇ + F_s sgn(q̇)
-    external: np.ndarray    # −Jᵀ F_e
+    external: np.ndarray    # Jᵀ F_e
 
     @property
     def tau(self) -> np.ndarray:
@@ -366,7 +367,7 @@ def require_regular_inertia(robot: Robot, engine_: DynamicEngine, q: np.ndarray)
 
 
 def inverse_dynamics(robot: Robot, q, qd, qdd, gravity=None, friction: bool = True, wrench=None) -> np.ndarray:
-    """τ (n,) for the motion (q, q̇, q̈): pinocchio's RNEA, + friction, − Jᵀ F_e.
+    """τ (n,) for the motion (q, q̇, q̈): pinocchio's RNEA, + friction, + Jᵀ F_e.
 
     Examples:
         The planar RR robot of chapter 9 with the numbers of :func:`dynamic_terms`: τ = A·q̈ + C·q̇ + g
@@ -389,7 +390,7 @@ def inverse_dynamics(robot: Robot, q, qd, qdd, gravity=None, friction: bool = Tr
 
 
 def forward_dynamics(robot: Robot, q, qd, tau, gravity=None, friction: bool = True, wrench=None) -> np.ndarray:
-    """q̈ = A⁻¹(τ − C q̇ − g − friction + Jᵀ F_e) (n,), by pinocchio's articulated body algorithm.
+    """q̈ = A⁻¹(τ − C q̇ − g − friction − Jᵀ F_e) (n,), by pinocchio's articulated body algorithm.
 
     Examples:
         The planar RR robot of chapter 9 at rest at q = (0, π/2), its plane horizontal (default g₀ along −z: g = 0),
