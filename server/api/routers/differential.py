@@ -1,6 +1,7 @@
 """Differential and inverse models: Jacobians and singularities, MGI (IK), MDI and statics."""
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
 from fastapi import APIRouter
@@ -52,7 +53,7 @@ class JacobianResponse(BaseModel):
     J: Matrix
     singular_values: list[float]
     rank: int
-    condition_number: float = Field(description="κ = σ_1/σ_r (r = rank)")
+    condition_number: float | None = Field(description="κ = σ_1/σ_min(m, n) ≥ 1; null: J is singular (κ = ∞)")
     manipulability: float = Field(description="w = √det(J·Jᵀ) = Π σ_i")
     singular: bool = Field(description="rank < min(m, n), or a representation singularity of J_a")
     det: float | None = Field(description="det J for a square J, else null")
@@ -73,7 +74,13 @@ def jacobian(req: JacobianRequest) -> NumpyJSONResponse:
     rep = diff.jacobian_report(robot, req.q, req.kind, req.frame, req.representation, req.task)
     # J, singular and note are the report's (J_a, its representation singularities); the SVD is the analysis's
     return NumpyJSONResponse(out(JacobianResponse, rep.analysis, J=rep.J, singular=rep.singular, note=rep.note,
-                                 ellipsoid=rep.velocity, kind=rep.kind, task=rep.task, rows=rep.row_names))
+                                 ellipsoid=rep.velocity, kind=rep.kind, task=rep.task, rows=rep.row_names,
+                                 condition_number=_finite_or_none(rep.analysis.condition_number)))
+
+
+def _finite_or_none(value: float) -> float | None:
+    """JSON has no ∞: an infinite κ is answered null (its description says so), never NaN."""
+    return value if math.isfinite(value) else None
 
 
 class TargetT(BaseModel):

@@ -20,6 +20,7 @@ writes them, ``ROW_NAMES`` = v_x, v_y, v_z, ω_x, ω_y, ω_z (Greek ω, UTF-8, a
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -233,7 +234,8 @@ class Ellipsoid:
 class JacobianAnalysis:
     """SVD J = U·Σ·Vᵀ of the task Jacobian and what it says (ch. 6 §3–4).
 
-    ``rank`` numerical rank; ``det`` for a square J (else None); ``condition_number`` κ = σ_1/σ_r;
+    ``rank`` numerical rank; ``det`` for a square J (else None); ``condition_number`` κ = σ_1/σ_min(m, n), ∞ at a
+    rank-deficient J (the course's κ → ∞ at a singularity);
     ``manipulability`` w = √det(J·Jᵀ) = Π σ_i (0 when m > n); ``singular`` rank < min(m, n);
     ``task_directions`` rows: unit task-space directions J cannot produce (U columns of zero σ);
     ``null_space`` rows: joint velocities giving no task motion (V columns of zero σ, plus n − m)."""
@@ -257,7 +259,8 @@ def analyze(J: np.ndarray) -> JacobianAnalysis:
     U, s, Vt = np.linalg.svd(J)
     tol = RANK_TOL * max(1.0, float(s[0]) if s.size else 1.0)
     rank = int(np.sum(s > tol))
-    kappa = float(s[0] / s[rank - 1]) if rank else 0.0
+    # κ over all min(m, n) singular values: a zero one (rank < min(m, n)) makes it infinite, as in the course
+    kappa = float(s[0] / s[rank - 1]) if rank == min(m, n) and rank else math.inf
     w = float(np.prod(s)) if m <= n else 0.0
     return JacobianAnalysis(
         J=J, singular_values=s, rank=rank,
@@ -265,6 +268,21 @@ def analyze(J: np.ndarray) -> JacobianAnalysis:
         condition_number=kappa, manipulability=w, singular=rank < min(m, n),
         task_directions=U[:, rank:].T.copy(), null_space=Vt[rank:].copy(), U=U, Vt=Vt,
     )
+
+
+def lost_directions(info: JacobianAnalysis, names: Sequence[str]) -> str:
+    """In words, the task directions a singular J cannot produce (the left singular vectors of its zero singular
+    values), e.g. "J has rank 1 of 2: the tool cannot move along 0.955 v_x + 0.296 v_y"."""
+    directions = []
+    for u in info.task_directions:
+        u = u if u[np.argmax(np.abs(u))] > 0 else -u          # its sign is arbitrary: the largest part positive
+        terms = [(c, name) for c, name in zip(u, names) if abs(c) >= 5e-4]
+        text = " ".join(f"{'−' if c < 0 else '+'} {'' if f'{abs(c):.3g}' == '1' else f'{abs(c):.3g} '}{name}"
+                        for c, name in terms)
+        directions.append(text.removeprefix("+ "))
+    m, n = info.J.shape
+    return (f"J has rank {info.rank} of {min(m, n)}: the tool cannot move along "
+            + "; nor along ".join(directions) if directions else f"J has rank {info.rank} of {min(m, n)}")
 
 
 def manipulability(robot: Robot, q, task: str | None = None) -> float:
@@ -375,6 +393,8 @@ def jacobian_report(robot: Robot, q, kind: str = "geometric", frame: int | str |
         matrix = project(J_world, frame_rotation(robot, fm, frame))[list(rows)]
         answered_task, names = task, row_names(rows)
     info = analyze(matrix)
+    if info.singular:
+        note = "; ".join(filter(None, [note, lost_directions(info, names)]))
     centre = fm.T[:3, 3]
     return JacobianReport(matrix, info, bool(info.singular or representation_singular), answered_task, rows,
                           velocity_ellipsoid(J_world, centre, rows), force_ellipsoid(J_world, centre, rows), note,

@@ -438,9 +438,9 @@ def sample_joint_path(robot: Robot, trajectory: TaskTrajectory, dt: float, q0=No
         else:
             events.append((k, "out of reach", res.reason))
         kappa = analyze(tool_pose_and_jacobian(robot, q)[1][rows]).condition_number
-        if res.converged and (kappa == 0.0 or kappa > NEAR_SINGULAR_KAPPA):
+        if res.converged and kappa > NEAR_SINGULAR_KAPPA:      # κ = ∞ at a singular J
             events.append((k, "near singularity", f"condition number κ = {kappa:.3g} of the Jacobian"
-                           if kappa else "the Jacobian has rank 0"))
+                           if math.isfinite(kappa) else "the Jacobian is singular (κ = ∞)"))
         if k > 0 and ok[k] and ok[k - 1]:
             speed = np.abs(q - Q[k - 1]) / (t[k] - t[k - 1])
             fast = speed > kv

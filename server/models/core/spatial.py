@@ -18,7 +18,7 @@ Extracting angles from R has singular cases (Bryant t13 = ±1, Euler t33 = ±1, 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import numpy as np
@@ -383,7 +383,23 @@ def convert(src: str, value: Sequence[float] | Sequence[Sequence[float]], dst: s
         >>> np.round(bryant.value, 4) + 0.0, bryant.singular
         (array([0.    , 1.5708, 0.5   ]), True)
     """
-    return matrix_to(dst, to_matrix(src, value))
+    result = matrix_to(dst, to_matrix(src, value))
+    if src == "quaternion":
+        norm = _scaled_norm(np.asarray(value, dtype=float).reshape(-1))
+        if abs(norm - 1.0) > UNIT_NORM_TOL:
+            said = f"the quaternion's norm is {norm:.6g}, not 1: it was normalised to a unit quaternion first"
+            result = replace(result, note="; ".join(filter(None, [result.note, said])))
+    return result
+
+
+#: How far from 1 the norm of a given quaternion may be before the answer says it was normalised.
+UNIT_NORM_TOL = 1e-9
+
+
+def _scaled_norm(v: np.ndarray) -> float:
+    """‖v‖ without overflow for huge entries."""
+    scale = float(np.abs(v).max()) if v.size else 0.0
+    return scale * float(np.linalg.norm(v / scale)) if scale > 0 else 0.0
 
 
 def _check_name(representation: str) -> int:
