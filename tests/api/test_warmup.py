@@ -1,9 +1,8 @@
 """The API app loads its compiled kernels before it serves, whatever launches it (a start-up hook of the app)."""
 from __future__ import annotations
 
-from fastapi.testclient import TestClient
-
 from server.api import app as app_module
+from tests.api.conftest import ContractClient
 
 
 def _start(monkeypatch, skip: str | None) -> list[str]:
@@ -13,7 +12,7 @@ def _start(monkeypatch, skip: str | None) -> list[str]:
         monkeypatch.delenv(app_module.SKIP_WARMUP_VARIABLE, raising=False)
     else:
         monkeypatch.setenv(app_module.SKIP_WARMUP_VARIABLE, skip)
-    with TestClient(app_module.create_app()) as client:
+    with ContractClient(app_module.create_app()) as client:
         events.append("serving")
         assert client.get("/health").status_code == 200
     return events
