@@ -50,7 +50,7 @@ async def _warm_kernels(_: FastAPI) -> AsyncIterator[None]:
 
 class HealthOut(BaseModel):
     status: str = Field(description='"ok" when the service answers')
-    version: str
+    version: str = Field(description="the service's version")
 
 
 def _loc(field: str) -> list[str | int]:

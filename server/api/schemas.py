@@ -38,7 +38,7 @@ class OrientationIn(BaseModel):
     """An orientation given by its representation's name and values."""
 
     model_config = ConfigDict(extra="forbid")
-    representation: Representation
+    representation: Representation = Field(description="the representation of `value`")
     value: list[FiniteFloat] | list[list[FiniteFloat]] = Field(description="its values (a 3×3 list for matrix)")
 
 
@@ -54,7 +54,7 @@ class JointIn(BaseModel):
     """One row of the DHM table: T_{i-1,i} = Rot(x, α_{i-1})·Trans(x, a_{i-1})·Rot(z, θ_i)·Trans(z, r_i)."""
 
     model_config = ConfigDict(extra="forbid")
-    name: str | None = Field(default=None, max_length=64)
+    name: str | None = Field(description="the joint's name (default q1, q2, …)", default=None, max_length=64)
     sigma: Literal[0, 1] = Field(description="0 revolute (q adds to θ_i), 1 prismatic (q adds to r_i)")
     a: FiniteFloat = Field(0.0, description="a_{i-1}, m")
     alpha: FiniteFloat = Field(0.0, description="α_{i-1}, rad")
@@ -79,8 +79,8 @@ class RobotIn(BaseModel):
     GET /v1/robots/{id} is one as it stands (its id, source, dof, structure and description are ignored)."""
 
     model_config = ConfigDict(extra="forbid")
-    name: str = Field("robot", max_length=64)
-    joints: list[JointIn] = Field(min_length=1, max_length=MAX_JOINTS)
+    name: str = Field("robot", description="the robot's name, shown in answers", max_length=64)
+    joints: list[JointIn] = Field(description="the DHM table, one row per joint from the base", min_length=1, max_length=MAX_JOINTS)
     base: Placement | None = Field(None, description="world → R_0")
     tool: Placement | None = Field(None, description="R_n → R_{n+1} (tool frame)")
     # GET /v1/robots/{id} answers these beside the description; taken back and ignored, so that its answer

@@ -50,9 +50,9 @@ class EllipsoidOut(BaseModel):
 
 
 class JacobianResponse(BaseModel):
-    J: Matrix
-    singular_values: list[float]
-    rank: int
+    J: Matrix = Field(description="the Jacobian asked: task rows of [v; ω] (geometric) or J_a, one column per joint")
+    singular_values: list[float] = Field(description="σ_1 ≥ … ≥ σ_min(m, n) of J")
+    rank: int = Field(description="numerical rank of J")
     condition_number: float | None = Field(description="κ = σ_1/σ_min(m, n) ≥ 1; null: J is singular (κ = ∞)")
     manipulability: float = Field(description="w = √det(J·Jᵀ) = Π σ_i")
     singular: bool = Field(description="rank < min(m, n), or a representation singularity of J_a")
@@ -97,7 +97,7 @@ class TargetX(BaseModel):
 class IKRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    target: TargetT | TargetX
+    target: TargetT | TargetX = Field(description="the target: a 4×4 frame T, or a tool point with an optional orientation")
     method: IKMethod | None = Field(
         None, description="analytic | newton | gradient | pinv | dls (default: analytic where it exists, else dls)")
     q0: JointVector | None = Field(None, description="initial guess / preferred configuration")
@@ -113,15 +113,15 @@ class IKRequest(BaseModel):
 class IKResponse(BaseModel):
     converged: bool = Field(description="the asked target is reached: the named task, else every row of the target "
                             "(left-out rows included, within the tolerance)")
-    q: list[float]
+    q: list[float] = Field(description="the solution (the one nearest q0 for a closed form), rad or m")
     solutions: list[list[float]] = Field(description="every analytic solution within limits; one for a numeric method")
     all_solutions: list[list[float]] = Field(
         description="every solution of the closed form, within the joint limits first (= solutions), then those "
                     "outside (revolute angles at the turn nearest q0); a numeric method: = solutions")
     within_limits: list[bool] = Field(description="one per all_solutions: within the joint limits")
-    iterations: int
+    iterations: int = Field(description="iterations of a numeric method (0 for a closed form)")
     error: float = Field(description="‖e‖ of q, task rows of [p_d − p; θu]")
-    reason: str
+    reason: str = Field(description="why the solve ended, in words")
     history: list[float] = Field(description="‖e‖ after each numeric iteration")
     method: IKMethod = Field(description="the method used (pinv where Newton met a J of rank < 6)")
     task: Task = Field(description="the task solved")
@@ -149,10 +149,10 @@ def ik(req: IKRequest) -> NumpyJSONResponse:
 class MDIRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q: JointVector
+    q: JointVector = Field(description="joint values, rad or m")
     xdot: Annotated[list[FiniteFloat], Field(min_length=2, max_length=6)] = Field(
         description="task velocity ẋ: 6 → [v; ω], 4 → [v; ω_z], 3 → v, 2 → (v_x, v_y), world axes")
-    method: MDIMethod = "pinv"
+    method: MDIMethod = Field("pinv", description="inverse (J⁻¹), pinv (J⁺), weighted (W-weighted J⁺) or dls (damped least squares)")
     weights: list[FiniteFloat] | list[list[FiniteFloat]] | None = Field(None, description="W (n) or (n×n)")
     damping: FiniteFloat = Field(0.05, gt=0, description="μ of the damped least squares")
     qdot0: JointVector | SecondaryObjective | None = Field(
@@ -161,11 +161,11 @@ class MDIRequest(BaseModel):
 
 
 class MDIResponse(BaseModel):
-    qdot: list[float]
+    qdot: list[float] = Field(description="joint velocities q̇, rad/s or m/s")
     residual: list[float] = Field(description="ẋ − J·q̇")
     compatible: bool = Field(description="rank([J | ẋ]) = rank(J)")
     method: MDIMethod = Field(description="the inverse used (pinv where 'inverse' met a singular J, note says so)")
-    note: str
+    note: str = Field(description="what was done at a singular J (e.g. J⁺ used instead of J⁻¹), else empty")
     task: Task = Field(description="the rows of [v; ω] that ẋ holds")
     rows: list[str] = Field(description="their names, as in the course: v_x, v_y, v_z, ω_x, ω_y, ω_z (Greek ω)")
 
@@ -181,7 +181,7 @@ def mdi(req: MDIRequest) -> NumpyJSONResponse:
 class StaticsRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
-    q: JointVector
+    q: JointVector = Field(description="joint values, rad or m")
     wrench: Annotated[list[FiniteFloat], Field(min_length=6, max_length=6)] = Field(
         description="F_e = [f; m] exerted BY the tool on the environment at O_{n+1} (the course's F_e, as /v1/dynamics), world axes, N and N·m")
 

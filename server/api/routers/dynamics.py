@@ -103,23 +103,23 @@ class SimulateRequest(BaseModel):
         None, gt=0, description=f"time between returned samples, s: a whole multiple of dt, at most "
         f"{MAX_SIMULATION_SAMPLES} samples returned (t_f always is); default every step, or the smallest multiple "
         "of dt that fits")
-    control: ControlIn = Field(default_factory=lambda: ControlIn(kind="zero"))
+    control: ControlIn = Field(description="the joint controller: zero, constant, gravity, pd or computed_torque", default_factory=lambda: ControlIn(kind="zero"))
     gravity: Vec3 = GRAVITY_FIELD
-    friction: bool = True
-    integrator: Integrator = "rk4"
+    friction: bool = Field(True, description="include the joints' friction F_v q̇ + F_s sgn(q̇)")
+    integrator: Integrator = Field("rk4", description="rk4 (Runge–Kutta 4) or semi_implicit (symplectic Euler)")
 
 
 class SimulateResponse(BaseModel):
     t: list[float] = Field(description="s")
-    q: list[list[float]]
-    qd: list[list[float]]
+    q: list[list[float]] = Field(description="q per sample, rad or m")
+    qd: list[list[float]] = Field(description="q̇ per sample, rad/s or m/s")
     tau: list[list[float]] = Field(description="the controller's efforts, held over each step")
     energy: list[float] = Field(description="E = K + V, J")
     kinetic: list[float] = Field(description="K = ½ q̇ᵀ A q̇, J")
     potential: list[float] = Field(description="V, J (energy = kinetic + potential)")
     q_ref: list[list[float]] | None = Field(description="computed_torque: the reference q_r(t)")
     diverged: bool = Field(description="the run stopped early (|q| or |q̇| over the divergence bound)")
-    reason: str
+    reason: str = Field(description="why the simulation stopped early, else empty")
     dt: float = Field(description="integration step, s")
     output_dt: float = Field(description="time between returned samples, s (a multiple of dt; the last is t_f)")
     steps: int = Field(description="integration steps done")

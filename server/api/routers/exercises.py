@@ -7,7 +7,7 @@ import hmac
 import os
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, Header, HTTPException, Query, Request
+from fastapi import APIRouter, Header, HTTPException, Path, Query, Request
 from fastapi.responses import Response
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -35,6 +35,10 @@ from server.storage.robots import QuotaExceeded
 #: The environment variable holding the instructor's key.
 KEY_VARIABLE = "ROBOLAB_PRESENTER_KEY"
 QUOTA_RETRY_AFTER_S = 600
+
+#: The path parameters of an exercise.
+ExerciseId = Annotated[str, Path(description="the exercise's id, as POST /v1/exercises answered it")]
+ExerciseCode = Annotated[str, Path(description="the exercise's short code, as students type it")]
 
 router = APIRouter(prefix="/v1/exercises", tags=["exercises"], route_class=OrjsonRoute)
 
@@ -75,7 +79,7 @@ class ExerciseIn(BaseModel):
 class ExerciseCreated(BaseModel):
     id: str = Field(description="the exercise's id (for answers and results)")
     code: str = Field(description="the short code students type in the lab (or GET /v1/exercises/by-code/{code})")
-    kind: str
+    kind: str = Field(description="the kind of question posed")
     prompt: str = Field(description="the question in the course's notation")
 
 
@@ -87,12 +91,12 @@ class ExerciseOut(BaseModel):
         "prompt": "Give det J(q) of the task Jacobian at q = [0.0, 1.5708].", "robot_id": "planar_2r",
         "robot": {"name": "Planar 2R", "joints": [{"sigma": 0, "a": 0.0, "alpha": 0.0, "r": 0.0, "theta": 0.0}]},
         "question": {"q": [0.0, 1.5708]}}]})
-    id: str
-    code: str
-    kind: str
-    title: str
+    id: str = Field(description="the exercise's id (for its answers and results)")
+    code: str = Field(description="the short code students type to open it")
+    kind: str = Field(description="the kind of question (T_0n, X, mgi, J, det_J, trajectory, A, g)")
+    title: str = Field(description="the title shown above the question")
     prompt: str = Field(description="the question in the course's notation")
-    tolerance: float
+    tolerance: float = Field(description="an entry is right within tolerance·max(1, |expected|)")
     robot_id: str | None = Field(description="the preset or saved id it was posed on (null for an inline robot)")
     robot: dict[str, Any] = Field(description="the robot as posed (the inline description, usable as `robot`)")
     question: dict[str, Any] = Field(description="the question's data: q, T, q0, qf, kv, ka, profile, representation")
@@ -113,7 +117,7 @@ class AnswerIn(BaseModel):
 class AnswerOut(BaseModel):
     model_config = ConfigDict(json_schema_extra={"examples": [
         {"correct": False, "error": 0.3, "wrong": ["T[1,4]"], "feedback": "1 of 16 entries are off: T[1,4]."}]})
-    correct: bool
+    correct: bool = Field(description="true when every entry is within the exercise's tolerance")
     error: float = Field(description="the largest entry error (for mgi: the position error of the pose reached, m)")
     wrong: list[str] = Field(description="the entries that are off, named as the course writes them (1-based): "
                                          "T[1,4], q3, t_f, τ, X_p2, …; for mgi the pose coordinates missed (x, y, z, "
@@ -122,10 +126,10 @@ class AnswerOut(BaseModel):
 
 
 class StudentResultOut(BaseModel):
-    student: str
-    attempts: int
+    student: str = Field(description="the student's name (anonymous when none was given)")
+    attempts: int = Field(description="answers sent")
     correct: bool = Field(description="some answer was right")
-    best_error: float
+    best_error: float = Field(description="the smallest error among them")
     first_correct: float | None = Field(description="when the first right answer came, Unix time s (null: none)")
     last: float = Field(description="when the last answer came, Unix time s")
 
@@ -135,11 +139,11 @@ class ResultsOut(BaseModel):
         "id": "ex-3f9a0c1b2d4e5f60", "code": "K7PQ2M", "kind": "det_J", "answers": 3,
         "students": [{"student": "Ada", "attempts": 2, "correct": True, "best_error": 0.0,
                       "first_correct": 1765900000.0, "last": 1765900100.0}]}]})
-    id: str
-    code: str
-    kind: str
+    id: str = Field(description="the exercise's id")
+    code: str = Field(description="the exercise's short code")
+    kind: str = Field(description="the kind of question")
     answers: int = Field(description="answers received")
-    students: list[StudentResultOut]
+    students: list[StudentResultOut] = Field(description="one row per student")
 
 
 def _client(request: Request) -> str:
@@ -177,13 +181,13 @@ def create(req: ExerciseIn, request: Request) -> NumpyJSONResponse:
 
 
 @router.get("/by-code/{code}", response_model=ExerciseOut, responses={404: {"description": "no exercise has it"}})
-def by_code(code: str) -> NumpyJSONResponse:
+def by_code(code: ExerciseCode) -> NumpyJSONResponse:
     """The question of the exercise with this code (case, spaces and dashes ignored), without its answer."""
     return _shown(_exercise(lambda: default_exercise_store().by_code(code[:40])))
 
 
 @router.get("/{exercise_id}", response_model=ExerciseOut, responses={404: {"description": "no exercise has it"}})
-def question(exercise_id: str) -> NumpyJSONResponse:
+def question(exercise_id: ExerciseId) -> NumpyJSONResponse:
     """The question of the exercise with this id, without its answer."""
     return _shown(_exercise(lambda: default_exercise_store().load(exercise_id[:40])))
 
@@ -191,7 +195,7 @@ def question(exercise_id: str) -> NumpyJSONResponse:
 @router.post("/{exercise_id}/answers", response_model=AnswerOut,
              responses={404: {"description": "no exercise has this id"},
                         429: {"description": "the exercise, or this student, has used up its answers"}})
-def answer(exercise_id: str, req: AnswerIn) -> NumpyJSONResponse:
+def answer(exercise_id: ExerciseId, req: AnswerIn) -> NumpyJSONResponse:
     """Check an answer against the hidden one and record it: which entries are off (an MGI answer is right when
     its forward model reaches the target, whichever solution it is). An answer of the wrong shape is a 422."""
     store = default_exercise_store()
@@ -222,7 +226,7 @@ def _require_instructor(key: str | None) -> None:
             responses={200: {"content": {"application/json": {}, "text/csv": {"schema": {"type": "string"}}}},
                        403: {"description": f"no X-Instructor-Key, a wrong one, or {KEY_VARIABLE} unset"},
                        404: {"description": "no exercise has this id"}})
-def results(exercise_id: str, request: Request,
+def results(exercise_id: ExerciseId, request: Request,
             x_instructor_key: str | None = Header(None, max_length=200, description=f"the value of {KEY_VARIABLE}"),
             format: Literal["json", "csv"] | None = Query(None, description="csv: the same table as text/csv "
                                                                             "(also with Accept: text/csv)")

@@ -25,10 +25,10 @@ class FKRequest(BaseModel):
 
 
 class OrientationOut(BaseModel):
-    representation: str
-    value: list[float] | list[list[float]]
-    singular: bool
-    note: str
+    representation: str = Field(description="the representation of `value`")
+    value: list[float] | list[list[float]] = Field(description="the orientation's values (a 3×3 list for matrix), rad")
+    singular: bool = Field(description="true at a singularity of the representation")
+    note: str = Field(description="what was chosen at a singular case, else empty")
 
 
 class FKResponse(BaseModel):

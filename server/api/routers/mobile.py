@@ -44,20 +44,20 @@ class InputsIn(BaseModel):
 
 class KinematicsIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    model: Model
+    model: Model = Field(description="the wheeled robot: unicycle or car")
     params: Params
     state: State
-    inputs: InputsIn = Field(examples=[{"wheel_speeds": [10.0, 8.0]}])
+    inputs: InputsIn = Field(description="the inputs: wheel speeds, or (v, ω) / (v, φ̇)", examples=[{"wheel_speeds": [10.0, 8.0]}])
     point: Vec2 | None = Field(None, description="a body point P = (p, q) in the robot frame (m): its velocity "
                                                  "(ẋ_P, ẏ_P) = H(X)·(v, ω); H is invertible iff p ≠ 0")
 
 
 class PointOut(BaseModel):
-    position: list[float]
-    velocity: list[float]
-    H: list[list[float]]
-    det_H: float
-    invertible: bool
+    position: list[float] = Field(description="P in world coordinates, m")
+    velocity: list[float] = Field(description="(ẋ_P, ẏ_P), m/s")
+    H: list[list[float]] = Field(description="H(X) of (ẋ_P, ẏ_P) = H(X)·(v, ω)")
+    det_H: float = Field(description="det H = p (zero when the point lies on the wheel axis)")
+    invertible: bool = Field(description="H is invertible (p ≠ 0): the point can be steered along any velocity")
 
 
 class KinematicsOut(BaseModel):
@@ -66,9 +66,9 @@ class KinematicsOut(BaseModel):
     omega: float = Field(description="rad/s")
     inputs: list[float] = Field(description="U applied: (v, ω) or (v, φ̇) after the steering bounds")
     wheel_speeds: list[float] | None = Field(description="[ω_right, ω_left] (rear wheels for the car), rad/s")
-    B: list[list[float]]
+    B: list[list[float]] = Field(description="B(X) of Ẋ = B(X)·U, one column per input")
     r_min: float | None = Field(description="car: minimum turning radius L / tan φ_max, m")
-    point: PointOut | None
+    point: PointOut | None = Field(description="the body point's velocity when `inputs.point` is given, else null")
 
 
 @router.post("/kinematics", response_model=KinematicsOut)
@@ -83,7 +83,7 @@ def post_kinematics(req: KinematicsIn) -> NumpyJSONResponse:
 
 class ReferenceIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    kind: Literal["line", "circle", "figure_eight", "waypoints"]
+    kind: Literal["line", "circle", "figure_eight", "waypoints"] = Field(description="the path: line, circle, figure_eight or waypoints")
     point: Vec2 | None = Field(None, description="line: a point (m)")
     heading: FiniteFloat | None = Field(None, description="line: direction ψ (rad)")
     center: Vec2 | None = Field(None, description="circle / figure_eight: centre (m)")
@@ -97,7 +97,7 @@ class ReferenceIn(BaseModel):
 
 class ControllerIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    kind: MobileControllerKind
+    kind: MobileControllerKind = Field(description="the controller: path_following, tracking, posture or pure_pursuit")
     reference: ReferenceIn | None = Field(None, description="the path (not for posture)")
     speed: FiniteFloat | None = Field(None, description="path speed, or the reference vehicle's speed (m/s)")
     goal: Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)] | None = Field(
@@ -117,7 +117,7 @@ class ControllerIn(BaseModel):
 
 class SimulateIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    model: Model
+    model: Model = Field(description="the wheeled robot: unicycle or car")
     params: Params
     x0: State
     dt: FiniteFloat = Field(0.01, gt=0, description="integration step, s")
@@ -131,7 +131,7 @@ class SimulateIn(BaseModel):
         None, description="one row U = [u_1, u_2] per integration step, or a single row held for the whole duration")
     inputs_as: Literal["U", "wheel_speeds"] = Field(
         "U", description="rows are U = (v, ω) / (v, φ̇), or unicycle wheel speeds [ω_right, ω_left] (rad/s)")
-    controller: ControllerIn | None = None
+    controller: ControllerIn | None = Field(None, description="a feedback controller instead of open-loop inputs")
 
 
 class ReferenceOut(BaseModel):
@@ -140,17 +140,17 @@ class ReferenceOut(BaseModel):
 
 
 class SimulateOut(BaseModel):
-    t: list[float]
-    states: list[list[float]]
+    t: list[float] = Field(description="sample times, s")
+    states: list[list[float]] = Field(description="the state X per sample (see state_names), m and rad")
     inputs: list[list[float]] = Field(description="U per sample (the last one is the command at the end)")
     wheel_speeds: list[list[float]] | None = Field(description="[ω_right, ω_left] per sample, rad/s")
     errors: dict[str, list[float]] = Field(description="controller errors per sample, by name")
     tolerance: dict[str, float] = Field(description="the controller's stated tolerance on |error| at the end")
     converged: bool | None = Field(description="final errors within tolerance (null without a controller)")
-    state_names: list[str]
-    input_names: list[str]
+    state_names: list[str] = Field(description="the state coordinates, in order")
+    input_names: list[str] = Field(description="the inputs, in order")
     steering_saturated: int = Field(description="car: integration steps where the steering bounds cut φ̇")
-    reference: ReferenceOut
+    reference: ReferenceOut = Field(description="the controller's reference path as drawn (empty without one)")
     dt: float = Field(description="integration step, s")
     output_dt: float = Field(description="time between returned samples, s (a multiple of dt; the last may be closer)")
     steps: int = Field(description="integration steps done")
@@ -183,9 +183,9 @@ class ControllabilityIn(BaseModel):
 
 
 class FieldOut(BaseModel):
-    name: str
+    name: str = Field(description="the field's name: g_i for an input, [g_i, g_j] for a bracket")
     components: list[str] = Field(description="one expression per state coordinate")
-    latex: str
+    latex: str = Field(description="the field in LaTeX")
     adds_dimension: bool = Field(description="independent of the fields listed before it")
 
 
@@ -196,27 +196,27 @@ class ConstraintsOut(BaseModel):
 
 
 class BrockettOut(BaseModel):
-    statement: str
+    statement: str = Field(description="Brockett's necessary condition for a smooth time-invariant stabilising feedback, in words")
     inputs_rank: int = Field(description="rank(g_1, …, g_m)")
-    satisfied: bool
+    satisfied: bool = Field(description="the condition holds for this model")
     consequence: str = Field(description="what the condition implies for posture stabilisation")
 
 
 class ControllabilityOut(BaseModel):
-    model: str
-    state_names: list[str]
-    input_names: list[str]
+    model: str = Field(description="the model analysed")
+    state_names: list[str] = Field(description="the state coordinates X, in order")
+    input_names: list[str] = Field(description="the inputs U, in order (one vector field g_i each)")
     vector_fields: list[FieldOut] = Field(description="columns g_i of B(X)")
     brackets: list[FieldOut] = Field(description="[g, h] = (∂h/∂X)·g − (∂g/∂X)·h, breadth first")
     rank: int = Field(description="dimension of the Lie algebra at a generic point")
     dimension: int = Field(description="n, the state dimension")
-    controllable: bool
-    rank_at_state: int | None
+    controllable: bool = Field(description="the Lie algebra rank equals the state dimension (rank = dimension)")
+    rank_at_state: int | None = Field(description="rank of the fields and brackets at the given `state` values (null when none was given)")
     constraints: ConstraintsOut = Field(description="A(X) (columns: constraints A(X)ᵀ·Ẋ = 0) and the check "
                                                     "A(X)ᵀ·B(X) = 0")
     integrable_constraints: int = Field(description="n − p holonomic constraints (Frobenius)")
-    brockett: BrockettOut
-    tangent_linearization_controllable: bool
+    brockett: BrockettOut = Field(description="Brockett's condition for smooth posture stabilisation")
+    tangent_linearization_controllable: bool = Field(description="the linearisation about a rest point is controllable (false for a nonholonomic robot)")
 
 
 def _fields_out(fields: tuple[VectorField, ...]) -> list[dict[str, Any]]:
@@ -249,7 +249,7 @@ class WheelsIn(BaseModel):
 
 
 class WheelOut(BaseModel):
-    position: list[float]
+    position: list[float] = Field(description="the wheel's contact point in the robot frame, m")
     speed: float = Field(description="v_i = |V_i|, m/s")
     angle: float = Field(description="θ_i ∈ [0, 2π[, wheel direction in the robot frame, rad")
     velocity: list[float] = Field(description="V_i = V_C + ω × ρ_i, m/s")
@@ -259,7 +259,7 @@ class WheelOut(BaseModel):
 
 
 class WheelsOut(BaseModel):
-    wheels: list[WheelOut]
+    wheels: list[WheelOut] = Field(description="one entry per wheel, in the order given")
     icr: list[float] | None = Field(description="instantaneous centre of rotation in the robot frame, m (null for a "
                                                 "translation: ω = 0, or |v / ω| beyond the finite numbers)")
 

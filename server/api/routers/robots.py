@@ -2,7 +2,9 @@
 durable store and delete it with the owner token returned at save."""
 from __future__ import annotations
 
-from fastapi import APIRouter, Header, HTTPException, Request
+from typing import Annotated
+
+from fastapi import APIRouter, Header, HTTPException, Path, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import Response
 from pydantic import BaseModel, ConfigDict, Field
@@ -21,16 +23,19 @@ from server.storage import NotOwner, QuotaExceeded, RobotTooLarge, default_store
 #: Seconds a client over its hourly save quota is told to wait (Retry-After).
 QUOTA_RETRY_AFTER_S = 600
 
+#: The path parameter of a robot.
+RobotId = Annotated[str, Path(description="a preset id (GET /v1/robots) or a saved robot's id")]
+
 router = APIRouter(prefix="/v1/robots", tags=["robots"], route_class=OrjsonRoute)
 
 
 class RobotSummary(BaseModel):
-    id: str
-    name: str
-    dof: int
-    joints: str
-    source: str
-    description: str = ""
+    id: str = Field(description="the preset id, usable as `robot` in any request")
+    name: str = Field(description="the robot's name")
+    dof: int = Field(description="number of joints n")
+    joints: str = Field(description='joint types, e.g. "RRPRRR"')
+    source: str = Field(description='"preset" or "urdf" (a URDF preset)')
+    description: str = Field("", description="what the robot is, in words")
 
 
 class SaveRequest(BaseModel):
@@ -40,8 +45,8 @@ class SaveRequest(BaseModel):
 
 class Saved(BaseModel):
     id: str = Field(description="use it as `robot` in any request, like a preset id")
-    name: str
-    dof: int
+    name: str = Field(description="the robot's name")
+    dof: int = Field(description="number of joints n")
     joints: str = Field(description='joint types, e.g. "RRPRRR"')
     token: str = Field(description="the owner key: shown once, here; send it as `X-Robot-Token` to "
                                    "`DELETE /v1/robots/{id}` to delete the robot (only its hash is kept)")
@@ -50,12 +55,12 @@ class Saved(BaseModel):
 class RobotOut(BaseModel):
     """A robot's full description; its name, joints, base and tool are the inline form (RobotIn) accepted back."""
 
-    id: str
-    source: str
-    dof: int
+    id: str = Field(description="the preset or saved id")
+    source: str = Field(description='"preset", "urdf" (a URDF preset), "saved" or "exercise"')
+    dof: int = Field(description="number of joints n")
     structure: str = Field(description='joint types, e.g. "RRPRRR"')
-    description: str
-    name: str
+    description: str = Field(description="what the robot is, in words")
+    name: str = Field(description="the robot's name")
     joints: list[JointIn] = Field(description="the DHM table (optional cells present only when set)")
     base: Placement = Field(description="world → R_0")
     tool: Placement = Field(description="R_n → R_{n+1} (tool frame)")
@@ -125,7 +130,7 @@ async def save_urdf(request: Request) -> NumpyJSONResponse:
 @router.delete("/{robot_id}", status_code=204, response_class=Response,
                responses={403: {"description": "the token is not the owner's"},
                           404: {"description": "no saved robot has this id"}})
-def delete(robot_id: str, x_robot_token: str = Header(..., max_length=200,
+def delete(robot_id: RobotId, x_robot_token: str = Header(..., max_length=200,
                                                        description="the `token` returned when it was saved")) -> Response:
     """Delete a saved robot; only its owner can (the token of its save). Presets cannot be deleted."""
     try:
@@ -151,7 +156,7 @@ def robots() -> NumpyJSONResponse:
 
 
 @router.get("/{robot_id}", response_model=RobotOut)
-def robot(robot_id: str) -> NumpyJSONResponse:
+def robot(robot_id: RobotId) -> NumpyJSONResponse:
     """The full description (DHM table, limits, inertial parameters, base and tool): the whole answer is usable
     as an inline `robot` in any request (its id, source, dof, structure and description are read-only there,
     and ignored)."""
@@ -160,6 +165,6 @@ def robot(robot_id: str) -> NumpyJSONResponse:
 
 
 @router.get("/{robot_id}/urdf", response_class=Response, responses={200: {"content": {"application/xml": {}}}})
-def robot_urdf(robot_id: str) -> Response:
+def robot_urdf(robot_id: RobotId) -> Response:
     """The robot exported as URDF (link_i carries R_i; pinocchio's model of it has the same forward model)."""
     return Response(robot_to_urdf(_robot(robot_id)), media_type="application/xml")

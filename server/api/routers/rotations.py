@@ -19,7 +19,7 @@ class ConvertRequest(BaseModel):
         description="bryant [λ, μ, ν]; euler_zxz [ψ, θ, φ]; rpy [roll, pitch, yaw]; axis_angle [r_x, r_y, r_z, θ]; "
                     "quaternion [η, ε_x, ε_y, ε_z]; partial_cosines [x_n; z_n]; matrix 3×3 rows (rad)",
         examples=[[0.1, 0.2, 0.3]])
-    to: Representation
+    to: Representation = Field(description="representation of the answer")
 
     @field_validator("value")
     @classmethod
@@ -31,7 +31,7 @@ class ConvertRequest(BaseModel):
 
 
 class ConvertResponse(BaseModel):
-    value: list[float] | list[list[float]]
+    value: list[float] | list[list[float]] = Field(description="the orientation in the `to` representation (a 3×3 list for matrix)")
     singular: bool = Field(description="true at a singularity of the target representation")
     note: str = Field(description="what was chosen at a singular case, or how the value was computed")
 

@@ -52,20 +52,20 @@ Symbols = Field(None, description="the table cells named in `symbols` → the ro
 
 
 class Intermediate(BaseModel):
-    name: str
-    expr: str
-    latex: str
+    name: str = Field(description="its name, e.g. D1 or c12")
+    expr: str = Field(description="its expression, sympy text")
+    latex: str = Field(description="its expression in LaTeX")
     kind: str = Field(description='"D" (intermediate variable) or "abbreviation" (c34 = c3·c4 − s3·s4)')
 
 
 class FKSymbolicAnswer(BaseModel):
     transforms: list[list[list[str]]] | None = Field(None, description="T_{i-1,i}, i = 1…n")
     T: list[list[str]] | None = Field(None, description="T_{0,n} written with the D_i")
-    intermediates: list[Intermediate] | None = None
+    intermediates: list[Intermediate] | None = Field(None, description="the intermediate variables D_i and abbreviations, in the order of computation")
     X: dict[str, str] | None = Field(None, description="x, y, z of O_{n+1} in R_0 and x_x … z_z")
     latex: str | None = Field(None, description="the derivation as a LaTeX document")
     mathml: dict[str, list[str]] | None = Field(None, description="presentation MathML blocks")
-    text: str | None = None
+    text: str | None = Field(None, description="the whole derivation as plain text")
     algorithm: str | None = Field(None, description="Python source of the MGD algorithm")
     symbols: dict[str, float] | None = Symbols
 
@@ -93,9 +93,9 @@ class JacobianSymbolicAnswer(BaseModel):
                                    "(J_t has rank < its rows everywhere) or 'refused' (det(J_t·J_tᵀ) of more than 5 "
                                    "joints does not finish within the bound: not started)")
     det_note: str | None = Field(None, description="why there is no determinant, or what the technique did")
-    singular_configurations: list[SingularConfigurationOut] | None = None
-    latex: str | None = None
-    mathml: dict[str, list[str]] | None = None
+    singular_configurations: list[SingularConfigurationOut] | None = Field(None, description="the configurations where det J = 0, each with its condition")
+    latex: str | None = Field(None, description="J and its determinant in LaTeX")
+    mathml: dict[str, list[str]] | None = Field(None, description="J and its determinant in MathML")
     symbols: dict[str, float] | None = Symbols
 
 
@@ -104,14 +104,14 @@ class JacobianSymbolicResponse(Bounded, JacobianSymbolicAnswer):
 
 
 class DynamicsSymbolicAnswer(BaseModel):
-    K: str | None = None
-    V: str | None = None
-    A: list[list[str]] | None = None
+    K: str | None = Field(None, description="kinetic energy K(q, q̇), J")
+    V: str | None = Field(None, description="potential energy V(q), J")
+    A: list[list[str]] | None = Field(None, description="inertia matrix A(q), rows of expressions")
     christoffel: list[list[list[str]]] | None = Field(None, description="christoffel[i][j][k] = c_ijk")
     C: list[list[str]] | None = Field(None, description="C_kj = Σ_i c_ijk q̇_i (q̇_i is qdot_i)")
-    g: list[str] | None = None
-    latex: str | None = None
-    mathml: dict[str, list[str]] | None = None
+    g: list[str] | None = Field(None, description="gravity vector g(q) = ∂V/∂q, one expression per joint")
+    latex: str | None = Field(None, description="the model written in LaTeX")
+    mathml: dict[str, list[str]] | None = Field(None, description="the model written in MathML")
     symbols: dict[str, float] | None = Symbols
     missing_inertia: list[int] | None = Field(None, description="bodies (1-based) without inertial parameters")
 
@@ -121,35 +121,35 @@ class DynamicsSymbolicResponse(Bounded, DynamicsSymbolicAnswer):
 
 
 class PaulEquationOut(BaseModel):
-    lhs: str
-    rhs: str
+    lhs: str = Field(description="left-hand side, sympy text")
+    rhs: str = Field(description="right-hand side, sympy text")
     type: str | None = Field(None, description='course type "1"…"7", "linear" (X·q_j = Y) or null')
-    form: str | None = None
-    unknowns: list[str]
+    form: str | None = Field(None, description="the equation rewritten in its type's form (null without a type)")
+    unknowns: list[str] = Field(description="the joint variables it holds that are not yet known")
     cell: list[int] = Field(description="(row, column) of the matrix equation, 1-based")
-    step: int | None = None
+    step: int | None = Field(None, description="the step of the resolution at which it is used (null when unused)")
     known: list[str] = Field(description="joint variables solved at earlier steps")
     with_: int | None = Field(None, alias="with", description="index of the other equation of a system")
     coefficients: dict[str, str] = Field(description="X, Y, Z … of its type")
-    latex: str
+    latex: str = Field(description="the equation in LaTeX")
 
 
 class PaulSystemOut(BaseModel):
-    type: str
-    form: str
+    type: str = Field(description="the course's type of the system")
+    form: str = Field(description="the system in its type's form")
     equations: list[int] = Field(description="indices in `equations`")
-    step: int
-    unknowns: list[str]
-    known: list[str]
+    step: int = Field(description="the step of the resolution")
+    unknowns: list[str] = Field(description="the joint variables it solves")
+    known: list[str] = Field(description="the joint variables solved at earlier steps")
 
 
 class PaulSymbolicAnswer(BaseModel):
-    p: int | None = None
-    matrix_equation: str | None = None
-    left: list[list[str]] | None = None
-    right: list[list[str]] | None = None
-    equations: list[PaulEquationOut] | None = None
-    systems: list[PaulSystemOut] | None = None
+    p: int | None = Field(None, description="the split asked")
+    matrix_equation: str | None = Field(None, description="the matrix equation of split p, in words")
+    left: list[list[str]] | None = Field(None, description="its left-hand matrix, rows of expressions")
+    right: list[list[str]] | None = Field(None, description="its right-hand matrix, rows of expressions")
+    equations: list[PaulEquationOut] | None = Field(None, description="the scalar equations, one per matrix cell that holds an unknown")
+    systems: list[PaulSystemOut] | None = Field(None, description="equations solved together (a pair of the same type), in resolution order")
     symbols: dict[str, float] | None = Symbols
 
 

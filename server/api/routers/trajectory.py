@@ -107,17 +107,17 @@ class JointTrajectoryOut(BaseModel):
     via_times: list[float] = Field(description="when each via point is passed, s (empty without via points)")
     tau: float | None = Field(description="switching time (shared when synchronised; of the slowest axis "
                                           "otherwise), s; null for polynomials")
-    profile: str
-    synchronized: bool
+    profile: str = Field(description="the law used: cubic, quintic or trapezoid")
+    synchronized: bool = Field(description="all axes start and end together")
     case: str | None = Field(description='"equal_tau" or "general" for a synchronised minimum-time trapezoid, '
                                          '"imposed" for an imposed t_f, "via" with via points')
-    switching_times: list[float]
-    dt: float
-    t: list[float]
+    switching_times: list[float] = Field(description="times where the trapezoid's phases change (end of acceleration, start of deceleration), s")
+    dt: float = Field(description="sampling step, s")
+    t: list[float] = Field(description="sample times, s")
     q: list[list[float]] = Field(description="one row per sample")
-    qd: list[list[float]]
-    qdd: list[list[float]]
-    axes: list[AxisOut]
+    qd: list[list[float]] = Field(description="q̇ per sample, rad/s or m/s")
+    qdd: list[list[float]] = Field(description="q̈ per sample, rad/s² or m/s²")
+    axes: list[AxisOut] = Field(description="per axis: its own law's figures (D, τ, t_f, peak speed)")
 
 
 @router.post("/joint", response_model=JointTrajectoryOut)
@@ -207,26 +207,26 @@ class CartesianTrajectoryIn(BaseModel):
 class IssueOut(BaseModel):
     t: float = Field(description="first sample with the problem, s")
     t_end: float = Field(description="last consecutive sample with the problem, s")
-    kind: Literal["out of reach", "joint limit", "near singularity", "joint speed", "iteration budget"]
-    detail: str
-    samples: int
+    kind: Literal["out of reach", "joint limit", "near singularity", "joint speed", "iteration budget"] = Field(description="the problem")
+    detail: str = Field(description="the problem at its first sample, in words")
+    samples: int = Field(description="number of consecutive samples with the problem")
 
 
 class CartesianTrajectoryOut(BaseModel):
-    tf: float
-    dt: float
-    switching_times: list[float]
-    t: list[float]
+    tf: float = Field(description="final time t_f, s")
+    dt: float = Field(description="sampling step, s")
+    switching_times: list[float] = Field(description="times where the tool point's speed law changes phase (accelerate, cruise, blend, decelerate), s")
+    t: list[float] = Field(description="sample times, s")
     position: list[list[float]] = Field(description="tool point per sample, m")
     velocity: list[list[float]] = Field(description="tool point velocity per sample, m/s")
     orientation: list[list[float] | list[list[float]]] = Field(
         description="commanded tool orientation per sample, in `representation` (a robot whose task has no "
                     "orientation rows, e.g. a planar 2R, follows the position only)")
-    representation: str
+    representation: str = Field(description="the representation of `orientation`")
     q: list[list[float]] = Field(description="joint values per sample")
-    converged: list[bool]
-    reachable: bool
-    issues: list[IssueOut]
+    converged: list[bool] = Field(description="per sample: the inverse geometric model reached the commanded pose")
+    reachable: bool = Field(description="every sample was reached within the joint limits")
+    issues: list[IssueOut] = Field(description="the problems met along the path (out of reach, joint limit, near singularity, joint speed, iteration budget), each with its time span")
 
 
 def _pose(robot: Robot, pose: PoseIn, name: str, R_default: np.ndarray) -> np.ndarray:

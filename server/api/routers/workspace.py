@@ -49,9 +49,9 @@ class ReachOut(BaseModel):
 
 class ExtremesOut(BaseModel):
     max_radius: list[float] = Field(description="a configuration q reaching max_radius, rad or m")
-    min_radius: list[float]
-    max_height: list[float]
-    min_height: list[float]
+    min_radius: list[float] = Field(description="a configuration q reaching min_radius, rad or m")
+    max_height: list[float] = Field(description="a configuration q reaching max_height, rad or m")
+    min_height: list[float] = Field(description="a configuration q reaching min_height, rad or m")
 
 
 class SectionOut(BaseModel):
@@ -73,8 +73,8 @@ class WorkspaceOut(BaseModel):
                       "outline": [[0.408, 0.62], [0.417, 0.18]]}]}]})
     point: str = Field(description='"tool", "wrist" or the frame index given')
     frame: int = Field(description="k: the point is the origin of R_k (n+1: the tool frame)")
-    samples: int
-    seed: int
+    samples: int = Field(description="configurations drawn")
+    seed: int = Field(description="the sampler's seed")
     points: list[list[float]] = Field(description="the point at each sample, [x, y, z] in world coordinates, m")
     manipulability: list[float] = Field(description="w = √det(J·Jᵀ) of the robot's default task at each sample "
                                                     "(as /v1/jacobian reports it), for colouring the cloud")
