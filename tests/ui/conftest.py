@@ -66,6 +66,7 @@ def _free_port() -> int:
 class Lab:
     server: object  # viser.ViserServer
     url: str
+    presenter_key: str | None = None  # the instructor's key the lab was started with
 
     def sessions(self) -> dict:
         from web.app import sessions
@@ -73,16 +74,30 @@ class Lab:
         return sessions(self.server)
 
 
-@pytest.fixture(scope="session")
-def lab() -> Lab:
+def _start_lab(presenter_key: str | None = None) -> Lab:
     from web.app import create_lab
 
-    port = _free_port()
-    server = create_lab(host="127.0.0.1", port=port)
+    server = create_lab(host="127.0.0.1", port=_free_port(), presenter_key=presenter_key)
     server.scene.configure_environment_map(hdri=None)  # no 4-5 s stall in software rendering
     server.scene.configure_default_lights(cast_shadow=False)  # shadows cost most in SwiftShader
-    yield Lab(server=server, url=f"http://127.0.0.1:{server.get_port()}/")  # viser moves on if the port was taken
-    server.stop()
+    # viser moves on if the port was taken
+    return Lab(server=server, url=f"http://127.0.0.1:{server.get_port()}/", presenter_key=presenter_key)
+
+
+@pytest.fixture(scope="session")
+def lab() -> Lab:
+    started = _start_lab()
+    yield started
+    started.server.stop()
+
+
+@pytest.fixture(scope="module")
+def keyed_lab() -> Lab:
+    """A second lab server, started with an instructor's key (``create_lab(presenter_key=…)``, in
+    ``keyed_lab.presenter_key``); its tabs: ``keyed_lab_pages``."""
+    started = _start_lab("prof-1234")
+    yield started
+    started.server.stop()
 
 
 def _wait_for(predicate: Callable[[], object], timeout: float, what: str) -> object:
@@ -104,7 +119,7 @@ def lab_context(browser, browser_context_args: dict):
     context.close()
 
 
-def _open_lab_page(lab: Lab, context):
+def open_lab_page(lab: Lab, context):
     """A new browser tab on the lab, returned once its GUI is shown, with ``.session`` its LabSession."""
     page = context.new_page()
     before = set(lab.sessions())
@@ -119,7 +134,7 @@ def _open_lab_page(lab: Lab, context):
 @pytest.fixture
 def lab_page(lab: Lab, lab_context):
     """A new browser tab on the lab, with its GUI shown; ``lab_page.session`` is its own LabSession."""
-    page = _open_lab_page(lab, lab_context)
+    page = open_lab_page(lab, lab_context)
     yield page
     page.close()
 
@@ -127,9 +142,18 @@ def lab_page(lab: Lab, lab_context):
 @pytest.fixture
 def second_lab_page(lab: Lab, lab_context, lab_page):
     """A second tab on the same lab (opened after ``lab_page``), e.g. a student following the presenter."""
-    page = _open_lab_page(lab, lab_context)
+    page = open_lab_page(lab, lab_context)
     yield page
     page.close()
+
+
+@pytest.fixture
+def keyed_lab_pages(keyed_lab: Lab, lab_context):
+    """Two tabs on the ``keyed_lab`` (the instructor's and a student's), each with ``.session``."""
+    pages = [open_lab_page(keyed_lab, lab_context) for _ in range(2)]
+    yield pages
+    for page in pages:
+        page.close()
 
 
 class LabUI:

@@ -48,3 +48,27 @@ def test_a_following_tab_shows_the_presenters_robot_joints_and_camera(lab_page, 
     assert teacher.session not in teacher.session.stage.followers
     ui.row(teacher, "Present this tab").get_by_role("checkbox").click()
     ui.wait_until(lambda: teacher.session.stage.presenter is None, "the teacher to stop presenting")
+
+
+def test_with_a_key_a_wrong_key_is_refused_and_the_right_one_presents(keyed_lab, keyed_lab_pages, ui):
+    teacher, student = keyed_lab_pages
+    stage = teacher.session.stage
+    assert stage.key == keyed_lab.presenter_key is not None
+    status = teacher.locator("[data-testid='presenter-status']")
+    ui.type_into(teacher, "Instructor's key", "not-the-key")
+    ui.row(teacher, "Present this tab").get_by_role("checkbox").click()
+    ui.wait_until(lambda: status.count() and "Wrong key" in status.inner_text(), "the wrong key refused, and said")
+    assert stage.presenter is None
+    box = ui.row(teacher, "Present this tab").get_by_role("checkbox")
+    ui.wait_until(lambda: not box.is_checked(), "the present switch set back")
+
+    ui.type_into(teacher, "Instructor's key", keyed_lab.presenter_key)
+    box.click()
+    ui.wait_until(lambda: stage.presenter is teacher.session, "the right key to make the tab present")
+    ui.wait_until(lambda: "Presenting" in status.inner_text(), "the tab to say it presents")
+    ui.row(student, "Follow the presenter").get_by_role("checkbox").click()
+    ui.wait_until(lambda: student.session in stage.followers, "the student to follow")
+    teacher.session.set_q(teacher.session.q + 0.2)
+    assert stage.flush()
+    assert np.allclose(student.session.q, teacher.session.q)
+    assert student.session.robot is teacher.session.robot
