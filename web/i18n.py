@@ -25,8 +25,20 @@ LABELS: dict[str, tuple[str, str]] = {
     "app.following": ("Following the presenter's robot, joints and view",
                       "Suit le robot, les articulations et la vue du présentateur"),
     "app.no_presenter": ("No tab is presenting yet", "Aucun onglet ne présente pour l'instant"),
+    "app.state": ("Lab state", "État du laboratoire"),
+    "app.state_tab": ("Tab to re-open", "Onglet à rouvrir"),
+    "app.state_export": ("Export this lab state", "Exporter cet état du laboratoire"),
+    "app.state_code": ("State code", "Code d'état"),
+    "app.state_hint": ("Paste this code in Robot › Restore a lab state to re-open this robot, q and tab.",
+                       "Collez ce code dans Robot › Restaurer un état pour rouvrir ce robot, q et l'onglet."),
     # tabs
     "tab.robot": ("Robot", "Robot"),
+    "robot.restore": ("Restore a lab state", "Restaurer un état"),
+    "robot.restore_code": ("Code to restore", "Code à restaurer"),
+    "robot.restore_button": ("Restore", "Restaurer"),
+    "robot.restored": ("Restored: {robot}, q = {q}. Open the tab «{tab}» (the lab cannot switch tabs for you).",
+                       "Restauré : {robot}, q = {q}. Ouvrez l'onglet « {tab} » (le labo ne peut pas changer d'onglet "
+                       "à votre place)."),
     "tab.geometric": ("Geometric", "Géométrique"),
     # robot panel
     "robot.preset": ("Preset", "Robot prédéfini"),

@@ -95,6 +95,10 @@ class LabSession:
         self._layers: dict[str, viser.FrameHandle] = {}
         #: Counts the GUI builds: a replay loop started by one build stops when it changes (a rebuild).
         self.gui_generation = 0
+        #: The keys of the lab's tabs in their order (``web.panels.PANELS``), for the lab state codes.
+        self.tab_keys: list[str] = []
+        #: The tab the last restored lab state code names (viser 1.1.1 cannot select a tab from the server).
+        self.restored_tab: str | None = None
         #: What the Trajectory panel shows (its result, time and marker); the UI tests read it.
         self.trajectory_view: TrajectoryView | None = None
         #: What the Mobile panel shows (vehicle, run, frame, drawing); the panel's rebuild and the UI tests read it.
