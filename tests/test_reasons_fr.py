@@ -50,6 +50,7 @@ def _differential_reasons() -> list[str]:
     reasons.append(refused.value.reason)
     puma = load_preset("puma560")
     reasons.append(differential.jacobian_report(puma, np.zeros(6), kind="analytic", representation="euler_zxz").note)
+    reasons.append(differential.jacobian_report(puma, np.zeros(6)).note)     # the direction lost at a singularity
     return reasons
 
 

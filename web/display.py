@@ -110,6 +110,8 @@ _REASONS_FR: tuple[tuple[str, str], ...] = (
      r"rang(g_1, …, g_m) = \1 < n = \2 : aucun retour d'état statique continu U = K(X) ne stabilise une posture "
      r"fixe ; utiliser une loi discontinue ou instationnaire"),
     # inverse models (MGI: inverse_geometric, MDI: differential.solve_mdi) and their notes
+    (r"J has rank (\d+) of (\d+): the tool cannot move along ", r"J est de rang \1 sur \2 : l'outil ne peut pas se "
+     r"déplacer selon "),
     (r"J is singular: J⁺ used instead of J⁻¹", "J est singulière : J⁺ utilisée au lieu de J⁻¹"),
     (r"J is (\d+)×(\d+): the inverse needs a square J \(use pinv, weighted or dls\)",
      r"J est \1×\2 : l'inverse demande une J carrée (utiliser pinv, weighted ou dls)"),

@@ -78,6 +78,9 @@ def test_french_mode_shows_no_english_label_in_any_tab(lab_page, ui):
     ui.open_tab(page, "Géométrique")
     cells = page.locator("[data-testid='geometric-T0n'] td").all_text_contents()
     assert any("," in c for c in cells) and not any("." in c for c in cells)   # 0,4318, not 0.4318
+    ui.open_tab(page, "Différentiel")
+    cells = page.locator("[data-testid='differential-J'] td").all_text_contents()
+    assert any("," in c for c in cells) and not any("." in c for c in cells)
 
 
 def test_french_mode_shows_the_models_sentences_and_durations_in_french(lab_page, ui):

@@ -68,17 +68,17 @@ def indices_html(s: LabSession, info: differential.JacobianAnalysis) -> str:
     """w, κ and the rank; κ printed "∞" when it is infinite."""
     block = matrix_html(np.array([info.manipulability, condition_number(info), info.rank]),
                         t(s, "differential.indices"), digits=[6, 3, 0], testid="differential-indices",
-                        headers=("w", "κ", t(s, "differential.rank")))
+                        headers=("w", "κ", t(s, "differential.rank")), comma=s.language == "fr")
     return block.replace(">inf<", ">∞<")
 
 
 def labelled_matrix_html(M: np.ndarray, title: str, row_names: tuple[str, ...], headers: list[str],
-                         testid: str, digits: int = 4) -> str:
+                         testid: str, digits: int = 4, comma: bool = False) -> str:
     """A titled grid of M whose rows are named (a ``<th>`` before each row: the tests read the ``<td>``)."""
     cell = "padding:0 0.45em;text-align:right;white-space:nowrap"
     head = "<tr><th></th>" + "".join(f"<th style='{cell}'>{html.escape(h)}</th>" for h in headers) + "</tr>"
     body = "".join(f"<tr><th style='{cell};text-align:left'>{html.escape(name)}</th>"
-                   + "".join(f"<td style='{cell}'>{number(x, digits)}</td>" for x in row) + "</tr>"
+                   + "".join(f"<td style='{cell}'>{number(x, digits, comma)}</td>" for x in row) + "</tr>"
                    for name, row in zip(row_names, np.atleast_2d(M)))
     return (f"<div data-testid='{testid}' style=\"{_MONO}\"><div style='font-weight:600'>{html.escape(title)}</div>"
             f"<table style='border-left:1px solid #888;border-right:1px solid #888;border-collapse:collapse'>"
@@ -168,10 +168,13 @@ class DifferentialPanel:
         scale = FORCE_DRAWN_FRACTION * characteristic_length(s.robot) / max(float(finite.max(initial=1.0)), 1e-9)
         self.draw("force", frc, scale, FORCE_COLOR, self.show_force.value)
         blocks = [indices_html(s, info),
-                  matrix_html(info.singular_values, t(s, "differential.sigma"), digits=6, testid="differential-sigma"),
-                  matrix_html(vel.radii, t(s, "differential.radii"), digits=6, testid="differential-radii")]
+                  matrix_html(info.singular_values, t(s, "differential.sigma"), digits=6, testid="differential-sigma",
+                              comma=s.language == "fr"),
+                  matrix_html(vel.radii, t(s, "differential.radii"), digits=6, testid="differential-radii",
+                              comma=s.language == "fr")]
         if info.det is not None:
-            blocks.append(matrix_html(np.array([info.det]), "det J", digits=6, testid="differential-det"))
+            blocks.append(matrix_html(np.array([info.det]), "det J", digits=6, testid="differential-det",
+                                      comma=s.language == "fr"))
         if report.singular:
             blocks.append(note_html(t(s, "differential.singular", rank=info.rank, m=len(report.J)), level="warning",
                                     testid="differential-singular"))
@@ -190,7 +193,8 @@ class DifferentialPanel:
         title = (t(s, "differential.J_a", representation=self.representation.value) if analytic
                  else t(s, "differential.J", frame=self.frame.value))
         headers = [f"q{j}" for j in range(1, s.robot.dof + 1)]
-        self.jacobian.show(_SCROLL.format(labelled_matrix_html(report.J, title, names, headers, "differential-J")))
+        self.jacobian.show(_SCROLL.format(labelled_matrix_html(report.J, title, names, headers, "differential-J",
+                                                                 comma=s.language == "fr")))
 
     def show_torques(self, s: LabSession) -> None:
         try:
@@ -198,7 +202,8 @@ class DifferentialPanel:
         except ModelInputError as exc:
             self.torques.show(note_html(reason_text(s, exc.reason), level="error"))
             return
-        self.torques.show(matrix_html(tau, t(s, "differential.tau"), digits=4, testid="differential-tau"))
+        self.torques.show(matrix_html(tau, t(s, "differential.tau"), digits=4, testid="differential-tau",
+                                      comma=s.language == "fr"))
 
     def on_robot(self, s: LabSession) -> None:
         self.frames = frame_choices(s.robot.dof)

@@ -167,7 +167,8 @@ class InversePanel:
             lines.append(note_html(t(s, key, k=min(self.index + 1, n), n=n, outside=outside),
                                    testid="inverse-solution"))
         lines.append(matrix_html(np.array([result.iterations, result.error]), t(s, "inverse.figures"),
-                                 digits=[0, 10], testid="inverse-figures", headers=(t(s, "inverse.iterations"), "‖e‖")))
+                                 digits=[0, 10], testid="inverse-figures", headers=(t(s, "inverse.iterations"), "‖e‖"),
+                                 comma=s.language == "fr"))
         self.status.content = "".join(lines)
         self.show_answer(s)
 
@@ -178,11 +179,11 @@ class InversePanel:
         units = [f"q{i} ({'m' if j.is_prismatic else '°'})" for i, j in enumerate(s.robot.joints, start=1)]
         self.answer.content = (
             matrix_html(T[:3, 3], t(s, "inverse.reached_position"), digits=4, testid="inverse-reached-position",
-                        headers=("x", "y", "z"))
+                        headers=("x", "y", "z"), comma=s.language == "fr")
             + matrix_html(np.array(orientation_to_display(self.rep, T[:3, :3])),
                           self.orientation_label(self.rep, "inverse.reached_orientation"), digits=4,
-                          testid="inverse-reached-orientation")
-            + f"<div style='overflow-x:auto'>{matrix_html(np.array(q), 'q', digits=3, headers=units, testid='inverse-q')}</div>")
+                          testid="inverse-reached-orientation", comma=s.language == "fr")
+            + f"<div style='overflow-x:auto'>{matrix_html(np.array(q), 'q', digits=3, headers=units, testid='inverse-q', comma=s.language == 'fr')}</div>")
 
     def run(self, T: np.ndarray, restarts: int) -> None:
         """Solve for the target T from the current q with the chosen method; the robot moves to the answer."""

@@ -134,14 +134,15 @@ class RedundancyPanel:
             chosen = result if method == request.method else chosen
             notes += [f"{SYMBOLS[method]}: {reason_text(s, result.note)}"] if result.note else []
         headers = table.joint_headers([j.is_prismatic for j in s.robot.joints])
-        blocks = [table.labelled_table(t(s, "redundancy.compare"), headers, rows, testid="redundancy-compare")]
+        blocks = [table.labelled_table(t(s, "redundancy.compare"), headers, rows, testid="redundancy-compare",
+                                              comma=s.language == "fr")]
         if request.qdot0 is not None:
             try:
                 null = motion.qdot_at(s.robot, s.q, replace(request, method="pinv"),
                                       xdot=np.zeros_like(request.xdot)).qdot
                 blocks.append(table.labelled_table(t(s, "redundancy.null"), headers,
                                                    [("(I − J⁺J)·q̇_0", np.append(null, np.linalg.norm(null)))],
-                                                   testid="redundancy-null"))
+                                                   testid="redundancy-null", comma=s.language == "fr"))
             except ModelInputError as exc:
                 refused.append(("q̇_0", reason_text(s, exc.reason)))
         self.figures.show(*blocks, table.refusals(refused))

@@ -26,12 +26,12 @@ def joint_headers(prismatic: Sequence[bool]) -> list[str]:
 
 
 def labelled_table(title: str, headers: Sequence[str], rows: Sequence[tuple[str, np.ndarray]], *, testid: str,
-                   digits: int = 4) -> str:
+                   digits: int = 4, comma: bool = False) -> str:
     """A titled table whose rows carry a label (a ``<th>``) before their numbers (``<td>``)."""
     head = "<tr><th></th>" + "".join(f"<th style='{_CELL}'>{html.escape(h)}</th>" for h in headers) + "</tr>"
     body = "".join(
         f"<tr><th style='{_CELL};text-align:left' data-row='{html.escape(label)}'>{html.escape(label)}</th>"
-        + "".join(f"<td style='{_CELL}'>{number(x, digits)}</td>" for x in values) + "</tr>"
+        + "".join(f"<td style='{_CELL}'>{number(x, digits, comma)}</td>" for x in values) + "</tr>"
         for label, values in rows)
     caption = f"<div style='font-weight:600'>{html.escape(title)}</div>"
     return (f"<div data-testid='{html.escape(testid)}' style=\"{_BLOCK}\">{caption}"
