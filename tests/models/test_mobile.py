@@ -214,6 +214,8 @@ def test_wheel_brackets_match_the_course_up_to_its_typo():
     assert names["[g1, g2]"] == ["sin(theta)", "-cos(theta)", "0", "0"]
     assert names["[g1, [g1, g2]]"] == ["0", "0", "0", "0"]
     assert names["[g2, [g1, g2]]"] == ["cos(theta)", "sin(theta)", "0", "0"]     # printed "[b2, b2]" in the notes
+    # the rolling constraint with the course's sign, ẋ·cos θ + ẏ·sin θ + r·ψ̇ = 0, and B(q) orthogonal to it
+    assert w.constraints_text[3] == ["0", "r"] and w.constraints_annihilate_fields()
 
 
 @pytest.mark.parametrize("model,vehicle,X", [("unicycle", UNI, [0.1, 0.2, 0.4]), ("car", CAR, [0.1, 0.2, 0.4, -0.3])])

@@ -162,10 +162,11 @@ def _model_fields(model: str):
                        [0, 0]])
     elif model == "wheel":
         state, inputs, rows = ("x", "y", "theta", "psi"), ("v", "theta_dot"), wheel_fields(theta, r, sp.cos, sp.sin)
-        A = sp.Matrix([[-sp.sin(theta), sp.cos(theta)],                              # lateral, rolling
+        # lateral: −ẋ·sin θ + ẏ·cos θ = 0; rolling, the course's sign: ẋ·cos θ + ẏ·sin θ = −r·ψ̇
+        A = sp.Matrix([[-sp.sin(theta), sp.cos(theta)],
                        [sp.cos(theta), sp.sin(theta)],
                        [0, 0],
-                       [0, -r]])
+                       [0, r]])
     else:
         raise ModelInputError("model", f"unknown model {model!r}: use one of {list(MODELS)}")
     B = sp.Matrix(rows)

@@ -79,9 +79,10 @@ def car_fields(theta, phi, L, cos: Callable = math.cos, sin: Callable = math.sin
 
 
 def wheel_fields(theta, r, cos: Callable = math.cos, sin: Callable = math.sin) -> tuple:
-    """Rows of B(q) of a single wheel rolling on the plane, q = (x, y, θ, ψ) with ψ the rolling angle:
-    b_1 for the forward speed v (ψ̇ = v / r), b_2 for the steering rate θ̇."""
-    return ((cos(theta), 0), (sin(theta), 0), (0, 1), (1 / r, 0))
+    """Rows of B(q) of a single wheel rolling on the plane, q = (x, y, θ, ψ) with ψ the rolling angle about the
+    wheel's axis (sin θ, −cos θ, 0), as the course takes it (ẋ + r·cos θ·ψ̇ = 0: rolling forward turns ψ down):
+    b_1 for the forward speed v (ψ̇ = −v / r), b_2 for the steering rate θ̇."""
+    return ((cos(theta), 0), (sin(theta), 0), (0, 1), (-1 / r, 0))
 
 
 def _times(rows: tuple, u1: float, u2: float) -> tuple[float, ...]:
