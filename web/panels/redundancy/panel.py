@@ -8,11 +8,12 @@ import numpy as np
 import viser
 
 from server.models.arm import differential
+from server.models.arm import resolved_rate as motion
 from server.models.core.errors import ModelInputError
 from web.display import decimal, note_html, reason_text
 from web.i18n import t
 from web.inputs import numbers
-from web.panels.redundancy import motion, table
+from web.panels.redundancy import table
 from web.widgets import MatrixDisplay, Plots, Replay, StatusLine, set_value
 
 if TYPE_CHECKING:
