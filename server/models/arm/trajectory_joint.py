@@ -208,7 +208,7 @@ def sample_count(tf: float, dt: float, field_name: str = "dt", limit: int = MAX_
     if not (math.isfinite(tf) and tf >= 0):
         raise ModelInputError(field_name, f"t_f = {tf:g} s cannot be sampled (a finite duration ≥ 0 s is needed)")
     bound = sample_limit(columns, limit)
-    steps = tf / dt
+    steps = float(tf) / float(dt)       # Python floats: a huge ratio is inf, no numpy overflow warning
     if not math.isfinite(steps) or steps + 2 > bound:
         values = (f" ({MAX_TRAJECTORY_VALUES} values of {columns} axes per array)"
                   if bound < limit else "")

@@ -302,14 +302,17 @@ def steerable_wheel_commands(wheels: Sequence[Sequence[float]], theta: float, v:
         slip = -V[:, 0] * np.sin(angles) + V[:, 1] * np.cos(angles)
         # the centre is at distance |v / ω|; when that overflows (ω → 0) it is at infinity: a translation
         icr = None if omega == 0.0 else np.array([-vc[1] / omega, vc[0] / omega])
+        spin_rates = None if radius is None else speeds / radius
     if icr is not None and not np.isfinite(icr).all():
         icr = None
     if not np.isfinite(spin).all():
         raise ModelInputError("omega", "ω·ρ_i is too large for finite wheel speeds")
     if not (np.isfinite(speeds).all() and np.isfinite(slip).all()):
         raise ModelInputError("v", "v and ω·ρ_i together are too large for finite wheel speeds")
+    if spin_rates is not None and not np.isfinite(spin_rates).all():
+        raise ModelInputError("wheel_radius", "the wheel radius is too small for finite spin rates")
     return WheelCommands(speeds=speeds, angles=angles, velocities=V,
-                         spin_rates=None if radius is None else speeds / radius,
+                         spin_rates=spin_rates,
                          slip=slip, at_icr=at_icr, icr=icr)
 
 
