@@ -2,6 +2,7 @@
 an inf in an answer (two cases the API fuzz test found)."""
 import warnings
 
+import numpy as np
 import pytest
 
 from server.models.arm.trajectory_joint import sample_times
@@ -13,7 +14,7 @@ def test_a_huge_duration_over_a_tiny_step_is_refused_quietly():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with pytest.raises(ModelInputError) as err:
-            sample_times(1e300, 1e-300)
+            sample_times(np.float64(1e300), np.float64(1e-300))      # numpy scalars, as the API passes them
     assert err.value.field == "dt"
 
 
