@@ -95,5 +95,6 @@ def test_french_mode_shows_the_models_sentences_and_durations_in_french(lab_page
     ui.open_tab(page, "Dérivation")
     page.get_by_role("button", name="Calculer").click()
     done = page.locator("[data-testid='derivation-status']")
-    ui.wait_until(lambda: done.count() and "Calculé en" in done.inner_text(), "the derivation's duration")
-    assert re.search(r"Calculé en \d+(,\d+)? s", done.inner_text())
+    # the derivation may be asked again (a robot or language change): wait for a finished one, decimal comma
+    ui.wait_until(lambda: done.count() and re.search(r"Calculé en \d+(,\d+)? s", done.inner_text()),
+                  "the derivation's duration")

@@ -76,4 +76,8 @@ def test_the_played_robot_passes_the_via_point(lab_page, ui):
     assert view.t >= result.traj.tf, "the replay did not end"
     # every axis turns back at the via point (q̇ = 0 there), so the frames pass within a fraction of a degree
     assert closest < np.radians(2.0), f"the robot stayed {np.degrees(closest):.2f}° from the via point"
-    assert np.allclose(session.q, np.where(session.robot.sigma == 0, np.radians(start), start), atol=1e-9)
+    home = np.where(session.robot.sigma == 0, np.radians(start), start)
+    deadline = time.monotonic() + 10.0                 # the replay's last frame may still be on its way
+    while not np.allclose(session.q, home, atol=1e-9) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert np.allclose(session.q, home, atol=1e-9)
