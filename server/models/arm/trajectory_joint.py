@@ -255,6 +255,18 @@ def _vector(name: str, value, n: int | None = None) -> np.ndarray:
     return arr
 
 
+def _endpoints(q0, qf) -> tuple[np.ndarray, np.ndarray]:
+    """q_0 and q_f checked: finite vectors of one length, at most MAX_JOINTS axes."""
+    q0 = _vector("q0", q0)
+    n = q0.shape[0]
+    if n > MAX_JOINTS:
+        raise ModelInputError("q0", f"at most {MAX_JOINTS} axes")
+    qf = _vector("qf", qf)
+    if qf.shape[0] != n:
+        raise ModelInputError("qf", f"expected {n} values like q0, got {qf.shape[0]}")
+    return q0, qf
+
+
 def _bounds(name: str, value, n: int) -> np.ndarray:
     arr = _vector(name, value, n)
     if np.any(arr <= 0):
@@ -333,13 +345,8 @@ def joint_trajectory(q0, qf, kv, ka, profile: Profile = "trapezoid", synchronize
     """
     if profile not in PROFILES:
         raise ModelInputError("profile", f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
-    q0 = _vector("q0", q0)
+    q0, qf = _endpoints(q0, qf)
     n = q0.shape[0]
-    if n > MAX_JOINTS:
-        raise ModelInputError("q0", f"at most {MAX_JOINTS} axes")
-    qf = _vector("qf", qf)
-    if qf.shape[0] != n:
-        raise ModelInputError("qf", f"expected {n} values like q0, got {qf.shape[0]}")
     kv = _bounds("kv", kv, n)
     ka = _bounds("ka", ka, n)
     with np.errstate(over="ignore"):
@@ -578,13 +585,8 @@ def via_trajectory(q0, via, qf, kv, ka, tf: float | None = None) -> ViaTrajector
         >>> round(motion.tf, 6), motion.via_times, motion.velocities.ravel().tolist()
         (3.0, [1.5], [0.0, 0.0, 0.0])
     """
-    q0 = _vector("q0", q0)
+    q0, qf = _endpoints(q0, qf)
     n = q0.shape[0]
-    if n > MAX_JOINTS:
-        raise ModelInputError("q0", f"at most {MAX_JOINTS} axes")
-    qf = _vector("qf", qf)
-    if qf.shape[0] != n:
-        raise ModelInputError("qf", f"expected {n} values like q0, got {qf.shape[0]}")
     via = list(via)
     if len(via) > MAX_JOINT_VIA_POINTS:
         raise ModelInputError("via", f"at most {MAX_JOINT_VIA_POINTS} via points")
