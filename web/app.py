@@ -20,11 +20,11 @@ from server.models.arm import geometric
 from server.models.presets import list_presets, load_preset
 from web.display import note_html
 from web.i18n import t
-from web.lab_state import encode_state
 from web.panels import PANELS
 from web.presenter import Stage
 from web.scene import RobotDrawing, characteristic_length, frame_camera
 from web.session import LabSession, Language
+from web.state_controls import add_state_controls
 from web.widgets import set_value
 
 DEFAULT_PRESET = "puma560"
@@ -142,31 +142,11 @@ def build_gui(session: LabSession) -> None:
             _presenter_controls(session, session.stage)
 
         session.tab_keys = [key for key, _ in PANELS]
-        _state_controls(session)
+        add_state_controls(session)
         _attach_drawing(session)
         tabs = client.gui.add_tab_group()
         for key, build in PANELS:
             build(session, tabs.add_tab(t(session, f"tab.{key}")))
-
-
-def _state_controls(session: LabSession) -> None:
-    """The folder "Lab state": pick the tab to re-open, export, and read the code (``web.lab_state``) that the
-    Robot tab's "Restore a lab state" takes back. viser 1.1.1 tells the server neither the page's URL nor the
-    open tab, hence a code rather than a link, and a tab the user picks."""
-    gui = session.client.gui
-    titles = {t(session, f"tab.{key}"): key for key in session.tab_keys}
-    with gui.add_folder(t(session, "app.state"), expand_by_default=False):
-        restored = t(session, f"tab.{session.restored_tab}") if session.restored_tab in session.tab_keys else None
-        tab = gui.add_dropdown(t(session, "app.state_tab"), tuple(titles), initial_value=restored)
-        export = gui.add_button(t(session, "app.state_export"))
-        code = gui.add_text(t(session, "app.state_code"), "")
-        gui.add_html(note_html(t(session, "app.state_hint")))
-
-    def _export(_: viser.GuiEvent) -> None:
-        with session.lock:
-            set_value(code, encode_state(session.robot, session.q, titles[tab.value]))
-
-    export.on_click(_export)
 
 
 def _presenter_controls(session: LabSession, st: Stage) -> None:

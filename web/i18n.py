@@ -29,16 +29,22 @@ LABELS: dict[str, tuple[str, str]] = {
     "app.state_tab": ("Tab to re-open", "Onglet à rouvrir"),
     "app.state_export": ("Export this lab state", "Exporter cet état du laboratoire"),
     "app.state_code": ("State code", "Code d'état"),
-    "app.state_hint": ("Paste this code in Robot › Restore a lab state to re-open this robot, q and tab.",
-                       "Collez ce code dans Robot › Restaurer un état pour rouvrir ce robot, q et l'onglet."),
+    "app.state_hint": ("Open the link in a new browser tab, or paste the code in Robot › Restore a lab state, to "
+                       "re-open this robot, q and tab.",
+                       "Ouvrez le lien dans un nouvel onglet du navigateur, ou collez le code dans Robot › Restaurer "
+                       "un état, pour rouvrir ce robot, q et l'onglet."),
+    "app.state_link": ("Link", "Lien"),
+    "app.state_open_link": ("Open this state in a new tab", "Ouvrir cet état dans un nouvel onglet"),
+    "app.state_no_link": ("No link: the page has not reported its address; use the code.",
+                          "Pas de lien : la page n'a pas donné son adresse ; utilisez le code."),
+    "app.state_link_opened": ("Lab state opened", "État du laboratoire ouvert"),
+    "app.state_link_refused": ("This lab link was not opened", "Ce lien du laboratoire n'a pas été ouvert"),
     # tabs
     "tab.robot": ("Robot", "Robot"),
     "robot.restore": ("Restore a lab state", "Restaurer un état"),
     "robot.restore_code": ("Code to restore", "Code à restaurer"),
     "robot.restore_button": ("Restore", "Restaurer"),
-    "robot.restored": ("Restored: {robot}, q = {q}. Open the tab «{tab}» (the lab cannot switch tabs for you).",
-                       "Restauré : {robot}, q = {q}. Ouvrez l'onglet « {tab} » (le labo ne peut pas changer d'onglet "
-                       "à votre place)."),
+    "robot.restored": ("Restored: {robot}, q = {q}, tab «{tab}».", "Restauré : {robot}, q = {q}, onglet « {tab} »."),
     "tab.geometric": ("Geometric", "Géométrique"),
     # robot panel
     "robot.preset": ("Preset", "Robot prédéfini"),

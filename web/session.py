@@ -99,6 +99,8 @@ class LabSession:
         self.tab_keys: list[str] = []
         #: The tab the last restored lab state code names (viser 1.1.1 cannot select a tab from the server).
         self.restored_tab: str | None = None
+        #: The page's address as the page reported it (``web.page``; None until it does): the base of lab links.
+        self.page_url: str | None = None
         #: What the Trajectory panel shows (its result, time and marker); the UI tests read it.
         self.trajectory_view: TrajectoryView | None = None
         #: What the Mobile panel shows (vehicle, run, frame, drawing); the panel's rebuild and the UI tests read it.

@@ -1,5 +1,5 @@
 """The Robot tab's "Restore a lab state": a code exported from the top controls (``web.lab_state``) sets the
-robot and q again, and names the tab to open (viser 1.1.1 cannot select a tab from the server)."""
+robot and q again and opens the tab it names (``web.state_controls.apply_state``, the same as a lab link)."""
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
@@ -7,10 +7,10 @@ from typing import TYPE_CHECKING
 import viser
 
 from server.models.core.errors import ModelInputError
-from web.display import joints_to_display, reason_text
+from web.display import reason_text
 from web.i18n import t
-from web.lab_state import decode_state
 from web.session import RobotChangeError
+from web.state_controls import apply_state, restored_text
 from web.widgets import StatusLine
 
 if TYPE_CHECKING:
@@ -21,21 +21,18 @@ ORDER_RESTORE = 1000.0
 
 
 def restore(session: LabSession, code: str, status: StatusLine) -> None:
-    """Set the robot and q of ``code``; show what was restored, or the reason it was refused (nothing changes)."""
+    """Set the robot and q of ``code`` and open its tab; show what was restored, or the reason it was refused
+    (nothing changes)."""
     with session.lock:
         try:
-            state = decode_state(code, session.tab_keys)
-            session.set_robot(state.robot, q=state.q)
+            state = apply_state(session, code)
         except ModelInputError as exc:
             status.show(reason_text(session, exc.reason), "error")
             return
         except RobotChangeError as exc:
             status.show(str(exc.cause), "error")
             return
-        session.restored_tab = state.tab
-        shown = ", ".join(f"{v:.4g}" for v in joints_to_display(session.q, session.robot.sigma))
-        status.show(t(session, "robot.restored", robot=session.robot.name or "robot", q=f"({shown})",
-                      tab=t(session, f"tab.{state.tab}")))
+        status.show(restored_text(session, state))
 
 
 def add_restore(session: LabSession, tab: viser.GuiTabHandle) -> None:
