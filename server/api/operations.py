@@ -1,5 +1,6 @@
-"""What /docs says of each operation beyond its schemas: a one-sentence summary, and named whole-body request
-examples, each a question the API answers with a 2xx (tests/api/test_examples.py posts every one).
+"""What /docs says of each operation beyond its schemas: a one-sentence summary, named whole-body request
+examples, each a question the API answers with a 2xx (tests/api/test_examples.py posts every one), and the
+errors the service's bounds answer before a router sees the request (:func:`error_responses`).
 
 :func:`document` writes them onto the app's routes; a route missing here is an error at start-up, so that no
 operation shows a function name for a title."""
@@ -9,7 +10,11 @@ from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 from fastapi.routing import APIRoute
+from pydantic import TypeAdapter
 from starlette.routing import BaseRoute
+
+from server.api.admission import RETRY_AFTER_S, Family, default_families
+from server.api.limits import MAX_BODY_BYTES
 
 Example = dict[str, Any]
 _Q = [0.3, -0.5]
@@ -193,12 +198,101 @@ OPERATIONS: dict[tuple[str, str], Operation] = {
 }
 
 
+def _error_body(detail: str) -> dict[str, Any]:
+    """The body of every error but a 422: ``{"detail": "<what went wrong>"}``, as the middlewares and
+    ``HTTPException`` write it."""
+    return {"application/json": {"schema": {
+        "type": "object", "required": ["detail"], "additionalProperties": False,
+        "properties": {"detail": {"type": "string", "description": detail}}}}}
+
+
+#: The Retry-After header of a 503 (admission) answer.
+RETRY_AFTER_HEADER: dict[str, Any] = {
+    "description": "seconds to wait before asking again", "required": True,
+    "schema": {"type": "integer", "minimum": 0}, "example": RETRY_AFTER_S}
+#: The 404 of an operation looking up its path parameter, by the parameter's name.
+_NOT_FOUND = {"robot_id": "no preset nor saved robot has this id (GET /v1/robots lists the presets)",
+              "exercise_id": "no exercise has this id", "code": "no exercise has this code"}
+_VALIDATION_ERROR = {"description": "Validation Error", "content": {"application/json": {
+    "schema": {"$ref": "#/components/schemas/HTTPValidationError"}}}}
+
+
+def _has_body(route: APIRoute) -> bool:
+    return route.body_field is not None or "requestBody" in (route.openapi_extra or {})
+
+
+def _takes_robot_id(route: APIRoute) -> bool:
+    """The body's ``robot`` may be an id (a preset's or a saved robot's): an unknown one is a 404."""
+    if route.body_field is None:
+        return False
+    schema = TypeAdapter(route.body_field.field_info.annotation).json_schema()
+    robot = schema.get("properties", {}).get("robot")
+    if robot is None:
+        return False
+    defs = schema.get("$defs", {})
+
+    def strings(node: dict[str, Any]) -> bool:
+        if "$ref" in node:
+            return strings(defs.get(node["$ref"].rsplit("/", 1)[-1], {}))
+        return node.get("type") == "string" or any(strings(b) for b in node.get("anyOf", []) + node.get("oneOf", []))
+    return strings(robot)
+
+
+def error_responses(route: APIRoute, families: Sequence[Family]) -> dict[int | str, dict[str, Any]]:
+    """The route's ``responses`` with the errors it answers that it does not declare itself:
+
+    - 503 with ``Retry-After`` on an operation of an admission family (server/api/admission.py), when that family
+      already runs its limit of requests;
+    - 413 on an operation with a body, over :data:`MAX_BODY_BYTES` (server/api/limits.py), besides any bound of
+      its own it declares;
+    - 404 where a ``robot`` id or a path parameter names nothing, 422 where a body read by the route itself is
+      refused;
+    - a ``{"detail": …}`` body for every error the route declares without one (a 422 has FastAPI's own).
+
+    Idempotent: the routers' routes are module-level, documented again by every ``create_app()``.
+    """
+    responses: dict[int | str, dict[str, Any]] = {
+        code: dict(entry) for code, entry in (route.responses or {}).items()}
+    declared = {str(code) for code in responses}
+    family = next((f for f in families if f.serves(route.path)), None)
+    if family is not None and "503" not in declared:
+        responses[503] = {
+            "description": f"the server already runs {family.limit} requests of the {family.name} family "
+                           "(the most it runs at once): none of this one's work is done; ask again after "
+                           "Retry-After seconds",
+            "headers": {"Retry-After": RETRY_AFTER_HEADER},
+            "content": _error_body("that the server is busy, and for how long to wait")}
+    if _has_body(route):
+        body_bound = f"the request body is over {MAX_BODY_BYTES} bytes (refused before it is read)"
+        code_413 = next((code for code in responses if str(code) == "413"), None)
+        if code_413 is None:
+            responses[413] = {"description": body_bound}
+        elif body_bound not in responses[code_413].get("description", ""):   # documented once per create_app()
+            responses[code_413]["description"] = f"{responses[code_413].get('description', '')}; or {body_bound}"
+        if "422" not in declared:
+            responses[422] = dict(_VALIDATION_ERROR)
+    if "404" not in declared:
+        params = [p.name for p in route.dependant.path_params]
+        if _takes_robot_id(route):
+            responses[404] = {"description": "`robot` is an id that names no preset nor saved robot "
+                                             "(GET /v1/robots lists the presets)"}
+        elif params:
+            responses[404] = {"description": "; ".join(_NOT_FOUND.get(p, f"nothing has this {p}") for p in params)}
+    for code, entry in responses.items():
+        if str(code)[0] in "45" and str(code) != "422" and "content" not in entry and "model" not in entry:
+            entry["content"] = _error_body(entry.get("description") or "what went wrong")
+    return responses
+
+
 def document(routes: Sequence[BaseRoute]) -> None:
-    """Write each operation's summary and named examples onto its route (KeyError for an undocumented one); run
-    on a router's routes before the app includes it (the paths are then the full ones: no prefix is added)."""
+    """Write each operation's summary, named examples and undeclared error answers (:func:`error_responses`)
+    onto its route (KeyError for an undocumented one); run on a router's routes before the app includes it (the
+    paths are then the full ones: no prefix is added)."""
+    families = default_families()
     for route in routes:
         if not isinstance(route, APIRoute) or not route.include_in_schema:
             continue
+        route.responses = error_responses(route, families)
         for method in route.methods or ():
             operation = OPERATIONS[(method, route.path)]
             route.summary = operation.summary
