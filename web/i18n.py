@@ -166,6 +166,8 @@ LABELS: dict[str, tuple[str, str]] = {
                           "Cible non atteinte, meilleure pose gardée — {reason}"),
     "inverse.iterations": ("iterations", "itérations"),
     "inverse.figures": ("Iterations and task error", "Itérations et erreur de tâche"),
+    "inverse.convergence": ("IK convergence", "Convergence du MGI"),
+    "inverse.iteration_axis": ("iteration k", "itération k"),
     "inverse.representation": ("Orientation as", "Orientation en"),
     "inverse.orientation": ("Target orientation, {representation} ({unit})",
                             "Orientation cible, {representation} ({unit})"),

@@ -254,12 +254,14 @@ class Plots:
     def add(self, title: str, t_s: np.ndarray, columns: Sequence[np.ndarray], names: Sequence[str], *,
             unit: str | None = None, extra_axes: Sequence[uplot.Axis] = (), colors: Sequence[str] = CURVE_COLORS,
             width: float | Sequence[float] = 2.0, legend: bool = True, height: int | None = None,
-            aspect: float = 1.0, order: float | None = None, visible: bool = True) -> viser.GuiUplotHandle:
-        """A chart of ``columns`` (one curve each, named) over the times ``t_s`` (s); ``unit`` labels y."""
+            aspect: float = 1.0, order: float | None = None, visible: bool = True,
+            x_label: str = "t (s)") -> viser.GuiUplotHandle:
+        """A chart of ``columns`` (one curve each, named) over the times ``t_s`` (s); ``unit`` labels y (and
+        ``x_label`` x, when x is not a time: e.g. an iteration count)."""
         data = (np.asarray(t_s, dtype=float), *(np.asarray(c, dtype=float) for c in columns))
         axes: tuple[uplot.Axis, ...] | None = None
         if unit is not None:
-            axes = ({"label": "t (s)"}, {"label": unit}, *extra_axes)
+            axes = ({"label": x_label}, {"label": unit}, *extra_axes)
         own_axes = axes if axes is not None else ({}, {})
         with self.tab:
             handle = self.gui.add_uplot(data, line_series(names, colors, width), title=title, scales=TIME_SCALE,

@@ -66,3 +66,60 @@ def test_the_dynamics_torques_download_as_csv(lab_page, ui):
     np.testing.assert_allclose(table[:, 3], terms.g, rtol=1e-9, atol=1e-9)
     name, content = _download(page, ui, row_label, "PNG")
     assert Image.open(io.BytesIO(content)).size == (960, 540)
+
+
+def _csv_rows(content: bytes) -> list[list[str]]:
+    return list(csv.reader(io.StringIO(content.decode("utf-8"))))
+
+
+def _png_pixels(content: bytes) -> np.ndarray:
+    assert content[:8] == b"\x89PNG\r\n\x1a\n"
+    return np.asarray(Image.open(io.BytesIO(content)).convert("RGB"), dtype=float)
+
+
+def _count_color(image: np.ndarray, color: str) -> int:
+    rgb = np.array([int(color[i:i + 2], 16) for i in (1, 3, 5)], dtype=float)
+    return int((np.abs(image - rgb).max(axis=2) < 30).sum())
+
+
+def test_the_ik_convergence_downloads_as_the_models_history(lab_page, ui):
+    from server.models.arm.geometric import tool_transform
+    from server.models.arm.inverse_geometric import solve_ik
+    from web.panels.inverse import SOLVE_RESTARTS, orientation_from_display
+    from web.widgets import CURVE_COLORS
+
+    page, session = lab_page, lab_page.session
+    ui.open_tab(page, "Inverse")
+    ui.choose(page, "IK method", "damped least squares (J⁺_λ)")
+    q0 = session.q.copy()
+    goal = np.round(tool_transform(session.robot, q0)[:3, 3] + np.array([0.05, -0.04, 0.03]), 3)
+    boxes = ui.row(page, "Target position").get_by_role("textbox")
+    for k in range(3):
+        boxes.nth(k).fill(f"{goal[k]:.3f}")
+        boxes.nth(k).press("Enter")
+    orientation = ui.row(page, "Target orientation").get_by_role("textbox").input_value()
+    page.get_by_role("button", name="Solve").click()
+    row_label = "⤓ IK convergence"
+    ui.row(page, row_label).wait_for(state="visible")
+    # what the panel solved, asked of the model again: same target, same start, same restarts
+    T_d = np.eye(4)
+    T_d[:3, :3], T_d[:3, 3] = orientation_from_display("rpy", orientation), goal
+    expected = solve_ik(session.robot, T_d, "dls", q0=q0, restarts=SOLVE_RESTARTS)
+    assert expected.converged and len(expected.history) == expected.iterations >= 2
+    name, content = _download(page, ui, row_label, "CSV")
+    assert name == "IK_convergence.csv"
+    rows = _csv_rows(content)
+    assert rows[0] == ["iteration k", "‖e‖ (m | rad)"]
+    table = np.array(rows[1:], dtype=float)
+    np.testing.assert_array_equal(table[:, 0], np.arange(expected.iterations))
+    np.testing.assert_allclose(table[:, 1], expected.history, rtol=1e-12, atol=1e-15)
+    assert table[0, 1] > 0.05 and table[-1, 1] < table[0, 1] * 1e-3      # ‖e‖ falls from the typed offset
+    assert ui.numbers(page, "inverse-figures")[0] == expected.iterations
+    name, content = _download(page, ui, row_label, "PNG")
+    assert name == "IK_convergence.png"
+    image = _png_pixels(content)
+    assert image.shape[:2] == (540, 960) and _count_color(image, CURVE_COLORS[0]) > 200
+    # the closed form does not iterate: its Solve leaves no convergence chart
+    ui.choose(page, "IK method", "analytic (closed form)")
+    page.get_by_role("button", name="Solve").click()
+    ui.wait_until(lambda: page.locator("label", has_text=row_label).count() == 0, "the chart removed")

@@ -22,7 +22,7 @@ from web.display import matrix_html, note_html, reason_text, to_display
 from web.i18n import t
 from web.inputs import numbers, rows, vector
 from web.scene import characteristic_length, pose
-from web.widgets import set_value
+from web.widgets import Plots, set_value
 
 if TYPE_CHECKING:
     from web.session import LabSession
@@ -100,6 +100,7 @@ class InversePanel:
             self.following = gui.add_button(t(session, "inverse.next"))
             self.status = gui.add_html("")
             self.answer = gui.add_html("")
+        self.plots = Plots(gui, tab)  # the convergence ‖e‖(k) of the last Solve by a numeric method
         self.layer.visible = False
         self.representation.on_update(lambda _: self.on_representation())
         self.method.on_update(lambda _: self.used())
@@ -185,8 +186,17 @@ class InversePanel:
                           testid="inverse-reached-orientation", comma=s.language == "fr")
             + f"<div style='overflow-x:auto'>{matrix_html(np.array(q), 'q', digits=3, headers=units, testid='inverse-q', comma=s.language == 'fr')}</div>")
 
-    def run(self, T: np.ndarray, restarts: int) -> None:
-        """Solve for the target T from the current q with the chosen method; the robot moves to the answer."""
+    def plot_convergence(self, s: LabSession, result: inverse_geometric.IKResult | None) -> None:
+        """‖e‖ before each numeric iteration of ``result`` (restarts follow one another); none for the closed form."""
+        self.plots.clear()
+        if result is not None and result.history:
+            self.plots.add(t(s, "inverse.convergence"), np.arange(len(result.history), dtype=float),
+                           [np.asarray(result.history, dtype=float)], ["‖e‖"], unit="‖e‖ (m | rad)",
+                           x_label=t(s, "inverse.iteration_axis"))
+
+    def run(self, T: np.ndarray, restarts: int, plot: bool = False) -> None:
+        """Solve for the target T from the current q with the chosen method; the robot moves to the answer (and,
+        with ``plot``, its convergence is plotted; a drag's many small solves are not: the plot goes)."""
         session = self.session
         with session.lock:
             if self.busy:
@@ -204,6 +214,8 @@ class InversePanel:
             session.set_q(result.q)
             self.busy = False
             self.show_status(session, result)
+            if plot or self.plots.handles:
+                self.plot_convergence(session, result if plot else None)
 
     def on_drag(self) -> None:
         self.run(self.gizmo_T(), DRAG_RESTARTS)
@@ -221,7 +233,7 @@ class InversePanel:
                                                 testid="inverse-status")
                 return
             T = spatial.homogeneous(R, np.asarray(self.target.value, dtype=float))
-        self.run(T, SOLVE_RESTARTS)
+        self.run(T, SOLVE_RESTARTS, plot=True)
         with self.session.lock:
             self.place_gizmo(self.session)
 
@@ -258,6 +270,7 @@ class InversePanel:
         self.place_gizmo(s)
         self.status.content = ""
         self.answer.content = ""
+        self.plots.clear()
 
 
 def tool_T(s: LabSession) -> np.ndarray:
