@@ -1,8 +1,9 @@
 """The API's route class: a JSON request body is decoded (orjson) and validated off the event loop, strictly.
 
-- Off the loop: a large body (an 8 MB batch) takes seconds to decode and validate; done in the event loop it
-  would stall every other request, ``/health`` included. Here it runs in a worker thread, and FastAPI's own
-  validation of the body is handed the result.
+- Off the loop when large: a large body (an 8 MB batch) takes seconds to decode and validate; done in the event
+  loop it would stall every other request, ``/health`` included. It runs in a worker thread, and FastAPI's own
+  validation of the body is handed the result. A small body (``INLINE_BODY_BYTES`` at most: a robot, a q) is
+  checked in tens of microseconds, less than the hop to a thread costs: on the loop.
 - Strict: a JSON ``true`` is not the number 1, nor a string a number. Bodies are validated in pydantic's strict
   mode (which still takes an integer for a float), and a boolean where the schema admits no boolean (a
   ``Literal[0, 1]`` such as ``sigma``) is refused too.
@@ -10,7 +11,7 @@
 """
 from __future__ import annotations
 
-import email.message
+import inspect
 import json
 from typing import Any, Callable
 
@@ -24,6 +25,9 @@ from starlette.concurrency import run_in_threadpool
 
 #: Depth of nested JSON arrays and objects read at most (no schema of the API needs a tenth of it); orjson's own.
 MAX_JSON_DEPTH = 1024
+#: Bytes of a JSON body decoded and validated on the event loop (a 32-joint inline robot with its inertias and
+#: a q is ~6 kB, and takes < 0.3 ms); a larger one is checked in a worker thread.
+INLINE_BODY_BYTES = 16_384
 
 _Loc = tuple[str | int, ...]
 
@@ -162,25 +166,39 @@ class _Body:
             value = self.adapter.validate_python(data, strict=True)
         except ValidationError as exc:
             return _Checked(None, [{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)])
-        wrong = misplaced_booleans(data, self.schema, self.defs)
+        # a JSON boolean is spelt true or false: a body without either word has none to look for
+        wrong = misplaced_booleans(data, self.schema, self.defs) if b"true" in body or b"false" in body else []
         if wrong:
             return _Checked(None, [{"type": "number_type", "loc": ("body", *where), "input": True,
                                     "msg": "Input should be a number, not a boolean"} for where in wrong[:20]])
         return _Checked(value, [])
 
 
-def _is_json(request: Request) -> bool:
-    content_type = request.headers.get("content-type")
+def is_json(content_type: str | None) -> bool:
+    """Whether a Content-Type header names JSON (``application/json``, ``application/x+json``, any parameters);
+    a request without one is taken as JSON, as FastAPI does."""
     if not content_type:
         return True
-    message = email.message.Message()
-    message["content-type"] = content_type
-    subtype = message.get_content_subtype()
-    return message.get_content_maintype() == "application" and (subtype == "json" or subtype.endswith("+json"))
+    media = content_type.partition(";")[0].strip().lower()
+    maintype, _, subtype = media.partition("/")
+    return maintype == "application" and (subtype == "json" or subtype.endswith("+json"))
+
+
+def _takes_body_only(dependant: Any) -> bool:
+    """Whether an ``async def`` endpoint takes its JSON body and nothing else (no path, query, header or cookie
+    parameter, no dependency, no Request): the route may then call it with the checked body itself."""
+    others = (dependant.path_params, dependant.query_params, dependant.header_params, dependant.cookie_params,
+              dependant.dependencies, dependant.request_param_name, dependant.websocket_param_name,
+              dependant.http_connection_param_name, dependant.response_param_name,
+              dependant.background_tasks_param_name, dependant.security_scopes_param_name)
+    return len(dependant.body_params) == 1 and not any(others) and inspect.iscoroutinefunction(dependant.call)
 
 
 class OrjsonRoute(APIRoute):
-    """APIRoute whose JSON body is decoded with orjson and validated strictly, in a worker thread."""
+    """APIRoute whose JSON body is decoded with orjson and validated strictly: on the event loop when small, in a
+    worker thread when large. An ``async def`` endpoint of the body alone (the cheap models: FK, J, …) is called
+    with the checked body directly, without FastAPI's dependency solver (tens of µs per request); any other
+    request, a body-less or non-JSON one included, takes FastAPI's own path."""
 
     def get_route_handler(self) -> Callable:
         handler = super().get_route_handler()
@@ -191,11 +209,24 @@ class OrjsonRoute(APIRoute):
         route = context if context is not None and context.original_route is self else self
         params = route.dependant.body_params
         body_spec = _Body(params[0]) if len(params) == 1 and not route._embed_body_fields else None
+        direct = route.dependant.call if body_spec is not None and _takes_body_only(route.dependant) else None
+        name = params[0].name if direct is not None else ""
 
         async def route_handler(request: Request):
-            if body_spec is not None and _is_json(request):
-                body = await request.body()
-                if body:
-                    request._json = await run_in_threadpool(body_spec.check, body)
-            return await handler(request)
+            content_type = request.headers.get("content-type")
+            if body_spec is None or not is_json(content_type):
+                return await handler(request)
+            body = await request.body()
+            if len(body) > INLINE_BODY_BYTES:
+                checked = await run_in_threadpool(body_spec.check, body)
+            elif body:
+                checked = body_spec.check(body)
+            else:
+                return await handler(request)
+            if direct is None or content_type is None:
+                request._json = checked
+                return await handler(request)
+            if checked.errors:
+                raise RequestValidationError(checked.errors, body=body)
+            return await direct(**{name: checked.value})
         return route_handler

@@ -22,6 +22,7 @@ from server.storage.robots import (
                                    StorageError,
                                    default_store,
                                    delete_robot,
+                                   is_saved_id,
                                    load_robot,
                                    save_robot,
                                    use_store,
@@ -30,4 +31,4 @@ from server.storage.robots import (
 __all__ = ["Exercise", "ExerciseFull", "ExerciseStore", "ExerciseTooLarge", "StudentResult", "UnknownExercise",
            "default_exercise_store",
            "NotOwner", "QuotaExceeded", "RobotStore", "RobotTooLarge", "SavedRobot", "StorageError",
-           "default_store", "delete_robot", "load_robot", "save_robot", "use_store"]
+           "default_store", "delete_robot", "is_saved_id", "load_robot", "save_robot", "use_store"]

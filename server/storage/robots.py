@@ -154,9 +154,14 @@ def use_store(store: RobotStore | None) -> None:
         _DEFAULT = store
 
 
+def is_saved_id(robot_id: str) -> bool:
+    """Whether ``robot_id`` names a saved robot (kept in the database) rather than a preset (kept in memory)."""
+    return robot_id.startswith(ID_PREFIX)
+
+
 def load_robot(robot_id: str) -> Robot:
     """The saved robot or the preset with that id; raises UnknownRobotError."""
-    if robot_id.startswith(ID_PREFIX):
+    if is_saved_id(robot_id):
         return default_store().load(robot_id)
     return load_preset(robot_id)
 

@@ -6,8 +6,9 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
+from starlette.concurrency import run_in_threadpool
 
-from server.api.deps import resolve_robot
+from server.api.deps import robot_of
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
 from server.api.schemas import (
@@ -68,9 +69,9 @@ class JacobianResponse(BaseModel):
 
 
 @router.post("/jacobian", response_model=JacobianResponse)
-def jacobian(req: JacobianRequest) -> NumpyJSONResponse:
+async def jacobian(req: JacobianRequest) -> NumpyJSONResponse:
     """J(q) (geometric, world or R_b axes) or J_a(q), its SVD, rank, κ, w and the velocity ellipsoid."""
-    robot = resolve_robot(req.robot)
+    robot = await robot_of(req.robot)
     rep = diff.jacobian_report(robot, req.q, req.kind, req.frame, req.representation, req.task)
     # J, singular and note are the report's (J_a, its representation singularities); the SVD is the analysis's
     return NumpyJSONResponse(out(JacobianResponse, rep.analysis, J=rep.J, singular=rep.singular, note=rep.note,
@@ -133,16 +134,18 @@ class IKResponse(BaseModel):
 
 
 @router.post("/ik", response_model=IKResponse)
-def ik(req: IKRequest) -> NumpyJSONResponse:
+async def ik(req: IKRequest) -> NumpyJSONResponse:
     """The inverse geometric model: every closed-form solution, or a bounded numeric solve."""
-    robot = resolve_robot(req.robot)
+    robot = await robot_of(req.robot)
     if isinstance(req.target, TargetT):
         target = target_from_matrix(req.target.T, "target.T")
     else:
         o = req.target.orientation
         target = target_from_pose(req.target.position, None if o is None else o.representation,
                                   None if o is None else o.value, "target")
-    res = solve_ik(robot, target, req.method, req.q0, req.tolerance, req.max_iterations, req.restarts, req.task)
+    args = (robot, target, req.method, req.q0, req.tolerance, req.max_iterations, req.restarts, req.task)
+    # one attempt (or the closed form) takes microseconds, here; random restarts may take milliseconds: a thread
+    res = solve_ik(*args) if req.restarts == 0 or req.method == "analytic" else await run_in_threadpool(solve_ik, *args)
     return NumpyJSONResponse(out(IKResponse, res))
 
 
@@ -171,9 +174,9 @@ class MDIResponse(BaseModel):
 
 
 @router.post("/mdi", response_model=MDIResponse)
-def mdi(req: MDIRequest) -> NumpyJSONResponse:
+async def mdi(req: MDIRequest) -> NumpyJSONResponse:
     """The inverse differential model q̇ = K(q)·ẋ (+ null-space term)."""
-    robot = resolve_robot(req.robot)
+    robot = await robot_of(req.robot)
     res = diff.solve_mdi(robot, req.q, req.xdot, req.method, req.weights, req.damping, req.qdot0, req.task)
     return NumpyJSONResponse(out(MDIResponse, res))
 
@@ -191,7 +194,7 @@ class StaticsResponse(BaseModel):
 
 
 @router.post("/statics", response_model=StaticsResponse)
-def statics(req: StaticsRequest) -> NumpyJSONResponse:
+async def statics(req: StaticsRequest) -> NumpyJSONResponse:
     """Statics τ = Jᵀ(q)·F."""
-    robot = resolve_robot(req.robot)
+    robot = await robot_of(req.robot)
     return NumpyJSONResponse(out(StaticsResponse, None, tau=diff.statics(robot, req.q, req.wrench)))

@@ -6,7 +6,7 @@ from typing import Annotated
 from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
-from server.api.deps import resolve_robot
+from server.api.deps import resolve_robot, robot_of
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
 from server.api.schemas import JointVector, Representation, RobotRef
@@ -53,9 +53,9 @@ class FKBatchResponse(BaseModel):
 
 
 @router.post("/fk", response_model=FKResponse)
-def fk(req: FKRequest) -> NumpyJSONResponse:
+async def fk(req: FKRequest) -> NumpyJSONResponse:
     """T_{0,n}(q), every frame and T_{i-1,i}, and the operational coordinates X = (X_p, X_r)."""
-    robot = resolve_robot(req.robot)
+    robot = await robot_of(req.robot)
     model = forward(robot, req.q)
     position, orientation = operational_coordinates(model.T, req.orientation)
     return NumpyJSONResponse(out(FKResponse, model, position=position, orientation=orientation))

@@ -37,6 +37,6 @@ class ConvertResponse(BaseModel):
 
 
 @router.post("/convert", response_model=ConvertResponse)
-def convert_rotation(req: ConvertRequest) -> NumpyJSONResponse:
+async def convert_rotation(req: ConvertRequest) -> NumpyJSONResponse:
     """Convert an orientation; singular cases (Bryant t13 = ±1, Euler t33 = ±1, axis-angle θ = 0 or π) are reported."""
     return NumpyJSONResponse(out(ConvertResponse, convert(req.from_, req.value, req.to)))
