@@ -30,7 +30,8 @@ _ASCII = {"\u0307": "d", "\u0308": "dd", "τ": "tau", "θ": "theta", "φ": "phi"
 
 @dataclass(frozen=True)
 class Chart:
-    """What a chart shows: x (k,) and one curve per name (k,) each, their colours, the axis labels."""
+    """What a chart shows: x (k,) and one curve per name (k,) each, their colours, the axis labels; ``points``:
+    the samples drawn as dots (a scatter, such as a workspace section), not joined."""
 
     title: str
     x: np.ndarray
@@ -39,6 +40,7 @@ class Chart:
     colors: tuple[str, ...]
     x_label: str = "t (s)"
     y_label: str = ""
+    points: bool = False
 
 
 def file_stem(title: str) -> str:
@@ -125,6 +127,11 @@ def _draw_curves(draw: ImageDraw.ImageDraw, chart: Chart, to_px: tuple) -> None:
     for k, (curve, name) in enumerate(zip(chart.curves, chart.names)):
         color = _rgb(chart.colors[k % len(chart.colors)]) if chart.colors else _INK
         finite = np.isfinite(chart.x) & np.isfinite(curve)
+        if chart.points:
+            for i in np.flatnonzero(finite):
+                px, py = fx(chart.x[i]), fy(curve[i])
+                draw.ellipse([px - 2, py - 2, px + 2, py + 2], fill=color)
+            finite = np.zeros_like(finite)
         # one polyline per run of finite samples (a gap stays a gap)
         for run in np.split(np.arange(len(curve)), np.flatnonzero(np.diff(finite.astype(int)) != 0) + 1):
             if len(run) > 1 and finite[run[0]]:

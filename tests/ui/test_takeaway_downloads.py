@@ -123,3 +123,33 @@ def test_the_ik_convergence_downloads_as_the_models_history(lab_page, ui):
     ui.choose(page, "IK method", "analytic (closed form)")
     page.get_by_role("button", name="Solve").click()
     ui.wait_until(lambda: page.locator("label", has_text=row_label).count() == 0, "the chart removed")
+
+
+def test_the_workspace_section_downloads_in_its_tab_as_the_models_points(lab_page, ui):
+    from server.models.arm.workspace import workspace
+    from web.panels.workspace.view import SECTION_COLOR
+
+    page, session = lab_page, lab_page.session
+    ui.open_tab(page, "Workspace")
+    ui.type_into(page, "Samples", "1500")
+    page.locator("label", has_text="Show the workspace").click()
+    status = page.locator("[data-testid='workspace-status']")
+    ui.wait_until(lambda: "configurations" in (status.text_content() or ""), "the workspace computed", timeout=60)
+    row_label = "⤓ Section through z_0"
+    ui.row(page, row_label).wait_for(state="visible")
+    section = workspace(session.robot, "tool", 1500, 0, section=True).sections[0].points * 1000.0
+    name, content = _download(page, ui, row_label, "CSV")
+    assert name.endswith(".csv") and name.startswith("Section_through_z_0")
+    rows = _csv_rows(content)
+    assert rows[0] == ["ρ (mm)", "h (mm)"]
+    table = np.array(rows[1:], dtype=float)
+    assert table.shape == section.shape and len(table) > 50
+    np.testing.assert_allclose(table, section[np.argsort(section[:, 0], kind="stable")], rtol=1e-12)
+    assert np.all(np.diff(table[:, 0]) >= 0)
+    name, content = _download(page, ui, row_label, "PNG")
+    image = _png_pixels(content)
+    assert image.shape[:2] == (540, 960) and _count_color(image, SECTION_COLOR) > 4 * len(table)
+    # the chart and its row belong to the Workspace tab (they were drawn from the computing thread)
+    ui.open_tab(page, "Geometric")
+    ui.wait_until(lambda: not ui.row(page, row_label).is_visible(), "the row hidden with its tab")
+    assert not page.locator(".uplot").first.is_visible()

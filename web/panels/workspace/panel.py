@@ -13,9 +13,17 @@ from server.models.arm import workspace as model
 from server.models.core.errors import ModelInputError
 from web.display import decimal, reason_text
 from web.i18n import t
-from web.panels.workspace.view import datasheet, draw_section_outline, reach_html, section_chart, w_colors, w_legend
+from web.panels.workspace.view import (
+    datasheet,
+    draw_section_outline,
+    reach_html,
+    section_chart,
+    section_export,
+    w_colors,
+    w_legend,
+)
 from web.scene import characteristic_length
-from web.widgets import StatusLine, set_value
+from web.widgets import DOWNLOAD_ORDER_STEP, StatusLine, add_downloads, set_value
 
 if TYPE_CHECKING:
     from server.models.robot import Robot
@@ -46,6 +54,7 @@ class _Shown:
     result: model.Workspace | None = None
     robot: Robot | None = None
     chart: viser.GuiUplotHandle | None = None
+    downloads: viser.GuiButtonGroupHandle | None = None
     seconds: float = 0.0
     choices: dict[str, str | int] = field(default_factory=dict)
 
@@ -54,7 +63,7 @@ class WorkspacePanel:
     """The Workspace panel of one session."""
 
     def __init__(self, session: LabSession, tab: viser.GuiTabHandle) -> None:
-        self.session, self.gui = session, session.client.gui
+        self.session, self.gui, self.tab = session, session.client.gui, tab
         self.layer = session.layer(KEY)
         self.layer.visible = False
         self.built = session.gui_generation     # a thread's answer after a rebuild (language) has no widgets left
@@ -138,19 +147,28 @@ class WorkspacePanel:
         sheet = datasheet(session.robot.id, result.point)
         self.legend.content = w_legend(session, result.manipulability)
         self.reach.content = reach_html(session, result.reach, sheet)
-        if self.state.chart is not None:
-            self.state.chart.remove()
-        self.state.chart = section_chart(session, self.gui, result, sheet, self.chart_order)
+        self.remove_chart()
+        with self.tab:  # drawn from the computing thread, whose GUI container is the root otherwise
+            self.state.chart = section_chart(session, self.gui, result, sheet, self.chart_order)
+            self.state.downloads = add_downloads(self.gui, t(session, "workspace.section"),
+                                                 lambda: section_export(session, result),
+                                                 order=self.chart_order + DOWNLOAD_ORDER_STEP)
         self.status.show(t(session, "workspace.done", n=result.samples, seconds=decimal(f"{self.state.seconds:.1f}", session.language == "fr")))
+
+    def remove_chart(self) -> None:
+        """Remove the section chart and its download row."""
+        for handle in (self.state.chart, self.state.downloads):
+            if handle is not None:
+                handle.remove()
+        self.state.chart = self.state.downloads = None
 
     def clear(self) -> None:
         """Forget the drawn workspace (another robot)."""
         scene = self.session.client.scene
         for name in (f"/{KEY}/cloud/points", f"/{KEY}/section/outline"):
             scene.add_frame(name, show_axes=False)      # an empty node in place of the old robot's drawing
-        if self.state.chart is not None:
-            self.state.chart.remove()
-        self.state.result, self.state.chart = None, None
+        self.remove_chart()
+        self.state.result = None
         self.legend.content, self.reach.content = "", ""
         self.status.clear()
 

@@ -10,6 +10,7 @@ import viser
 from viser import uplot
 
 from server.models.arm.workspace import Reach, Workspace
+from web.chart_export import Chart
 from web.display import number
 from web.i18n import t
 from web.scene import pose, segments
@@ -93,14 +94,26 @@ def _marks(scale: str, side: Literal[0, 1], values: list[float], color: str,
             "stroke": color, "grid": grid, "ticks": {"show": True, "stroke": color}}  # type: ignore[typeddict-item]
 
 
+def section_points(ws: Workspace) -> tuple[np.ndarray, np.ndarray]:
+    """(ρ, h) in mm of the section through z_0, by increasing ρ (the model's order among equal ρ)."""
+    assert ws.sections is not None
+    section = ws.sections[0].points * 1000.0
+    by_rho = np.argsort(section[:, 0], kind="stable")
+    return section[by_rho, 0], section[by_rho, 1]
+
+
+def section_export(session: LabSession, ws: Workspace) -> Chart:
+    """The section as a chart to download: ρ then h (mm) per row; its PNG a scatter of the samples."""
+    rho, h = section_points(ws)
+    return Chart(t(session, "workspace.section"), rho, (h,), (t(session, "workspace.h"),), (SECTION_COLOR,),
+                 x_label=t(session, "workspace.rho"), points=True)
+
+
 def section_chart(session: LabSession, gui: viser.GuiApi, ws: Workspace,
                   sheet: dict[str, tuple[float, str]], order: float) -> viser.GuiUplotHandle:
     """The section through z_0 as a scatter of (ρ, h) in mm, the envelope figures as green lines, the
     datasheet's radii as dashed red lines."""
-    assert ws.sections is not None
-    section = ws.sections[0].points * 1000.0
-    by_rho = np.argsort(section[:, 0], kind="stable")
-    rho, h = section[by_rho, 0], section[by_rho, 1]
+    rho, h = section_points(ws)
     reach = ws.reach
     axes: list[uplot.Axis] = [{"label": t(session, "workspace.rho")}, {"label": t(session, "workspace.h")},
                               _marks("x", 0, [reach.min_radius * 1000, reach.max_radius * 1000], REACH_COLOR),
