@@ -153,3 +153,60 @@ def test_the_workspace_section_downloads_in_its_tab_as_the_models_points(lab_pag
     ui.open_tab(page, "Geometric")
     ui.wait_until(lambda: not ui.row(page, row_label).is_visible(), "the row hidden with its tab")
     assert not page.locator(".uplot").first.is_visible()
+
+
+def test_the_dynamics_energy_downloads_as_the_simulated_run(lab_page, ui):
+    page, session = lab_page, lab_page.session
+    ui.open_tab(page, "Dynamics")
+    page.locator("[data-testid='dynamics-tau']").first.wait_for(state="visible")
+    robot, q0 = session.robot, session.q.copy()
+    page.get_by_role("button", name="Simulate").click()
+    page.locator("[data-testid='dynamics-sim-status']").wait_for(state="visible")
+    row_label = "⤓ Energy E = K + V, K, V (J)"
+    ui.row(page, row_label).wait_for(state="visible")
+    name, content = _download(page, ui, row_label, "CSV")
+    assert name == "Energy_E_K_V_K_V_J.csv"
+    rows = _csv_rows(content)
+    assert rows[0] == ["t (s)", "E = K + V (J)", "K (J)", "V (J)"]
+    table = np.array(rows[1:], dtype=float)
+    assert len(table) > 100 and table[0, 0] == 0.0 and abs(table[-1, 0] - 3.0) < 0.01   # the default 3 s run
+    assert np.all(np.diff(table[:, 0]) > 0)
+    np.testing.assert_allclose(table[:, 1], table[:, 2] + table[:, 3], rtol=1e-9, atol=1e-9)
+    # it starts at rest at the session's q: K = 0 and V as the model gives it
+    K0, V0 = dynamics.energy(robot, q0, np.zeros(robot.dof))
+    assert table[0, 2] == K0 == 0.0 and table[0, 3] == V0
+    assert table[:, 2].max() > 1.0                                  # the arm falls: K grows
+    name, content = _download(page, ui, row_label, "PNG")
+    assert name == "Energy_E_K_V_K_V_J.png" and _png_pixels(content).shape[:2] == (540, 960)
+
+
+def test_the_mobile_errors_and_states_download_as_the_run(lab_page, ui):
+    page = lab_page
+    ui.open_tab(page, "Mobile")
+    ui.choose(page, "Law", "Pure pursuit")
+    ui.choose(page, "Reference", "waypoints")
+    ui.type_into(page, "Waypoints", "0, -1; 2, -1; 2, 1")
+    ui.type_into(page, "Duration", "15")
+    page.get_by_role("button", name="Run").click()
+    sim = ui.wait_until(lambda: page.session.mobile_view.sim, "the run")
+    ui.row(page, "⤓ Errors").wait_for(state="visible")
+    name, content = _download(page, ui, "⤓ Errors", "CSV")
+    assert name == "Errors.csv"
+    rows = _csv_rows(content)
+    names = list(sim.errors)
+    assert rows[0] == ["t (s)", *[header if "(" in header else f"{header} (m | rad)" for header in names]]
+    table = np.array(rows[1:], dtype=float)
+    assert len(table) == len(sim.t) or len(table) == 1500          # the chart's samples (at most 1500)
+    at = np.searchsorted(sim.t, table[:, 0])
+    np.testing.assert_array_equal(sim.t[at], table[:, 0])
+    for k, key in enumerate(names):
+        np.testing.assert_allclose(table[:, 1 + k], np.asarray(sim.errors[key])[at], rtol=1e-12, atol=1e-15)
+    # the states: the path x(t), y(t) the robot drove
+    name, content = _download(page, ui, "⤓ States X(t)", "CSV")
+    rows = _csv_rows(content)
+    assert rows[0][:3] == ["t (s)", "x (m)", "y (m)"]
+    table = np.array(rows[1:], dtype=float)
+    at = np.searchsorted(sim.t, table[:, 0])
+    np.testing.assert_allclose(table[:, 1:3], sim.states[at, :2], rtol=1e-12, atol=1e-15)
+    name, content = _download(page, ui, "⤓ Errors", "PNG")
+    assert name == "Errors.png" and _png_pixels(content).shape[:2] == (540, 960)
