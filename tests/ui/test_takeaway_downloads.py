@@ -12,6 +12,8 @@ from PIL import Image
 from server.models.arm import dynamics
 from web.panels.trajectory import AXIS_COLORS
 
+PLANAR_2R = "Planar 2R (RR)"
+
 
 def _download(page, ui, row_label: str, kind: str):
     with page.expect_download() as info:
@@ -210,3 +212,27 @@ def test_the_mobile_errors_and_states_download_as_the_run(lab_page, ui):
     np.testing.assert_allclose(table[:, 1:3], sim.states[at, :2], rtol=1e-12, atol=1e-15)
     name, content = _download(page, ui, "⤓ Errors", "PNG")
     assert name == "Errors.png" and _png_pixels(content).shape[:2] == (540, 960)
+
+
+def test_every_derivation_downloads_as_the_models_latex(lab_page, ui):
+    from server.models.symbolic.bounded import derive
+
+    page = lab_page
+    ui.choose(page, "Preset", PLANAR_2R)
+    ui.wait_until(lambda: page.session.robot.id == "planar_2r", "the planar 2R")
+    robot = page.session.robot
+    ui.open_tab(page, "Derivation")
+    button = page.get_by_role("button", name="Download the LaTeX")
+    for kind, label in (("fk", "MGD: T_{i-1,i}, D_i, T_{0,n}"), ("jacobian", "Jacobian J, det J"),
+                        ("dynamics", "Dynamic model (n ≤ 3)")):
+        if kind != "fk":
+            ui.choose(page, "Model", label)
+        page.locator(f"[data-testid='derivation-math'][data-kind='{kind}']").first.wait_for(state="visible",
+                                                                                           timeout=90_000)
+        ui.wait_until(lambda: button.is_enabled(), f"the {kind} LaTeX", timeout=90)
+        with page.expect_download() as info:
+            button.click()
+        assert info.value.suggested_filename == f"{kind}_Planar_2R.tex"
+        text = open(info.value.path(), encoding="utf-8").read()
+        expected = derive(kind, robot).answer.latex
+        assert text == expected and len(text) > 100
