@@ -27,8 +27,9 @@ import numpy as np
 
 from server.models.arm.geometric import ForwardModel, check_configuration, forward
 from server.models.core.errors import ModelInputError, require_positive
+from server.models.core.limits import MAX_MAGNITUDE
 from server.models.core.spatial import REPRESENTATIONS, Orientation, matrix_to, rot_x, rot_y, rot_z, skew
-from server.models.engine import jacobian_from_frames, tool_pose_and_jacobian
+from server.models.engine import checked_jacobian, jacobian_from_frames, tool_pose_and_jacobian
 from server.models.engine import pseudo_inverse as _pseudo_inverse
 from server.models.robot import Robot
 
@@ -46,6 +47,7 @@ ROW_NAMES = ("v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z")
 RANK_TOL = 1e-8
 #: Radius reported for a force-ellipsoid axis along which J has no rank (the structure bears any force).
 FORCE_RADIUS_CAP = 1e9
+_FLOAT64 = np.dtype(np.float64)
 #: Finite-difference step of the manipulability gradient, rad or m.
 GRADIENT_STEP = 1e-6
 
@@ -109,9 +111,14 @@ def geometric_jacobian(robot: Robot, q, frame: int | str | None = None) -> np.nd
                [ 0. ,  0. ],
                [ 1. ,  1. ]])
     """
-    q = check_configuration(robot, q)
+    world = frame is None or frame == "world"
+    if world and type(q) is np.ndarray and q.dtype is _FLOAT64:
+        J = checked_jacobian(robot, q, MAX_MAGNITUDE)  # q checked in the compiled pass
+        if J is not None:
+            return J
+    q = check_configuration(robot, q)                 # names what is wrong, or converts a list
     T, J = tool_pose_and_jacobian(robot, q)
-    if frame is None or frame == "world":
+    if world:
         return J
     if frame == "tool" or frame == robot.dof + 1:
         return project(J, T[:3, :3])

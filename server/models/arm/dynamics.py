@@ -38,11 +38,11 @@ import numpy as np
 import pinocchio as pin
 
 from server.models.arm.differential import statics
-from server.models.arm.geometric import check_configuration, forward
+from server.models.arm.geometric import check_configuration, check_state, forward
 from server.models.arm.trajectory_joint import Profile, joint_trajectory, sample_times
 from server.models.core.errors import ModelInputError, require_positive
-from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_SIMULATION_SAMPLES, MAX_SIMULATION_WORK
-from server.models.engine import jacobian_from_frames, pinocchio_model
+from server.models.core.limits import MAX_CHRISTOFFEL_JOINTS, MAX_MAGNITUDE, MAX_SIMULATION_SAMPLES, MAX_SIMULATION_WORK
+from server.models.engine import checked, jacobian_from_frames, pinocchio_model
 from server.models.engine.pinocchio_model import build_model
 from server.models.robot import Robot
 
@@ -70,6 +70,7 @@ def require_inertia(robot: Robot, field: str = "robot") -> None:
 
 _DEFAULT_G0 = np.array(DEFAULT_GRAVITY)
 _DEFAULT_G0.flags.writeable = False
+_FLOAT64 = np.dtype(np.float64)
 
 
 def gravity_vector3(gravity, field: str = "gravity") -> np.ndarray:
@@ -137,6 +138,7 @@ class DynamicEngine:
         require_inertia(robot)
         built = build_model(robot) if private else pinocchio_model(robot)
         self.model, self.data, self.lock = built.model, built.data, built.lock
+        self.dof = robot.dof
         self.fv = np.array([j.fv for j in robot.joints])
         self.fs = np.array([j.fs for j in robot.joints])
         self.has_friction = bool(np.any(self.fv) or np.any(self.fs))
@@ -156,7 +158,8 @@ class DynamicEngine:
                 friction: bool = True) -> np.ndarray:
         """τ = A q̈ + C q̇ + g (RNEA) + friction."""
         with self.lock:
-            self._gravity(g0)
+            if g0 is not self._g0:                     # (a method call less on the usual path)
+                self._gravity(g0)
             tau = pin.rnea(self.model, self.data, q, qd, qdd)
         return tau + self.friction(qd) if friction and self.has_friction else tau
 
@@ -207,7 +210,8 @@ _NO_GRAVITY.flags.writeable = False
 
 def dynamic_engine(robot: Robot) -> DynamicEngine:
     """The robot's cached engine; refuses (ModelInputError) a robot whose links lack inertial parameters."""
-    return robot.memo("dynamic_engine", lambda: DynamicEngine(robot))
+    engine_ = robot.__dict__.get("_dynamic_engine")   # where Robot.memo keeps it: read without memo's closure
+    return engine_ if engine_ is not None else robot.memo("dynamic_engine", lambda: DynamicEngine(robot))
 
 
 def inertia_matrix(robot: Robot, q) -> np.ndarray:
@@ -230,7 +234,14 @@ def inertia_matrix(robot: Robot, q) -> np.ndarray:
         array([[0.3925, 0.0453],
                [0.0453, 0.0453]])
     """
-    return dynamic_engine(robot).inertia(check_configuration(robot, q, "q"))
+    engine_ = robot.__dict__.get("_dynamic_engine") or dynamic_engine(robot)
+    if type(q) is np.ndarray and q.dtype is _FLOAT64:
+        try:
+            if checked.within(q, engine_.dof, MAX_MAGNITUDE):      # one compiled pass over q
+                return engine_.inertia(q)
+        except TypeError:                            # strided or read-only: not the compiled signature
+            pass
+    return engine_.inertia(check_configuration(robot, q, "q"))
 
 
 def inertia_derivatives(robot: Robot, q) -> np.ndarray:
@@ -340,8 +351,8 @@ def dynamic_terms(robot: Robot, q, qd, qdd, gravity=None, friction: bool = True,
 
 def _check_finite(values: np.ndarray, what: str, field: str = "") -> None:
     """Refuse inputs so large that ``what`` (its ``values``) overflows double precision (one NaN or ±inf
-    makes the sum non-finite: one numpy call)."""
-    if not math.isfinite(values.sum()):
+    makes the sum non-finite: one builtin sum over a short vector, one numpy call otherwise)."""
+    if not math.isfinite(sum(values.tolist()) if values.ndim == 1 and values.size <= 64 else values.sum()):
         raise ModelInputError(field, f"{what} overflows double precision: the joint values or rates are too large")
 
 
@@ -379,10 +390,19 @@ def inverse_dynamics(robot: Robot, q, qd, qdd, gravity=None, friction: bool = Tr
         >>> np.round(tau, 4) + 0.0
         array([9.9325, 0.1353])
     """
-    engine_ = dynamic_engine(robot)
-    q = check_configuration(robot, q, "q")
-    tau = engine_.inverse(q, check_configuration(robot, qd, "qd"), check_configuration(robot, qdd, "qdd"),
-                          gravity_vector3(gravity), friction)
+    engine_ = robot.__dict__.get("_dynamic_engine") or dynamic_engine(robot)
+    if gravity is None and wrench is None and type(q) is np.ndarray and type(qd) is np.ndarray \
+            and type(qdd) is np.ndarray:
+        # arrays: q, q̇, q̈ and τ judged in one compiled pass after the RNEA, which costs about as much as checking
+        # each vector in Python (computing on a refused input only wastes that work)
+        try:
+            tau = engine_.inverse(q, qd, qdd, _DEFAULT_G0, friction)
+            if checked.motion_within_and_effort_finite(q, qd, qdd, tau, engine_.dof, MAX_MAGNITUDE):
+                return tau
+        except (ValueError, TypeError):              # pinocchio refuses a size; not a float64 vector (numba)
+            pass                                     # checked in order below, which says what is wrong
+    q, qd, qdd = check_state(robot, q, qd, qdd)      # one pass over the 3n values; names what is wrong
+    tau = engine_.inverse(q, qd, qdd, gravity_vector3(gravity), friction)
     if wrench is not None:
         tau = tau + external_torque(robot, q, wrench)
     _check_finite(tau, "τ")

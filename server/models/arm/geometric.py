@@ -21,6 +21,7 @@ from server.models import engine
 from server.models.core.errors import ModelInputError
 from server.models.core.limits import MAX_BATCH, MAX_MAGNITUDE
 from server.models.core.spatial import Orientation, matrix_to
+from server.models.engine import checked
 from server.models.engine import dhm_transform as dhm_transform  # T_{i-1,i}, the MGD's elementary transform
 from server.models.robot import Robot
 
@@ -38,8 +39,16 @@ class ForwardModel:
 _FLOAT64 = np.dtype(np.float64)
 
 
-def check_configuration(robot: Robot, q: npt.ArrayLike, field: str = "q") -> np.ndarray:
-    """q as a float array of the robot's dof, finite; raises ModelInputError otherwise."""
+def _within_magnitude(values: list[float]) -> bool:
+    """True when every value (Python floats) is a number within ±MAX_MAGNITUDE, in three builtin passes (no numpy
+    call: on a few values its overhead is the whole cost): min and max bound the numbers, and a NaN, which min and
+    max may step over, makes the sum NaN (a sum of values within ±MAX_MAGNITUDE cannot overflow)."""
+    total = sum(values)
+    return -MAX_MAGNITUDE <= min(values) and max(values) <= MAX_MAGNITUDE and total == total
+
+
+def _as_configuration(robot: Robot, q: npt.ArrayLike, field: str) -> np.ndarray:
+    """q as a float array of the robot's q_shape (no copy of a float64 array); ModelInputError otherwise."""
     try:
         arr = q if type(q) is np.ndarray and q.dtype is _FLOAT64 else np.asarray(q, dtype=float)
     except (TypeError, ValueError):                   # text, ragged lists, None
@@ -47,9 +56,42 @@ def check_configuration(robot: Robot, q: npt.ArrayLike, field: str = "q") -> np.
     if arr.shape != robot.q_shape:
         got = f"{arr.size} joint values" if arr.ndim == 1 else f"an array of shape {list(arr.shape)}"
         raise ModelInputError(field, f"{robot.name} has {robot.dof} joints, got {got}")
-    if not -MAX_MAGNITUDE <= arr.min() <= arr.max() <= MAX_MAGNITUDE:  # False for NaN; no overflow; else look closer
+    return arr
+
+
+def check_configuration(robot: Robot, q: npt.ArrayLike, field: str = "q") -> np.ndarray:
+    """q as a float array of the robot's dof, finite; raises ModelInputError otherwise.
+
+    Examples:
+        A NaN, an infinity or a value beyond ±MAX_MAGNITUDE is refused, naming the argument:
+
+        >>> from server.models.presets import load_preset
+        >>> check_configuration(load_preset("planar_2r"), [0.1, float("nan")], "q0")
+        Traceback (most recent call last):
+        ...
+        server.models.core.errors.ModelInputError: q0: joint values must be finite numbers
+    """
+    arr = q if type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == robot.q_shape \
+        else _as_configuration(robot, q, field)
+    if not _within_magnitude(arr.tolist()):           # look closer only when something is wrong
         _check_values(arr, field)
     return arr
+
+
+def check_state(robot: Robot, q: npt.ArrayLike, qd: npt.ArrayLike, qdd: npt.ArrayLike,
+                fields: tuple[str, str, str] = ("q", "qd", "qdd")) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, q̇ and q̈ (``fields`` name them), each checked as by :func:`check_configuration`: float64 arrays in one
+    compiled pass over their 3n values (``engine.checked.state_within``), anything else one by one. A refusal
+    is the one the checks in order give (the first offending vector, its first fault)."""
+    if (type(q) is np.ndarray and type(qd) is np.ndarray and type(qdd) is np.ndarray
+            and q.dtype is _FLOAT64 and qd.dtype is _FLOAT64 and qdd.dtype is _FLOAT64):
+        try:
+            if checked.state_within(q, qd, qdd, robot.dof, MAX_MAGNITUDE):
+                return q, qd, qdd
+        except TypeError:                             # strided or read-only: not the compiled signature
+            pass
+    return (check_configuration(robot, q, fields[0]), check_configuration(robot, qd, fields[1]),
+            check_configuration(robot, qdd, fields[2]))
 
 
 def check_within_limits(robot: Robot, q: npt.ArrayLike, field: str = "q") -> np.ndarray:
@@ -122,7 +164,14 @@ def forward(robot: Robot, q: npt.ArrayLike) -> ForwardModel:
 
 
 def tool_transform(robot: Robot, q: npt.ArrayLike) -> np.ndarray:
-    """world → tool frame R_{n+1} at q (4×4): base · T_{0,n}(q) · tool (the fast path for one pose)."""
+    """world → tool frame R_{n+1} at q (4×4): base · T_{0,n}(q) · tool (the fast path for one pose).
+
+    A float64 array is checked in the compiled pass that computes the pose; anything else, or a q refused
+    there, is checked by :func:`check_configuration`, which says what is wrong."""
+    if type(q) is np.ndarray and q.dtype is _FLOAT64:
+        T = engine.checked_tool_pose(robot, q, MAX_MAGNITUDE)
+        if T is not None:
+            return T
     return engine.tool_pose(robot, check_configuration(robot, q))
 
 

@@ -2,7 +2,9 @@
 
 Thin public functions over the compiled kernels (``engine.kernels``): they pack the robot once
 (``kernels.chain``), allocate the outputs and call the kernel. Callers (``server.models.arm``) check q at
-their edge; nothing here checks it again.
+their edge; nothing here checks it again. A single pose costs about as much as pinocchio's, so each Python
+step here counts: the packed chain is read straight from the robot, and outputs are copied from templates
+(``np.eye(4)`` costs twice the kernel call).
 """
 from __future__ import annotations
 
@@ -10,8 +12,18 @@ import math
 
 import numpy as np
 
-from server.models.engine import kernels
+from server.models.engine import checked, kernels
 from server.models.robot import Robot
+
+_IDENTITY = np.eye(4)
+_IDENTITY.flags.writeable = False
+
+
+def _chain(robot: Robot) -> kernels.Chain:
+    """``kernels.chain(robot)``, read from the robot's dict once it is built (``Robot.memo`` keeps it under
+    ``_kernel_chain``): the per-call cost of ``memo`` (a closure and a method call) is a third of a pose."""
+    ch = robot.__dict__.get("_kernel_chain")
+    return ch if ch is not None else kernels.chain(robot)
 
 
 def dhm_transform(a: float, alpha: float, r: float, theta: float) -> np.ndarray:
@@ -24,21 +36,47 @@ def dhm_transform(a: float, alpha: float, r: float, theta: float) -> np.ndarray:
 def joint_transforms(robot: Robot, q: np.ndarray) -> np.ndarray:
     """T_{i-1,i}(q_i) for i = 1..n, shape (n, 4, 4)."""
     out = np.empty((robot.dof, 4, 4))
-    kernels.joint_transforms(kernels.chain(robot).C, q, out)
+    kernels.joint_transforms(_chain(robot).C, q, out)
     return out
 
 
 def tool_pose(robot: Robot, q: np.ndarray) -> np.ndarray:
     """world → tool frame R_{n+1} at q (4×4): base · T_{0,n}(q) · tool."""
-    ch = kernels.chain(robot)
-    T = np.eye(4)
+    ch = _chain(robot)
+    T = _IDENTITY.copy()                               # the kernel writes the top three rows
     kernels.tool_pose(ch.C, ch.base, ch.tool, q, T)
     return T
 
 
+def checked_tool_pose(robot: Robot, q: np.ndarray, bound: float) -> np.ndarray | None:
+    """world → tool frame R_{n+1} at q (4×4) when q is a C-contiguous float64 vector of the robot's dof with
+    every |q_i| ≤ ``bound``, checked in the same compiled pass (``checked.checked_tool_pose``); None otherwise:
+    the caller then checks q itself and names what is wrong. ``q`` must already be a float64 array (any
+    other argument would cost the compiled layer's type error)."""
+    ch = _chain(robot)
+    T = _IDENTITY.copy()
+    try:
+        ok = checked.checked_tool_pose(ch.C, ch.base, ch.tool, q, T, bound)
+    except TypeError:                                  # strided or read-only: not the compiled signature
+        return None
+    return T if ok else None
+
+
+def checked_jacobian(robot: Robot, q: np.ndarray, bound: float) -> np.ndarray | None:
+    """The geometric Jacobian J (6, n) of the tool point O_{n+1}, world axes, [v; ω], when q passes the check
+    of :func:`checked_tool_pose` (same compiled pass, ``checked.checked_jacobian``), else None."""
+    ch = _chain(robot)
+    J = np.empty((6, ch.C.shape[0]))
+    try:
+        ok = checked.checked_jacobian(ch.C, ch.base, ch.tool, q, J, bound)
+    except TypeError:
+        return None
+    return J if ok else None
+
+
 def tool_poses(robot: Robot, Q: np.ndarray) -> np.ndarray:
     """world → tool frame for each row of Q (m, n) → (m, 4, 4), one compiled loop."""
-    ch = kernels.chain(robot)
+    ch = _chain(robot)
     out = np.empty((Q.shape[0], 4, 4))
     kernels.tool_poses(ch.C, ch.base, ch.tool, np.ascontiguousarray(Q, dtype=float), out)
     return out
@@ -46,8 +84,8 @@ def tool_poses(robot: Robot, Q: np.ndarray) -> np.ndarray:
 
 def tool_pose_and_jacobian(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(world → tool T (4, 4), geometric Jacobian J (6, n) of the tool point O_{n+1}, world axes, [v; ω])."""
-    ch = kernels.chain(robot)
-    T, J = np.eye(4), np.empty((6, robot.dof))
+    ch = _chain(robot)
+    T, J = _IDENTITY.copy(), np.empty((6, robot.dof))
     kernels.tool_pose_jacobian(ch.C, ch.base, ch.tool, q, T, J)
     return T, J
 
