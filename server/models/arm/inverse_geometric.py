@@ -46,7 +46,7 @@ from server.models.arm.differential import RANK_TOL, TASKS, default_task, row_na
 from server.models.arm.geometric import check_configuration, forward, tool_transform
 from server.models.core.errors import ModelInputError, require_positive
 from server.models.core.limits import MAX_ITERATIONS, MAX_MAGNITUDE, MAX_RESTARTS
-from server.models.core.spatial import check_rotation, homogeneous, to_matrix
+from server.models.core.spatial import check_rotation_entries, homogeneous, to_matrix
 from server.models.engine import closed_form, kernels
 from server.models.robot import Robot
 
@@ -112,8 +112,9 @@ def task_error(T: np.ndarray, T_target: np.ndarray, rows: tuple[int, ...]) -> np
     return pose_error(T, T_target)[list(rows)]
 
 
-#: The rows of each task as index arrays, for the kernels.
+#: The rows of each task as index arrays, for the kernels, and by their names (``differential.ROW_NAMES``).
 _TASK_ROWS = {task: np.array(rows) for task, rows in TASKS.items()}
+_TASK_ROW_NAMES = {task: row_names(rows) for task, rows in TASKS.items()}
 
 
 # --- closed form --------------------------------------------------------------------------------
@@ -159,45 +160,52 @@ def has_closed_form(robot: Robot, task: str | None = None) -> bool:
 
 # --- numeric --------------------------------------------------------------------------------
 
+def _kernel_chain(robot: Robot) -> tuple[np.ndarray, ...]:
+    """``kernels.chain(robot)`` as a plain tuple, kept on the robot: numba types a plain tuple of arrays on its
+    fast path and a NamedTuple on a slow one (a solve's ``kernels.iterate`` call costs ~2 µs less)."""
+    chain = robot.__dict__.get("_kernel_chain_tuple")   # where Robot.memo keeps it: read without memo's closure
+    return chain if chain is not None else robot.memo("kernel_chain_tuple", lambda: tuple(kernels.chain(robot)))
+
+
 def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, task: str,
                tolerance: float, max_iterations: int, restarts: int, seed: int = 0,
                bound: int = MAX_ITERATIONS) -> IKResult:
     """Iterate ``method`` from q0, then from random starts within the limits, until ‖e‖ ≤ tolerance
     (the iterations run compiled: ``kernels.iterate``); ``bound`` iterations in all (at most MAX_ITERATIONS)."""
-    ch = kernels.chain(robot)
+    chain = _kernel_chain(robot)
     rows = _TASK_ROWS[task]
     code = kernels.METHOD_CODES[method]
     T_d = np.ascontiguousarray(T_target)
     bound = min(bound, MAX_ITERATIONS)
     history = np.empty(min(max_iterations, bound))
-    done: list[np.ndarray] = []                        # history of each attempt
+    done: list[float] = []                             # ‖e‖ of every iteration of every attempt
     rng = None                                         # the random starts, made at the first restart
     best_q, best_err = q0, math.inf
     total = 0
     for attempt in range(restarts + 1):
         if attempt == 0:
             start = q0.copy()
-            kernels.project_limits(start, ch.lo, ch.hi, ch.wraps)
+            kernels.project_limits(start, chain[3], chain[4], chain[5])     # lo, hi, wraps
         else:
             rng = rng or np.random.default_rng(seed)
             start = rng.uniform(robot.q_lower, robot.q_upper)
         budget = min(max_iterations, bound - total)
-        settings = kernels.Iteration(code, float(tolerance), int(budget), LM_GAIN, LM_DAMPING, MAX_STEP, RANK_TOL)
-        q, err, steps, status = kernels.iterate(ch, T_d, rows, start, settings, history)
+        # kernels.Iteration's fields, as a plain tuple (see _kernel_chain)
+        settings = (code, float(tolerance), int(budget), LM_GAIN, LM_DAMPING, MAX_STEP, RANK_TOL)
+        q, err, steps, status = kernels.iterate(chain, T_d, rows, start, settings, history)
         total += steps
-        done.append(history[:steps].copy())
+        done += history[:steps].tolist()
         if err < best_err:
             best_q, best_err = q, err
         if status == kernels.CONVERGED:
             return IKResult(True, q, [q.copy()], total, err,
                             f"converged in {total} iterations" + (f" after {attempt} restarts" if attempt else ""),
-                            np.concatenate(done).tolist(), method, task,
-                            all_solutions=[q.copy()], within_limits=[True])
+                            done, method, task, all_solutions=[q.copy()], within_limits=[True])
         if total >= bound:
             break
     reason = (f"not converged after {total} iterations and {attempt} restarts: the target seems out of reach "
               f"(best task error {best_err:.3g})")
-    return IKResult(False, best_q, [], total, best_err, reason, np.concatenate(done).tolist(), method, task)
+    return IKResult(False, best_q, [], total, best_err, reason, done, method, task)
 
 
 # --- entry point ----------------------------------------------------------------------------------
@@ -218,15 +226,15 @@ class IKTarget:
     rows: tuple[int, ...] = FULL_POSE
 
 
-def _check_position(p: np.ndarray, field: str) -> np.ndarray:
-    distance = math.hypot(*p)                        # no overflow, unlike p·p
+def _check_distance(distance: float, field: str) -> None:
     if distance > MAX_TARGET_DISTANCE:
         raise ModelInputError(field, f"the target position is {distance:.3g} m from the world origin; "
                               f"at most {MAX_TARGET_DISTANCE:.0e} m is accepted")
+
+
+def _check_position(p: np.ndarray, field: str) -> np.ndarray:
+    _check_distance(math.hypot(*p), field)           # no overflow, unlike p·p
     return p
-
-
-_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
 
 
 def target_from_matrix(T_target, field: str = "target.T") -> IKTarget:
@@ -236,12 +244,15 @@ def target_from_matrix(T_target, field: str = "target.T") -> IKTarget:
         T = np.array(T_target, dtype=float)
     except (TypeError, ValueError):
         raise ModelInputError(field, reason) from None
-    if T.shape != (4, 4) or not all(map(math.isfinite, T.ravel().tolist())):
+    if T.shape != (4, 4):
         raise ModelInputError(field, reason)
-    if T[3].tolist() != [0.0, 0.0, 0.0, 1.0] and np.abs(T[3] - _LAST_ROW).max() > 1e-9:
+    v = T.ravel().tolist()                           # the 16 entries as Python floats: each check reads them
+    if not all(map(math.isfinite, v)):
+        raise ModelInputError(field, reason)
+    if v[12:] != [0.0, 0.0, 0.0, 1.0] and max(abs(v[12]), abs(v[13]), abs(v[14]), abs(v[15] - 1.0)) > 1e-9:
         raise ModelInputError(field, "the last row of a homogeneous matrix is [0, 0, 0, 1]")
-    check_rotation(T[:3, :3], field)
-    _check_position(T[:3, 3], field)
+    check_rotation_entries(v[0:3] + v[4:7] + v[8:11], field)
+    _check_distance(math.hypot(v[3], v[7], v[11]), field)
     return IKTarget(T)
 
 
@@ -267,10 +278,10 @@ def target_from_pose(position, representation: str | None = None, value=None, fi
 
 def _finite_answer(result: IKResult) -> IKResult:
     """``result`` when every number in it is finite (an answer never carries NaN or ±inf)."""
-    finite = (math.isfinite(result.error) and all(map(math.isfinite, result.history))
-              and all(map(math.isfinite, result.residual))
-              and np.isfinite(np.concatenate([result.q, *result.solutions, *result.all_solutions])).all())
-    if not finite:
+    values = [result.error, *result.history, *result.residual, *result.q.tolist()]
+    for q in (*result.solutions, *result.all_solutions):
+        values += q.tolist()
+    if not all(map(math.isfinite, values)):           # on Python floats: no numpy call per array
         raise ModelInputError("target", "the task error of this target is not a finite number "
                               "(the target or the robot's dimensions are too large)")
     return result
@@ -397,9 +408,9 @@ def _account(robot: Robot, result: IKResult, T: np.ndarray, target_rows: tuple[i
     when the target is what was ``asked`` (no task named), a solve that met its task but misses the left-out
     rows by more than ``tolerance`` has not reached it."""
     rows = TASKS[result.task]
-    result.rows = row_names(rows)
-    left = tuple(r for r in target_rows if r not in rows)
-    result.left_out = row_names(left)
+    result.rows = _TASK_ROW_NAMES[result.task]
+    left = () if target_rows == rows else tuple(r for r in target_rows if r not in rows)
+    result.left_out = row_names(left) if left else ()
     residual = pose_error(tool_transform(robot, result.q), T)[list(left)] if left else np.zeros(0)
     result.residual = residual.tolist()
     if left and asked and result.converged:

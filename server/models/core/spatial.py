@@ -209,9 +209,16 @@ def check_rotation(R: np.ndarray, field: str = "value") -> np.ndarray:
     if R.shape != (3, 3):
         raise ModelInputError(field, f"a rotation matrix is 3×3, got shape {list(R.shape)}")
     rows = R.tolist()
-    if not all(map(math.isfinite, rows[0] + rows[1] + rows[2])):
+    check_rotation_entries(rows[0] + rows[1] + rows[2], field)
+    return R
+
+
+def check_rotation_entries(entries: Sequence[float], field: str = "value") -> None:
+    """Raise ModelInputError unless the 9 Python floats ``entries`` (R row by row) are finite and R is in SO(3):
+    the check of :func:`check_rotation`, for a caller that already holds R's entries as floats."""
+    if not all(map(math.isfinite, entries)):
         raise ModelInputError(field, "a rotation matrix holds finite numbers only")
-    (a, b, c), (d, e, f), (g, h, i) = rows
+    a, b, c, d, e, f, g, h, i = entries
     # RᵀR − I entry by entry and det R by cofactors, on Python floats (no numpy call overhead); an overflow
     # makes a diagonal term inf, listed first so that a later NaN cannot hide it from max
     defect = max(abs(a * a + d * d + g * g - 1), abs(b * b + e * e + h * h - 1), abs(c * c + f * f + i * i - 1),
@@ -219,7 +226,6 @@ def check_rotation(R: np.ndarray, field: str = "value") -> np.ndarray:
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     if defect > ORTHONORMAL_TOL or abs(det - 1) > ORTHONORMAL_TOL:
         raise ModelInputError(field, "not a rotation matrix: RᵀR must be I and det R must be 1")
-    return R
 
 
 _TO_MATRIX = {
