@@ -1,6 +1,7 @@
 """What /docs says of each operation beyond its schemas: a one-sentence summary, named whole-body request
 examples, each a question the API answers with a 2xx (tests/api/test_examples.py posts every one), and the
-errors the service's bounds answer before a router sees the request (:func:`error_responses`).
+errors it may answer that its router does not declare: the middlewares' 503 and 413, a 404 for an unknown id
+(:func:`error_responses`; tests/api/test_openapi_errors.py holds real answers to them).
 
 :func:`document` writes them onto the app's routes; a route missing here is an error at start-up, so that no
 operation shows a function name for a title."""
@@ -222,20 +223,28 @@ def _has_body(route: APIRoute) -> bool:
 
 
 def _takes_robot_id(route: APIRoute) -> bool:
-    """The body's ``robot`` may be an id (a preset's or a saved robot's): an unknown one is a 404."""
-    if route.body_field is None:
-        return False
-    schema = TypeAdapter(route.body_field.field_info.annotation).json_schema()
-    robot = schema.get("properties", {}).get("robot")
-    if robot is None:
-        return False
-    defs = schema.get("$defs", {})
+    """A ``robot`` of the request may be an id (a preset's or a saved robot's), so an unknown one is a 404: the
+    body's ``robot`` admits a string (a body FastAPI reads, or one the route reads itself and declares in
+    ``openapi_extra``), or a query parameter is named ``robot``."""
+    if any(param.name == "robot" for param in route.dependant.query_params):
+        return True
+    schemas = []
+    if route.body_field is not None:
+        schemas.append(TypeAdapter(route.body_field.field_info.annotation).json_schema())
+    content = (route.openapi_extra or {}).get("requestBody", {}).get("content", {})
+    schemas += [media["schema"] for media in content.values() if isinstance(media.get("schema"), dict)]
+    return any(_admits_string(schema.get("properties", {}).get("robot"), schema.get("$defs", {}))
+               for schema in schemas)
 
-    def strings(node: dict[str, Any]) -> bool:
-        if "$ref" in node:
-            return strings(defs.get(node["$ref"].rsplit("/", 1)[-1], {}))
-        return node.get("type") == "string" or any(strings(b) for b in node.get("anyOf", []) + node.get("oneOf", []))
-    return strings(robot)
+
+def _admits_string(node: dict[str, Any] | None, defs: dict[str, Any]) -> bool:
+    if node is None:
+        return False
+    if "$ref" in node:              # a ref into the document's components (not resolved here) is a model: no id
+        name = node["$ref"].rsplit("/", 1)[-1]
+        return name in defs and _admits_string(defs[name], defs)
+    return node.get("type") == "string" or any(_admits_string(b, defs)
+                                               for b in node.get("anyOf", []) + node.get("oneOf", []))
 
 
 def error_responses(route: APIRoute, families: Sequence[Family]) -> dict[int | str, dict[str, Any]]:

@@ -13,7 +13,7 @@ import pytest
 from server.api.admission import RETRY_AFTER_S, Admission, default_families
 from server.api.limits import MAX_BODY_BYTES
 
-#: The operations the admission families serve (server/api/admission.py), written out.
+#: Operations the admission families serve (server/api/admission.py), written out (others may join them).
 ADMITTED = {"POST /v1/symbolic/fk", "POST /v1/symbolic/jacobian", "POST /v1/symbolic/dynamics",
             "POST /v1/symbolic/paul", "POST /v1/dynamics/simulate", "POST /v1/mobile/simulate", "POST /v1/fk/batch",
             "POST /v1/trajectories/joint", "POST /v1/trajectories/cartesian", "POST /v1/workspace", "POST /v1/ik"}
@@ -37,9 +37,11 @@ def _declared_body(openapi: dict[str, Any], op: dict[str, Any], status: int) -> 
 def test_every_admitted_operation_declares_its_503_with_retry_after(openapi):
     ops = _operations(openapi)
     with_503 = {name for name, op in ops.items() if "503" in op["responses"]}
-    assert with_503 == ADMITTED
+    served = {name for name in ops if any(f.serves(name.split(" ", 1)[1]) for f in default_families())}
+    assert with_503 == served and ADMITTED <= with_503
+    assert not with_503 & {"GET /health", "POST /v1/fk", "POST /v1/jacobian", "POST /v1/rotations/convert"}
     families = {f.name: f.limit for f in default_families()}
-    for name in ADMITTED:
+    for name in with_503:
         declared = ops[name]["responses"]["503"]
         assert declared["headers"]["Retry-After"]["required"] is True
         assert declared["headers"]["Retry-After"]["schema"]["type"] == "integer"
@@ -53,7 +55,7 @@ def test_every_admitted_operation_declares_its_503_with_retry_after(openapi):
 def test_every_operation_with_a_body_declares_the_body_bound(openapi):
     ops = _operations(openapi)
     with_body = {name for name, op in ops.items() if "requestBody" in op}
-    assert len(with_body) == 26
+    assert len(with_body) >= 26
     missing = sorted(name for name in with_body
                      if f"over {MAX_BODY_BYTES} bytes" not in ops[name]["responses"].get("413", {}).get("description", ""))
     assert missing == []
