@@ -5,7 +5,9 @@ changed", measured in the same run. Run by hand from the project root:
 
 Each side runs in its own process: a lab (``web.app.create_lab``) on a free port, one websocket client speaking
 viser's protocol (no browser: the bytes are those the server writes to the socket), and ``--events`` moves of the
-Geometric tab's q1 slider, sent as the browser sends them (a GUI update message of the slider's value). Per event:
+Geometric tab's q1 slider, sent as the browser sends them (a GUI update message of the slider's value), after the
+report the page's script sends when the Geometric tab is open (``web.page.add_tab_watch``; a lab that has no such
+widget gets nothing). Per event:
 the server's time in the slider's callbacks (``session.set_q`` and everything it fires: models, drawing, every
 tab's numbers) and the bytes of the websocket frames it sends until the wire is quiet. The "before" side runs the
 ``web`` package of ``--baseline`` (extracted with ``git archive`` into a temporary folder, the rest of the tree as
@@ -21,94 +23,27 @@ import subprocess
 import sys
 import tarfile
 import tempfile
-import threading
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.append(str(ROOT))  # after PYTHONPATH: the "before" side finds its own web package first
 
-#: The "before" side: the last commit before the lab sends only what changed (none has landed yet: until one does,
-#: both sides run the same lab and the table is the measurement of today's wire).
-BASELINE = "HEAD"
+from tests.lab_wire import QUIET_S, Derivations, WireClient, free_port, record_widgets  # noqa: E402
+
+#: The "before" side: the last commit before the lab sent only the open tab's numbers.
+BASELINE = "803ac93"
 EVENTS = 60
-#: The wire is quiet once no frame came for this long (s) after an event.
-QUIET_S = 0.25
 SLIDER_LABEL = "q1 (°)"
 
 
-def _free_port() -> int:
-    import socket
-
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-class WireClient:
-    """A websocket client of the lab that records the size and arrival time of every frame the server sends."""
-
-    def __init__(self, port: int) -> None:
-        import viser
-        from websockets.sync.client import connect
-
-        self.socket = connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"],  # type: ignore[list-item]
-                              max_size=None)
-        self.frames: list[tuple[float, int]] = []
-        self.lock = threading.Lock()
-        threading.Thread(target=self._read, daemon=True).start()
-        self._send({"type": "ViewerCameraMessage", "wxyz": [1.0, 0.0, 0.0, 0.0], "position": [2.0, 2.0, 1.5],
-                    "fov": 1.0, "near": 0.01, "far": 100.0, "image_height": 800, "image_width": 900,
-                    "look_at": [0.0, 0.0, 0.5], "up_direction": [0.0, 0.0, 1.0]})  # viser's client is "connected"
-        # once it has reported its camera
-
-    def _send(self, message: dict) -> None:
-        import msgspec
-
-        self.socket.send(msgspec.msgpack.encode(message))
-
-    def _read(self) -> None:
-        try:
-            for frame in self.socket:
-                with self.lock:
-                    self.frames.append((time.perf_counter(), len(frame)))
-        except Exception:  # noqa: BLE001 - the socket closes at the end of the run
-            return
-
-    def bytes_since(self, start: float) -> int:
-        with self.lock:
-            return sum(size for at, size in self.frames if at >= start)
-
-    def wait_quiet(self, since: float, quiet_s: float = QUIET_S, timeout_s: float = 30.0) -> None:
-        """Return once a frame has come after ``since`` and none since for ``quiet_s`` (or after 2 s without any)."""
-        deadline = time.perf_counter() + timeout_s
-        while time.perf_counter() < deadline:
-            with self.lock:
-                last = self.frames[-1][0] if self.frames else 0.0
-            now = time.perf_counter()
-            if (0.0 < last and last >= since and now - last >= quiet_s) or (last < since and now - since >= 2.0):
-                return
-            time.sleep(0.02)
-
-    def send_slider(self, uuid: str, value: float) -> None:
-        """The message the browser sends when the user moves a slider (viser's GuiUpdateMessage)."""
-        self._send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": value}})
-
-
-def _record_sliders() -> dict[str, list[object]]:
-    """Every slider the lab adds from now on, by label (the first one of a label is the Geometric tab's)."""
-    import viser
-
-    added: dict[str, list[object]] = {}
-    add_slider = viser.GuiApi.add_slider
-
-    def recorded(self: viser.GuiApi, label: str, *args: object, **kwargs: object) -> object:
-        handle = add_slider(self, label, *args, **kwargs)  # type: ignore[arg-type,type-var]
-        added.setdefault(label, []).append(handle)
-        return handle
-
-    viser.GuiApi.add_slider = recorded  # type: ignore[assignment,method-assign]
-    return added
+def _report_open_tab(client: WireClient, widgets: dict[str, list[object]], title: str) -> None:
+    """What the page's script sends when the tab ``title`` is open (nothing on a lab that does not ask)."""
+    for label, handles in widgets.items():
+        if label.startswith("robolab-open-tab-"):
+            client.send_value(handles[-1]._impl.uuid, title)  # type: ignore[attr-defined]
+            client.wait_quiet(time.perf_counter())
 
 
 def _kind(message: object) -> str:
@@ -152,16 +87,19 @@ def measure(events: int) -> dict[str, object]:
     from web.app import create_lab, sessions
     from web.session import LabSession
 
-    sliders = _record_sliders()
-    server = create_lab(host="127.0.0.1", port=_free_port())
+    widgets, _ = record_widgets()
+    derivations = Derivations()
+    server = create_lab(host="127.0.0.1", port=free_port())
     server.scene.configure_environment_map(hdri=None)
     client = WireClient(server.get_port())
     deadline = time.monotonic() + 120
     while not sessions(server) and time.monotonic() < deadline:
         time.sleep(0.05)
     session = next(iter(sessions(server).values()))
+    derivations.wait()                                          # the Derivation tab's first answer is sent
     client.wait_quiet(0.0, quiet_s=2.0)                         # the first page is built and sent
-    slider = sliders[SLIDER_LABEL][0]
+    _report_open_tab(client, widgets, "Geometric")           # the slider moved is the open tab's
+    slider = widgets[SLIDER_LABEL][0]
     seconds: list[float] = []
     original = LabSession.set_q
 
@@ -176,13 +114,13 @@ def measure(events: int) -> dict[str, object]:
     for k in range(events):
         value = round(float(20.0 * np.sin(0.37 * (k + 1))), 1)   # degrees, as the slider sends them
         start = time.perf_counter()
-        client.send_slider(slider._impl.uuid, value)  # type: ignore[attr-defined]
+        client.send_value(slider._impl.uuid, value)  # type: ignore[attr-defined]
         client.wait_quiet(start)
         sizes.append(client.bytes_since(start))
     LabSession.set_q = original  # type: ignore[method-assign]
     server.stop()
     return {"events": events, "timed": len(seconds), "ms": [1000.0 * s for s in seconds], "bytes": sizes,
-            "dof": session.robot.dof, "robot": session.robot.name,
+            "dof": session.robot.dof, "robot": session.robot.name, "web": str(Path(sys.modules["web"].__file__ or "")),
             "kinds": {k: [n / events, b / events] for k, (n, b) in kinds.items()}}
 
 
@@ -227,6 +165,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         _baseline_tree(args.baseline, Path(folder))
         before = _side(args.events, Path(folder))
+        assert str(before["web"]).startswith(folder), before["web"]   # the baseline's own web package ran
     after = _side(args.events, None)
     body = "\n".join([
         "## The lab's wire: one slider move (issue 15, item 5)",

@@ -20,6 +20,7 @@ from server.models.arm import geometric
 from server.models.presets import list_presets, load_preset
 from web.display import note_html
 from web.i18n import t
+from web.page import add_tab_watch
 from web.panels import PANELS
 from web.presenter import Stage
 from web.scene import RobotDrawing, characteristic_length, frame_camera
@@ -147,6 +148,7 @@ def build_gui(session: LabSession) -> None:
         tabs = client.gui.add_tab_group()
         for key, build in PANELS:
             build(session, tabs.add_tab(t(session, f"tab.{key}")))
+        add_tab_watch(session, {t(session, f"tab.{key}"): key for key in session.tab_keys})
 
 
 def _presenter_controls(session: LabSession, st: Stage) -> None:

@@ -8,14 +8,15 @@ does allow: an HTML widget's event attributes run in the page (``web.app`` sets 
 sends its value to the server when its input changes, and the tab strip is a tablist whose tabs open on Enter or a
 click. So a short script reads ``location.href`` and types it into a hidden text widget (the server reads it in
 ``on_update``), and another presses the tab to open. Both run once per page (a re-mounted panel does not replay
-them) and touch nothing of viser but the page's own DOM.
+them) and touch nothing of viser but the page's own DOM. A third script reports the open tab each time it changes
+(``add_tab_watch``): the panels keep only the open tab's numbers up to date (``LabSession.when_shown``).
 """
 from __future__ import annotations
 
 import html
 import json
 import secrets
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 from urllib.parse import parse_qs, urlsplit, urlunsplit
 
 import viser
@@ -29,6 +30,8 @@ STATE_PARAMETER = "lab"
 MAX_URL_CHARS = 24_000
 #: How long (ms) a script looks for the element it needs while the page lays out (every 50 ms).
 FIND_FOR_MS = 10_000
+#: The hidden widgets go last in the top controls (a row shows for a moment before its script hides it).
+WATCH_ORDER = 1e9
 
 
 def _script_html(body: str) -> str:
@@ -65,6 +68,41 @@ def open_tab_html(title: str) -> str:
         f"function(e){{return e.textContent.trim()==={json.dumps(title)};}});}},function(e){{"
         "e.focus();e.click();e.dispatchEvent(new KeyboardEvent('keydown',{key:'Enter',bubbles:true}));});"
     )
+
+
+def tab_watch_html(token: str, titles: Sequence[str]) -> str:
+    """The script that types the title of the open tab (one of ``titles``) into the text input labelled ``token``
+    (its row hidden) whenever the page opens another tab: a MutationObserver on the tabs' ``aria-selected``."""
+    return _script_html(
+        f"var T={json.dumps(token)},names={json.dumps(list(titles))},last=null,set="
+        "Object.getOwnPropertyDescriptor(HTMLInputElement.prototype,'value').set;"
+        "function input(){var l=[].find.call(document.querySelectorAll('label'),function(e){"
+        "return e.textContent===T;});var row=l&&l.closest('.mantine-Flex-root');"
+        "if(row&&row.parentElement)row.parentElement.style.display='none';return row&&row.querySelector('input');}"
+        "function report(){var tab=[].find.call(document.querySelectorAll('[role=tab][aria-selected=true]'),"
+        "function(e){return names.indexOf(e.textContent.trim())>=0;});var e=input();"
+        "if(!tab||!e)return;var v=tab.textContent.trim();if(v===last)return;last=v;"
+        "set.call(e,v);e.dispatchEvent(new Event('input',{bubbles:true}));}"
+        "find(input,function(){new MutationObserver(report).observe(document.body,"
+        "{subtree:true,attributes:true,attributeFilter:['aria-selected']});report();});"
+    )
+
+
+def add_tab_watch(session: LabSession, titles: Mapping[str, str]) -> viser.GuiTextHandle:
+    """A hidden text widget the page fills with the title of its open tab (``titles``: title → key); the key goes
+    to ``session.set_open_tab`` (under the session's lock). Returns the widget."""
+    gui = session.client.gui
+    token = f"robolab-open-tab-{secrets.token_hex(6)}"
+    box = gui.add_text(token, "", order=WATCH_ORDER)
+    gui.add_html(tab_watch_html(token, tuple(titles)), order=WATCH_ORDER)
+
+    def _reported(_: viser.GuiEvent) -> None:
+        key = titles.get(box.value)
+        if key is not None:
+            session.set_open_tab(key)
+
+    box.on_update(_reported)
+    return box
 
 
 def add_url_probe(session: LabSession, on_url: Callable[[LabSession, str], None]) -> viser.GuiTextHandle:

@@ -31,6 +31,11 @@ How panels talk to each other
     "syncing" flag while you copy q into your widgets (``web.widgets.JointSliders`` does it for the q sliders).
     Callbacks run synchronously in the thread that made the change, under ``session.lock``.
 
+The open tab
+    The page reports the tab it shows (``web.page``): ``open_tab`` and ``on_tab_change(cb)``. A panel whose numbers
+    follow q refreshes them only while its tab is open (``shows(key)``) and once more when it opens
+    (``when_shown(key, refresh)``): a slider move sends the numbers of the tab in view, not of all eleven.
+
 Scene nodes
     Each panel draws under its own scene-name prefix, ``session.layer(key)`` (``"/<key>"``), a
     frame whose visibility hides or shows everything the panel drew. viser 1.1.1 reports no
@@ -101,6 +106,9 @@ class LabSession:
         self.restored_tab: str | None = None
         #: The page's address as the page reported it (``web.page``; None until it does): the base of lab links.
         self.page_url: str | None = None
+        #: The key of the tab the page shows, as the page reports it (``web.page``); None until it does.
+        self.open_tab: str | None = None
+        self._tab_callbacks: list[SessionCallback] = []
         #: What the Trajectory panel shows (its result, time and marker); the UI tests read it.
         self.trajectory_view: TrajectoryView | None = None
         #: What the Mobile panel shows (vehicle, run, frame, drawing); the panel's rebuild and the UI tests read it.
@@ -143,6 +151,43 @@ class LabSession:
             for callback in list(self._q_callbacks):
                 callback(self)
 
+    def shows(self, key: str) -> bool:
+        """True when the tab ``key`` is the page's open tab, or the page has not said which one is (then every tab
+        is kept up to date, as if all were open)."""
+        return self.open_tab is None or self.open_tab == key
+
+    def set_open_tab(self, key: str) -> None:
+        """The page now shows the tab ``key``: fire the tab callbacks (once per change)."""
+        with self.lock:
+            if key == self.open_tab:
+                return
+            self.open_tab = key
+            for callback in list(self._tab_callbacks):
+                callback(self)
+
+    def on_tab_change(self, callback: SessionCallback) -> SessionCallback:
+        """Register ``callback(session)``, called when the page opens another tab (``open_tab``)."""
+        self._tab_callbacks.append(callback)
+        return callback
+
+    def when_shown(self, key: str, refresh: SessionCallback) -> SessionCallback:
+        """``refresh`` as a q callback that runs it now when the tab ``key`` is open (``shows``), else once that
+        tab opens: the numbers of a hidden tab cross the wire only when looked at (issue 15, "the lab's wire")."""
+        stale = {"on": False}
+
+        def now_or_when_opened(session: LabSession) -> None:
+            stale["on"] = not session.shows(key)
+            if not stale["on"]:
+                refresh(session)
+
+        def opened(session: LabSession) -> None:
+            if stale["on"] and session.shows(key):
+                stale["on"] = False
+                refresh(session)
+
+        self.on_tab_change(opened)
+        return now_or_when_opened
+
     def on_robot_change(self, callback: SessionCallback) -> SessionCallback:
         """Register ``callback(session)``, called after each ``set_robot``. Usable as a decorator."""
         self._robot_callbacks.append(callback)
@@ -157,6 +202,7 @@ class LabSession:
         """Forget every registered callback and end the loops of the old GUI (before the GUI is rebuilt)."""
         self._robot_callbacks.clear()
         self._q_callbacks.clear()
+        self._tab_callbacks.clear()
         self.gui_generation += 1
 
     def layer_keys(self) -> tuple[str, ...]:

@@ -122,7 +122,9 @@ class DifferentialPanel:
         self.moment.on_update(lambda _: self.show_torques(session))
         self.show.on_update(lambda _: setattr(self.layer, "visible", self.show.value))
         self.update(session)
-        session.on_q_change(self.update)
+        numbers = session.when_shown(KEY, self.update)  # J, σ_i, w, τ: while the tab is open
+        # the ellipsoids, once shown, follow q from every tab (drawn with the same report as the numbers)
+        session.on_q_change(lambda s: self.update(s) if self.show.value else numbers(s))
         session.on_robot_change(self.on_robot)
 
     def used(self) -> None:

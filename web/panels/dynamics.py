@@ -105,6 +105,7 @@ class DynamicsPanel:
         self.goal_button.on_click(lambda _: self._locked(self.set_goal))
         self.on_robot(session)
         session.on_robot_change(self.on_robot)
+        self.numbers = session.when_shown("dynamics", lambda _: self.refresh())  # τ, A, C, g: while in view
         session.on_q_change(self.on_q)
 
     def _locked(self, *steps: Callable[[], None]) -> None:
@@ -288,7 +289,7 @@ class DynamicsPanel:
     def on_q(self, s: LabSession) -> None:
         if self.sliders is not None:
             self.sliders.sync()
-        self.refresh()
+        self.numbers(s)
 
 
 def build(session: LabSession, tab: viser.GuiTabHandle) -> None:

@@ -43,8 +43,7 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         )
         results = gui.add_html("", order=_ORDER_RESULTS)
         transforms_folder = gui.add_folder(t(session, "geometric.transforms"), order=_ORDER_TRANSFORMS)
-        with transforms_folder:
-            transforms = gui.add_html("")
+    transforms: list[viser.GuiHtmlHandle] = []  # one block per T_{i-1,i}: moving q_i re-sends T_{i-1,i} only
 
     def build_sliders(s: LabSession) -> None:
         if state["sliders"] is not None:
@@ -64,11 +63,14 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
             _orientation_html(s, orientation),
         ]
         results.content = "".join(rows)
-        transforms.content = "".join(
-            matrix_html(T, f"T_{{{i - 1},{i}}}  ({frame_name(i - 1)} → {frame_name(i)})", testid=f"geometric-T{i - 1}{i}",
-                        comma=comma)
-            for i, T in enumerate(model.transforms, start=1)
-        )
+        while len(transforms) > len(model.transforms):
+            transforms.pop().remove()
+        while len(transforms) < len(model.transforms):
+            with transforms_folder:
+                transforms.append(gui.add_html(""))
+        for i, (block, T) in enumerate(zip(transforms, model.transforms), start=1):
+            block.content = matrix_html(T, f"T_{{{i - 1},{i}}}  ({frame_name(i - 1)} → {frame_name(i)})",
+                                        testid=f"geometric-T{i - 1}{i}", comma=comma)  # unchanged: not sent
 
     @home.on_click
     def _home(_: viser.GuiEvent) -> None:
@@ -83,10 +85,12 @@ def build(session: LabSession, tab: viser.GuiTabHandle) -> None:
         build_sliders(s)
         show_results(s)
 
+    numbers = session.when_shown("geometric", show_results)  # T and X cross the wire while the tab is open
+
     def on_q(s: LabSession) -> None:
         if state["sliders"] is not None:
             state["sliders"].sync()
-        show_results(s)
+        numbers(s)
 
     on_robot(session)
     session.on_robot_change(on_robot)

@@ -82,7 +82,7 @@ class RedundancyPanel:
         self.objective.on_update(lambda _: self.on_objective())
         self.play.on_click(lambda _: self.on_play())
         self.stop.on_click(lambda _: self.replay.stop())
-        session.on_q_change(lambda s: self.update(s))
+        session.on_q_change(session.when_shown(KEY, self.update))  # its q̇ table: while the tab is open
         session.on_robot_change(self.on_robot)
         self.update(session)
 
