@@ -131,4 +131,4 @@ class Derivations:
             time.sleep(0.05)
 
     def stop(self) -> None:
-        self._panel.derive = self._derive  # type: ignore[assignment]
+        self._panel.derive = self._derive
