@@ -46,8 +46,8 @@ from server.models.arm.differential import RANK_TOL, TASKS, default_task, row_na
 from server.models.arm.geometric import check_configuration, forward, tool_transform
 from server.models.core.errors import ModelInputError, require_positive
 from server.models.core.limits import MAX_ITERATIONS, MAX_MAGNITUDE, MAX_RESTARTS
-from server.models.core.spatial import check_rotation_entries, homogeneous, to_matrix
-from server.models.engine import closed_form, kernels
+from server.models.core.spatial import ORTHONORMAL_TOL, check_rotation_entries, homogeneous, to_matrix
+from server.models.engine import checked, closed_form, kernels
 from server.models.robot import Robot
 
 METHODS = ("analytic", "newton", "gradient", "pinv", "dls")
@@ -238,22 +238,34 @@ def _check_position(p: np.ndarray, field: str) -> np.ndarray:
 
 
 def target_from_matrix(T_target, field: str = "target.T") -> IKTarget:
-    """The target frame from a homogeneous matrix T (4, 4), checked; errors name ``field``."""
-    reason = "T is a 4×4 matrix of finite numbers"
+    """The target frame from a homogeneous matrix T (4, 4), checked; errors name ``field``.
+
+    T is judged in one compiled pass (``checked.homogeneous_fault``); only a T refused there is looked at closer
+    by :func:`_check_homogeneous`, which says what is wrong."""
     try:
-        T = np.array(T_target, dtype=float)
+        T = np.array(T_target, dtype=float, order="C")
     except (TypeError, ValueError):
-        raise ModelInputError(field, reason) from None
+        raise ModelInputError(field, _NOT_A_MATRIX) from None
     if T.shape != (4, 4):
-        raise ModelInputError(field, reason)
+        raise ModelInputError(field, _NOT_A_MATRIX)
+    if checked.homogeneous_fault(T, ORTHONORMAL_TOL, MAX_TARGET_DISTANCE):
+        _check_homogeneous(T, field)
+    return IKTarget(T)
+
+
+_NOT_A_MATRIX = "T is a 4×4 matrix of finite numbers"
+
+
+def _check_homogeneous(T: np.ndarray, field: str) -> None:
+    """Raise ModelInputError naming the first fault of T (4, 4): a non-finite entry, the last row, the rotation,
+    the distance of the origin (the order of ``checked.homogeneous_fault``)."""
     v = T.ravel().tolist()                           # the 16 entries as Python floats: each check reads them
     if not all(map(math.isfinite, v)):
-        raise ModelInputError(field, reason)
+        raise ModelInputError(field, _NOT_A_MATRIX)
     if v[12:] != [0.0, 0.0, 0.0, 1.0] and max(abs(v[12]), abs(v[13]), abs(v[14]), abs(v[15] - 1.0)) > 1e-9:
         raise ModelInputError(field, "the last row of a homogeneous matrix is [0, 0, 0, 1]")
-    check_rotation_entries(v[0:3] + v[4:7] + v[8:11], field)
+    check_rotation_entries(v[0:3] + v[4:7] + v[8:11], field, finite=True)
     _check_distance(math.hypot(v[3], v[7], v[11]), field)
-    return IKTarget(T)
 
 
 def target_from_pose(position, representation: str | None = None, value=None, field: str = "target") -> IKTarget:
@@ -332,9 +344,11 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
     if task is not None:
         task_rows(task)
     q0 = robot.q_home() if q0 is None else check_configuration(robot, q0, "q0")
-    require_positive(tolerance, "tolerance", "the tolerance")
-    restarts = _count(restarts, "restarts", 0, MAX_RESTARTS)
-    own = default_task(robot)
+    if not (type(tolerance) is float and 0.0 < tolerance < math.inf):   # the usual case in one comparison
+        require_positive(tolerance, "tolerance", "the tolerance")
+    if not (type(restarts) is int and 0 <= restarts <= MAX_RESTARTS):
+        restarts = _count(restarts, "restarts", 0, MAX_RESTARTS)
+    own = robot.__dict__.get("_default_task") or default_task(robot)    # where Robot.memo keeps it
     if task is None:
         task = "full" if target_rows == FULL_POSE else own
     if method is not None:
@@ -411,10 +425,9 @@ def _account(robot: Robot, result: IKResult, T: np.ndarray, target_rows: tuple[i
     result.rows = _TASK_ROW_NAMES[result.task]
     left = () if target_rows == rows else tuple(r for r in target_rows if r not in rows)
     result.left_out = row_names(left) if left else ()
-    residual = pose_error(tool_transform(robot, result.q), T)[list(left)] if left else np.zeros(0)
-    result.residual = residual.tolist()
+    result.residual = pose_error(tool_transform(robot, result.q), T)[list(left)].tolist() if left else []
     if left and asked and result.converged:
-        miss = float(np.linalg.norm(residual))
+        miss = math.hypot(*result.residual)
         if not miss <= tolerance:
             result.converged = False
             rank = int(np.linalg.matrix_rank(tool_jacobian(robot, forward(robot, result.q)), tol=1e-6))

@@ -213,19 +213,26 @@ def check_rotation(R: np.ndarray, field: str = "value") -> np.ndarray:
     return R
 
 
-def check_rotation_entries(entries: Sequence[float], field: str = "value") -> None:
+def check_rotation_entries(entries: Sequence[float], field: str = "value", finite: bool = False) -> None:
     """Raise ModelInputError unless the 9 Python floats ``entries`` (R row by row) are finite and R is in SO(3):
-    the check of :func:`check_rotation`, for a caller that already holds R's entries as floats."""
-    if not all(map(math.isfinite, entries)):
+    the check of :func:`check_rotation`, for a caller that already holds R's entries as floats (``finite``: and
+    has checked them finite)."""
+    if not finite and not all(map(math.isfinite, entries)):
         raise ModelInputError(field, "a rotation matrix holds finite numbers only")
-    a, b, c, d, e, f, g, h, i = entries
-    # RᵀR − I entry by entry and det R by cofactors, on Python floats (no numpy call overhead); an overflow
-    # makes a diagonal term inf, listed first so that a later NaN cannot hide it from max
-    defect = max(abs(a * a + d * d + g * g - 1), abs(b * b + e * e + h * h - 1), abs(c * c + f * f + i * i - 1),
-                 abs(a * b + d * e + g * h), abs(a * c + d * f + g * i), abs(b * c + e * f + h * i))
-    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    defect, det = so3_defect(*entries)
     if defect > ORTHONORMAL_TOL or abs(det - 1) > ORTHONORMAL_TOL:
         raise ModelInputError(field, "not a rotation matrix: RᵀR must be I and det R must be 1")
+
+
+def so3_defect(a: float, b: float, c: float, d: float, e: float, f: float, g: float, h: float,
+               i: float) -> tuple[float, float]:
+    """(max |RᵀR − I| entry, det R) of R = [[a, b, c], [d, e, f], [g, h, i]], on floats (plain arithmetic: no
+    numpy call overhead, and the compiled layer compiles it as it is, ``engine.checked``)."""
+    # RᵀR − I entry by entry and det R by cofactors; an overflow makes a diagonal term inf, listed first so that
+    # a later NaN cannot hide it from max
+    defect = max(abs(a * a + d * d + g * g - 1), abs(b * b + e * e + h * h - 1), abs(c * c + f * f + i * i - 1),
+                 abs(a * b + d * e + g * h), abs(a * c + d * f + g * i), abs(b * c + e * f + h * i))
+    return defect, a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
 
 
 _TO_MATRIX = {

@@ -6,6 +6,8 @@ Each kernel here says only *whether* its input is acceptable: a C-contiguous flo
 whose every value is within ±``bound`` (a NaN fails the comparison). The caller (``server.models.arm``) looks
 closer only when it is not, and names the field and the fault itself (``geometric.check_configuration``).
 
+:func:`homogeneous_fault` does the same for a target frame T (the numeric MGI's edge).
+
 The signatures are explicit (compiled, or loaded from ``__pycache__``, at import): an argument of another type
 (a list, an int or a strided array) raises TypeError instead of compiling a new version during a request, and
 the callers then check and convert it in Python. The DHM product itself is ``kernels.tool_pose`` /
@@ -21,10 +23,15 @@ import numba
 import numpy as np
 from numba import types
 
-from server.models.engine.kernels import tool_pose, tool_pose_jacobian
+from server.models.core import spatial
+from server.models.engine.kernels import compiled, tool_pose, tool_pose_jacobian
 
 _matrix = types.float64[:, ::1]
 _vector = types.float64[::1]
+
+
+#: The SO(3) test of ``core.spatial`` (max |RᵀR − I| entry, det R), compiled.
+so3_defect = compiled(spatial.so3_defect)
 
 
 def _compiled(signature: Any) -> Callable[[Callable[..., Any]], Any]:
@@ -79,3 +86,26 @@ def checked_jacobian(C, base, tool, q, J, bound):
     T = np.empty((3, 4))
     tool_pose_jacobian(C, base, tool, q, T, J)
     return True
+
+
+#: Faults of :func:`homogeneous_fault`, the first one found (in this order).
+NOT_FINITE, LAST_ROW, NOT_ROTATION, TOO_FAR = 1, 2, 3, 4
+
+
+@_compiled(types.int64(_matrix, types.float64, types.float64))
+def homogeneous_fault(T, rotation_tol, max_distance):
+    """0 when T (4, 4) is a homogeneous transform: finite entries, last row [0, 0, 0, 1] within 1e-9, rotation block
+    in SO(3) within ``rotation_tol`` (``spatial.so3_defect``), origin within ``max_distance`` of 0; else its first
+    fault (NOT_FINITE, LAST_ROW, NOT_ROTATION, TOO_FAR)."""
+    for i in range(4):
+        for j in range(4):
+            if not abs(T[i, j]) < math.inf:
+                return NOT_FINITE
+    if (abs(T[3, 0]) > 1e-9 or abs(T[3, 1]) > 1e-9 or abs(T[3, 2]) > 1e-9 or abs(T[3, 3] - 1.0) > 1e-9):
+        return LAST_ROW
+    defect, det = so3_defect(T[0, 0], T[0, 1], T[0, 2], T[1, 0], T[1, 1], T[1, 2], T[2, 0], T[2, 1], T[2, 2])
+    if defect > rotation_tol or abs(det - 1.0) > rotation_tol:
+        return NOT_ROTATION
+    if math.hypot(math.hypot(T[0, 3], T[1, 3]), T[2, 3]) > max_distance:
+        return TOO_FAR
+    return 0
