@@ -42,7 +42,9 @@ def default_families() -> list[Family]:
         # two derivations per sympy worker: one running, one ready to start when it ends
         Family("symbolic", ("/v1/symbolic",), 2 * MAX_SYMBOLIC_WORKERS),
         Family("simulation", ("/v1/dynamics/simulate", "/v1/mobile/simulate"), _cores()),
-        Family("batch", ("/v1/fk/batch", "/v1/trajectories", "/v1/workspace"), _cores()),
+        # before "ik": /v1/ik/batch is a batch (run in the batch workers, server.api.offload)
+        Family("batch", ("/v1/fk/batch", "/v1/jacobian/batch", "/v1/ik/batch", "/v1/trajectories", "/v1/workspace"),
+               _cores()),
         Family("ik", ("/v1/ik",), 2 * _cores()),
     ]
 

@@ -118,6 +118,17 @@ OPERATIONS: dict[tuple[str, str], Operation] = {
         numeric=("A numeric method from an initial guess",
                  {"robot": "planar_2r", "target": {"position": [0.5, 0.2, 0.0]}, "method": "dls", "q0": [0.3, 0.5],
                   "task": "planar"}))),
+    ("POST", "/v1/jacobian/batch"): Operation("Compute the Jacobian at many configurations at once.", _ex(
+        planar_2r=("J of the planar 2R at three configurations",
+                   {"robot": "planar_2r", "q": [[0.0, 0.0], [0.3, -0.5], [1.57, 1.57]]}))),
+    ("POST", "/v1/ik/batch"): Operation("Solve the inverse geometric model (MGI) for many target frames.", _ex(
+        puma_two=("Puma 560: two frames, the closed-form solution nearest the home q", {"robot": "puma560", "targets": [
+            [[1.0, 0.0, 0.0, 0.45], [0.0, -1.0, 0.0, 0.15], [0.0, 0.0, -1.0, 0.2], [0.0, 0.0, 0.0, 1.0]],
+            [[1.0, 0.0, 0.0, 0.40], [0.0, -1.0, 0.0, 0.10], [0.0, 0.0, -1.0, 0.3], [0.0, 0.0, 0.0, 1.0]]]}),
+        planar_numeric=("Planar 2R: tool points by damped least squares from one guess", {
+            "robot": "planar_2r", "method": "dls", "task": "planar", "q0": [0.3, 0.5], "targets": [
+                [[1.0, 0.0, 0.0, 0.5], [0.0, 1.0, 0.0, 0.2], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]],
+                [[1.0, 0.0, 0.0, 0.3], [0.0, 1.0, 0.0, 0.4], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]]}))),
     ("POST", "/v1/mdi"): Operation("Solve the inverse differential model (MDI) for a tool velocity.", _ex(
         planar_2r=("Joint rates for a tool velocity of the planar 2R",
                    {"robot": "planar_2r", "q": [0.3, 0.8], "xdot": [0.1, 0.0]}),

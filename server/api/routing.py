@@ -20,7 +20,7 @@ import orjson
 from fastapi import Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.routing import APIRoute
-from pydantic import ValidationError
+from pydantic import TypeAdapter, ValidationError
 from starlette.concurrency import run_in_threadpool
 
 #: Depth of nested JSON arrays and objects read at most (no schema of the API needs a tenth of it); orjson's own.
@@ -142,23 +142,14 @@ def misplaced_booleans(value: Any, schema: dict[str, Any], defs: dict[str, Any],
     return []
 
 
-class _Body:
-    """How one route's JSON body is validated: its FastAPI field's type adapter, strictly, and its JSON schema."""
+class JsonBody:
+    """How a JSON body is decoded and validated: by a type adapter, strictly, booleans checked against its schema."""
 
-    def __init__(self, field: Any) -> None:
-        self.field = field
-        self.adapter = field._type_adapter
-        schema = self.adapter.json_schema(mode="validation")
+    def __init__(self, adapter: TypeAdapter[Any]) -> None:
+        self.adapter = adapter
+        schema = adapter.json_schema(mode="validation")
         self.defs: dict[str, Any] = schema.pop("$defs", {})
         self.schema: dict[str, Any] = schema
-        fastapi_validate = field.validate
-
-        def validate(value: Any, values: Any = None, *, loc: _Loc = ()) -> tuple[Any, list[dict[str, Any]]]:
-            if isinstance(value, _Checked):
-                return value.value, value.errors
-            return fastapi_validate(value, values or {}, loc=loc)
-
-        field.validate = validate
 
     def check(self, body: bytes) -> _Checked:
         data = decode_json(body)
@@ -172,6 +163,29 @@ class _Body:
             return _Checked(None, [{"type": "number_type", "loc": ("body", *where), "input": True,
                                     "msg": "Input should be a number, not a boolean"} for where in wrong[:20]])
         return _Checked(value, [])
+
+    def value(self, body: bytes) -> Any:
+        """The validated value of ``body``; RequestValidationError (a 422) naming each problem."""
+        checked = self.check(body)
+        if checked.errors:
+            raise RequestValidationError(checked.errors, body=body)
+        return checked.value
+
+
+class _Body(JsonBody):
+    """A route's declared JSON body: its FastAPI field's type adapter; FastAPI's own validation of the field is
+    handed what :meth:`check` found."""
+
+    def __init__(self, field: Any) -> None:
+        super().__init__(field._type_adapter)
+        fastapi_validate = field.validate
+
+        def validate(value: Any, values: Any = None, *, loc: _Loc = ()) -> tuple[Any, list[dict[str, Any]]]:
+            if isinstance(value, _Checked):
+                return value.value, value.errors
+            return fastapi_validate(value, values or {}, loc=loc)
+
+        field.validate = validate
 
 
 def is_json(content_type: str | None) -> bool:

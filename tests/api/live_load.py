@@ -19,7 +19,7 @@ from pathlib import Path
 import orjson
 
 ROOT = Path(__file__).resolve().parents[2]
-START_TIMEOUT_S = 180.0          # a cold numba cache compiles for ~20 s
+START_TIMEOUT_S = 600.0          # the server loads its kernels, and its batch workers theirs, before it listens
 SYMBOLIC_REQUESTS = 40
 BATCHES = 4
 BATCH_CONFIGURATIONS = 100_000
@@ -35,10 +35,12 @@ def free_port() -> int:
 
 
 def start_api() -> tuple[subprocess.Popen, int]:
-    """uvicorn serving server.api.app:app on a free port of 127.0.0.1, its own data directory; waits for /health."""
+    """uvicorn serving server.api.app:app on a free port of 127.0.0.1, its own data directory, warmed up as
+    ``robolab serve`` starts it; waits for /health."""
     port = free_port()
     env = {**os.environ, "ROBOLAB_DATA": tempfile.mkdtemp(prefix="robolab-live-")}
     env.pop("ROBOLAB_DATABASE_URL", None)
+    env.pop("ROBOLAB_SKIP_WARMUP", None)        # started as in production: kernels and batch workers warm
     proc = subprocess.Popen([sys.executable, "-m", "uvicorn", "server.api.app:app", "--host", "127.0.0.1",
                              "--port", str(port), "--log-level", "warning"], cwd=ROOT, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -69,6 +71,14 @@ def batch_body(n: int = BATCH_CONFIGURATIONS) -> bytes:
     rng = random.Random(12)
     q = [[round(rng.uniform(-3, 3), 6) for _ in range(6)] for _ in range(n)]
     return orjson.dumps({"robot": "puma560", "q": q})
+
+
+def children(pid: int) -> list[int]:
+    """The processes ``pid`` started (its batch and symbolic workers), from /proc."""
+    found: list[int] = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        found += [int(c) for c in (task / "children").read_text().split()]
+    return found
 
 
 def peak_rss_mb(pid: int) -> float:

@@ -1,12 +1,13 @@
 """The cheap models answer on the event loop (issue 18): a request to FK, J, a rotation, statics, the MDI or a
 single IK attempt takes no hop to a worker thread (each hop costs tens of µs, and under load far more); a saved
-robot (read from the database) and a large body take one hop; expensive work (a numeric IK with restarts, a
-batch) stays off the loop. The answers and their 422s are the same on either path."""
+robot (read from the database) and a large body take one hop; expensive work stays off the loop (a numeric IK
+with restarts in a thread, a batch in a worker process). The answers and their 422s are the same on either path."""
 from __future__ import annotations
 
 from typing import Any
 
 import anyio.to_thread
+import numpy as np
 import orjson
 import pytest
 
@@ -88,8 +89,10 @@ def test_restarts_and_batches_stay_off_the_loop(client, hops):
     assert ik.status_code == 200 and ik.json()["converged"]
     assert hops == ["solve_ik"]
     hops.clear()
-    batch = client.post("/v1/fk/batch", json={"robot": "puma560", "q": [Q6, Q6]})
-    assert batch.status_code == 200 and len(hops) == 1
+    batch = client.post("/v1/fk/batch", json={"robot": "puma560", "q": [Q6, [0.0] * 6]})
+    assert batch.status_code == 200 and hops == []          # a batch worker process (server.api.offload)
+    single = client.post("/v1/fk", json={"robot": "puma560", "q": Q6}).json()
+    np.testing.assert_allclose(batch.json()["T"][0], single["T"], atol=1e-12)
 
 
 def test_a_body_without_content_type_takes_fastapis_own_path(client):

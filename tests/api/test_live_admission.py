@@ -39,10 +39,6 @@ def test_expensive_work_is_admitted_or_refused_with_retry_after(loaded):
     assert rss_mb < 2000
 
 
-# Not yet met: each batch's decoding, validation and answer are single calls (orjson, pydantic-core) that hold the
-# GIL for 0.1-1.5 s each, in a worker thread but stalling the event loop all the same; the fix is to run that
-# family in worker processes (bytes in, bytes out). Strict: the day it holds, this says so.
-@pytest.mark.xfail(strict=True, reason="batch decoding holds the GIL: /health p99 is seconds, not < 100 ms")
 def test_health_stays_fast_under_symbolic_and_batch_load(loaded):
     result, _ = loaded
     assert result.p(0.99) < HEALTH_P99_MS, f"/health p99 {result.p(0.99):.1f} ms"

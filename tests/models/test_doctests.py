@@ -21,6 +21,7 @@ EXCLUDED = ("server.models.symbolic",)
 ENTRY_POINTS = {
     "server.models.arm.geometric": ["forward"],
     "server.models.arm.inverse_geometric": ["solve_ik"],
+    "server.models.arm.batch": ["jacobians", "inverse_batch"],
     "server.models.arm.differential": ["geometric_jacobian", "jacobian_report", "solve_mdi", "statics"],
     "server.models.arm.trajectory_joint": ["joint_trajectory", "via_trajectory"],
     "server.models.arm.workspace": ["workspace"],

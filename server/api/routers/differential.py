@@ -4,11 +4,21 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request, Response
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.concurrency import run_in_threadpool
 
+from server.api.batches import (
+                                IKBatchRequest,
+                                IKBatchResponse,
+                                JacobianBatchRequest,
+                                JacobianBatchResponse,
+                                ik_batch_reply,
+                                jacobian_batch_reply,
+)
 from server.api.deps import robot_of
+from server.api.npy import NPY_ANSWER, ROBOT_QUERY, request_body
+from server.api.offload import in_worker
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
 from server.api.schemas import (
@@ -79,6 +89,16 @@ async def jacobian(req: JacobianRequest) -> NumpyJSONResponse:
                                  condition_number=_finite_or_none(rep.analysis.condition_number)))
 
 
+@router.post("/jacobian/batch", response_model=JacobianBatchResponse, responses=NPY_ANSWER,
+             openapi_extra=request_body(JacobianBatchRequest, "Q, (m, n) float64: one configuration per row"))
+async def jacobian_batch(request: Request, robot: str | None = ROBOT_QUERY) -> Response:
+    """J (6 × n, world axes, of the tool point) at many configurations at once: a JSON body, or an
+    application/x-npy body (``?robot=<id>``); the (m, 6, n) answer as JSON or, with ``Accept:
+    application/x-npy``, as .npy."""
+    return await in_worker(jacobian_batch_reply, await request.body(), request.headers.get("content-type"),
+                           request.headers.get("accept"), robot)
+
+
 def _finite_or_none(value: float) -> float | None:
     """JSON has no ∞: an infinite κ is answered null (its description says so), never NaN."""
     return value if math.isfinite(value) else None
@@ -147,6 +167,12 @@ async def ik(req: IKRequest) -> NumpyJSONResponse:
     # one attempt (or the closed form) takes microseconds, here; random restarts may take milliseconds: a thread
     res = solve_ik(*args) if req.restarts == 0 or req.method == "analytic" else await run_in_threadpool(solve_ik, *args)
     return NumpyJSONResponse(out(IKResponse, res))
+
+
+@router.post("/ik/batch", response_model=IKBatchResponse, openapi_extra=request_body(IKBatchRequest))
+async def ik_batch(request: Request) -> Response:
+    """The MGI of many target frames, each solved as /v1/ik solves one (restarts 0 by default), bounded in all."""
+    return await in_worker(ik_batch_reply, await request.body(), request.headers.get("content-type"))
 
 
 class MDIRequest(BaseModel):

@@ -1,20 +1,19 @@
 """Forward geometric model (MGD): one configuration with every frame, or a batch of tool poses."""
 from __future__ import annotations
 
-from typing import Annotated
-
-from fastapi import APIRouter
+from fastapi import APIRouter, Request, Response
 from pydantic import BaseModel, ConfigDict, Field
 
-from server.api.deps import resolve_robot, robot_of
+from server.api.batches import FKBatchRequest, FKBatchResponse, fk_batch_reply
+from server.api.deps import robot_of
+from server.api.npy import NPY_ANSWER, ROBOT_QUERY, request_body
+from server.api.offload import in_worker
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
 from server.api.schemas import JointVector, Representation, RobotRef
-from server.models.arm.geometric import forward, forward_batch, operational_coordinates
-from server.models.core.limits import MAX_BATCH
+from server.models.arm.geometric import forward, operational_coordinates
 
 router = APIRouter(prefix="/v1", tags=["geometric"], route_class=OrjsonRoute)
-
 
 
 class FKRequest(BaseModel):
@@ -40,18 +39,6 @@ class FKResponse(BaseModel):
     orientation: OrientationOut = Field(description="X_r in the requested representation")
 
 
-class FKBatchRequest(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    robot: RobotRef
-    q: Annotated[list[JointVector], Field(min_length=1, max_length=MAX_BATCH)] = Field(
-        description=f"one configuration per row, at most {MAX_BATCH}", examples=[[[0.0, 0.0], [0.3, -0.5]]])
-
-
-class FKBatchResponse(BaseModel):
-    positions: list[list[float]] = Field(description="tool point per configuration, m")
-    T: list[list[list[float]]] = Field(description="world → tool frame per configuration, 4×4")
-
-
 @router.post("/fk", response_model=FKResponse)
 async def fk(req: FKRequest) -> NumpyJSONResponse:
     """T_{0,n}(q), every frame and T_{i-1,i}, and the operational coordinates X = (X_p, X_r)."""
@@ -61,9 +48,11 @@ async def fk(req: FKRequest) -> NumpyJSONResponse:
     return NumpyJSONResponse(out(FKResponse, model, position=position, orientation=orientation))
 
 
-@router.post("/fk/batch", response_model=FKBatchResponse)
-def fk_batch(req: FKBatchRequest) -> NumpyJSONResponse:
-    """The tool pose for many configurations at once (vectorised)."""
-    robot = resolve_robot(req.robot)
-    T = forward_batch(robot, req.q)
-    return NumpyJSONResponse(out(FKBatchResponse, None, positions=T[:, :3, 3], T=T))
+@router.post("/fk/batch", response_model=FKBatchResponse, responses=NPY_ANSWER,
+             openapi_extra=request_body(FKBatchRequest, "Q, (m, n) float64: one configuration per row"))
+async def fk_batch(request: Request, robot: str | None = ROBOT_QUERY) -> Response:
+    """The tool pose for many configurations at once (one compiled loop): a JSON body, or an application/x-npy
+    body (``?robot=<id>``); the answer as JSON, or as the (m, 4, 4) poses T in .npy with
+    ``Accept: application/x-npy``."""
+    return await in_worker(fk_batch_reply, await request.body(), request.headers.get("content-type"),
+                           request.headers.get("accept"), robot)

@@ -28,3 +28,5 @@ WORKSPACE_SECTION_BINS = 64  # height bands of the outline of the section throug
 MAX_JOINT_VIA_POINTS = 100  # via points of one joint-space trajectory (q_0 → q_1 → … → q_f)
 MAX_SIMULATION_SAMPLES = 20_001  # samples one simulation returns (every k-th step, k = output_dt / dt, and the last)
 MAX_SIMULATION_WORK = 600_000    # state values one simulation integrates: steps × state size (x, y, θ[, φ]; q, q̇)
+MAX_IK_BATCH = 10_000       # targets of one batched MGI
+MAX_IK_BATCH_ITERATIONS = 2_000_000  # iterations one batched MGI may ask for: targets × (restarts + 1) × max_iterations

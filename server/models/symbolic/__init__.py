@@ -9,7 +9,7 @@
 - :mod:`.render`    plain text, LaTeX, presentation MathML
 - :mod:`.bounds`    the joint bound of each derivation (a larger robot is refused before any work)
 - :mod:`.answers`   what the derivations answer, as plain data (sympy-free, pickled across the workers' pipes)
-- :mod:`.bounded`   :func:`derive`, the time-bounded worker every caller goes through
+- :mod:`.bounded`   :func:`derive`, the time-bounded worker every caller goes through (:func:`start_workers` at start-up)
 """
 from server.models.symbolic.answers import (
     BoundedAnswer,
@@ -22,7 +22,7 @@ from server.models.symbolic.answers import (
     PaulSystem,
     SingularConfiguration,
 )
-from server.models.symbolic.bounded import derive
+from server.models.symbolic.bounded import derive, start_workers
 
 __all__ = ["BoundedAnswer", "DynamicsAnswer", "ForwardAnswer", "Intermediate", "JacobianAnswer", "PaulAnswer",
-           "PaulEquationAnswer", "PaulSystem", "SingularConfiguration", "derive"]
+           "PaulEquationAnswer", "PaulSystem", "SingularConfiguration", "derive", "start_workers"]

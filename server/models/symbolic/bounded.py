@@ -83,6 +83,15 @@ def _give_back(worker: _Worker) -> None:
         _IDLE.append(worker)
 
 
+def start_workers() -> None:
+    """Start the workers ahead of the first derivations (a server's start-up): their start (a fork of the
+    caller, sympy's import) then delays no request."""
+    with _LOCK:
+        missing = limits.MAX_SYMBOLIC_WORKERS - len(_IDLE)
+    for _ in range(missing):
+        _give_back(_Worker())
+
+
 def _replace(worker: _Worker) -> None:
     worker.kill()
     _give_back(_Worker())   # a fresh worker starts importing now, ready for the next derivation

@@ -3,6 +3,7 @@
 Usage: ``python -m server.models.symbolic.worker <request fd> <answer fd>``."""
 from __future__ import annotations
 
+import os
 import sys
 from multiprocessing.connection import Connection
 
@@ -26,5 +27,9 @@ def serve(requests: Connection, answers: Connection) -> None:
             answers.send(("failed", f"{type(exc).__name__}: {exc}"))
 
 
+#: CPU priority a worker gives up (``nice``) to the process that asked: its requests' answers come first.
+NICENESS = 10
+
 if __name__ == "__main__":
+    os.nice(NICENESS)
     serve(Connection(int(sys.argv[1]), writable=False), Connection(int(sys.argv[2]), readable=False))

@@ -1,0 +1,101 @@
+"""Work that would hold the interpreter for long runs in worker processes: the request's bytes go in, the
+response's bytes come out.
+
+Decoding, validating and encoding a batch of 100 000 configurations are single calls of a second or so
+(orjson, numpy) that hold the GIL: in a thread of the API's process they stall its event loop, and /health
+with it. In a worker process they stall nothing; the event loop only copies the bytes. Workers start (spawn,
+so no lock of a running thread is inherited) at the first batch, or at start-up (:func:`start`); a worker
+that dies (out of memory) is replaced, its request answered 503 with Retry-After.
+"""
+from __future__ import annotations
+
+import asyncio
+import multiprocessing
+import os
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+import orjson
+from fastapi import HTTPException, Response
+from fastapi.exceptions import RequestValidationError
+
+from server.api.admission import RETRY_AFTER_S
+from server.api.errors import model_error_content, validation_error_content
+from server.models.core.errors import ModelInputError
+
+#: An answer as it crosses from the worker: status, media type, body.
+Reply = tuple[int, str, bytes]
+_JSON = "application/json"
+
+
+def worker_count() -> int:
+    """Batch workers per API process: as many as the batch family admits at once (one per core)."""
+    return max(2, os.cpu_count() or 2)
+
+
+_pool: ProcessPoolExecutor | None = None
+
+
+def _executor() -> ProcessPoolExecutor:
+    global _pool
+    if _pool is None:
+        _pool = ProcessPoolExecutor(worker_count(), mp_context=multiprocessing.get_context("spawn"),
+                                    initializer=_behind_requests)
+    return _pool
+
+
+#: How much less CPU priority a worker takes than the API's event loop (``nice``): on a machine of 2 cores, with
+#: the batch and symbolic workers all busy, the loop still answers /health at once.
+WORKER_NICENESS = 10
+
+
+def _behind_requests() -> None:
+    os.nice(WORKER_NICENESS)
+
+
+def _answer(work: Callable[..., Response], args: tuple[Any, ...]) -> Reply:
+    """In the worker: ``work(*args)``'s response, or the 4xx the API answers for its error."""
+    try:
+        response = work(*args)
+        return response.status_code, response.media_type or _JSON, bytes(response.body)
+    except RequestValidationError as exc:
+        return 422, _JSON, orjson.dumps(validation_error_content(exc))
+    except ModelInputError as exc:
+        return 422, _JSON, orjson.dumps(model_error_content(exc))
+    except HTTPException as exc:
+        return exc.status_code, _JSON, orjson.dumps({"detail": exc.detail})
+
+
+async def in_worker(work: Callable[..., Response], *args: Any) -> Response:
+    """``work(*args)`` (a module-level function: it is sent by name) run in a batch worker process."""
+    global _pool
+    try:
+        status, media_type, body = await asyncio.get_running_loop().run_in_executor(_executor(), _answer, work, args)
+    except BrokenProcessPool:
+        _pool = None                      # the next request starts fresh workers
+        return Response(orjson.dumps({"detail": "a batch worker stopped (out of memory?); try again"}),
+                        status_code=503, media_type=_JSON, headers={"Retry-After": str(RETRY_AFTER_S)})
+    return Response(body, status_code=status, media_type=media_type)
+
+
+def _ready(_: int) -> int:
+    from server.models.warmup import compile_kernels
+
+    compile_kernels()
+    return os.getpid()
+
+
+def start() -> None:
+    """Start every worker and load its compiled kernels (blocking: for the app's start-up, off the loop)."""
+    pool = _executor()
+    list(pool.map(_ready, range(worker_count())))
+
+
+def stop() -> None:
+    """Stop the workers (the app's shutdown): none is left behind a stopped server."""
+    global _pool
+    if _pool is not None:
+        _pool.shutdown(wait=False, cancel_futures=True)
+        _pool = None
