@@ -69,8 +69,8 @@ def main() -> None:
         ours.append(call_seconds(lambda q: differential.geometric_jacobian(robot, q), [(q,)], 20)[0])
         theirs.append(call_seconds(lambda q: pin.computeFrameJacobian(pr.model, pr.data, q, frame, lwa), [(q,)], 20)[0])
     ratio = np.median(ours) / np.median(theirs)
-    lines.append(f"| Jacobian per call | {us(np.median(ours))} | pinocchio computeFrameJacobian {us(np.median(theirs))} "
-                 f"| ×{ratio:.1f} | within 3× | {'met' if ratio <= 3 else 'missed'} |")
+    lines.append(f"| Jacobian per call (validated) | {us(np.median(ours))} | pinocchio computeFrameJacobian "
+                 f"{us(np.median(theirs))} | ×{ratio:.2f} | within 2× (issue 15) | {'met' if ratio <= 2 else 'missed'} |")
 
     # Numeric IK
     home = robot.q_home()
@@ -85,6 +85,8 @@ def main() -> None:
         if method != DEFAULT_NUMERIC:
             verdict += f" (undamped reference; the target is for the default, {DEFAULT_NUMERIC})"
         medians[method] = float(np.median(t))
+        if method == "dls":
+            dls_success = float(ok)
         lines.append(f"| numeric IK ({method}) per solve | median {us(np.median(t))}, p90 {us(np.percentile(t, 90))}, "
                      f"success {ok:.0%}, median {iters:.0f} iterations | | | ≤ 100 µs, 100 % | {verdict} |")
     rtb = rtb_robot(robot)
@@ -105,6 +107,17 @@ def main() -> None:
             lines.append(f"| baseline: Robotics Toolbox {roboticstoolbox.__version__} {name}, same table and targets, "
                          f"from q_home, tol E = ½‖e‖² ≤ 1e-18 | median {us(np.median(t))}, p90 {us(np.percentile(t, 90))}, "
                          f"success {np.mean(ok):.0%} | | ours (dls) / this: ×{medians['dls'] / np.median(t):.2f} | | |")
+        # issue 15's goal, head to head: ours (dls) and the C++ ik_LM timed target by target, interleaved, so that
+        # a change of the machine's load during the run weighs on both alike
+        ours_t, cpp_t = [], []
+        for T in targets:
+            ours_t.append(call_seconds(lambda T: solve_ik(robot, T, "dls", q0=home), [(T,)])[0])
+            cpp_t.append(call_seconds(lambda T: ets.ik_LM(T @ tool_inv, q0=home, joint_limits=True, tol=1e-18),
+                                      [(T,)])[0])
+        share = float(np.median(ours_t) / np.median(cpp_t))
+        lines.append(f"| numeric IK (dls) beside ETS.ik_LM (C++), interleaved target by target | median {us(np.median(ours_t))} "
+                     f"| ETS.ik_LM (C++) median {us(np.median(cpp_t))} | ×{share:.2f} | ≤ ×0.4, 100 % (issue 15) | "
+                     f"{'met' if share <= 0.4 and dls_success == 1.0 else 'missed'} |")
     else:
         lines.append("| baseline: Robotics Toolbox ikine_LM | not installed (`pip install roboticstoolbox-python` failed) | | | | |")
 
@@ -140,10 +153,11 @@ def main() -> None:
         "|---|---|---|---|---|---|",
         *lines,
         "",
-        "Notes. The Jacobian per call is pinocchio's own call behind our input check (the gap is that check and the",
-        "call overhead). The numeric and closed-form MGI run compiled (numba, `server/models/kernels.py`, the equation",
-        "types and the wrist solver): an LM iteration costs ~1 µs, so a solve is dominated by the checks of its",
-        "input and the Python around the compiled attempt; the p90 is the ~1/3 of targets that need random restarts",
+        "Notes. The Jacobian per call is the public `geometric_jacobian`, q validated: a float64 q is checked in the",
+        "compiled pass that computes J (`server/models/engine/checked.py`), anything else by the Python check that",
+        "names the fault. The numeric and closed-form MGI run compiled (numba, `server/models/engine/kernels.py`, the",
+        "equation types and the wrist solver): an LM iteration costs ~1 µs; the target is checked once on Python",
+        "floats and the Python around the compiled attempt is what remains; the p90 is the ~1/3 of targets that need random restarts",
         "from q_home (joint limits). The target applies to the default numeric method (dls); Newton, undamped, needs",
         "~3× the iterations. The closed form enumerates up to 8 candidates, checks each by the compiled forward",
         "model, brings it within the limits and drops repeats in one compiled pass. Times exclude the one-off",

@@ -60,8 +60,9 @@ def main() -> None:
         # ours and its baseline timed interleaved: the machine's load weighs on both alike
         ours, base = (1e6 * t for t in interleaved_medians([fn, baselines[base_name]], CALLS, 3 * REPEAT))
         ratio = ours / base
-        rows.append(f"| {name} | {ours:.2f} µs | pinocchio {base_name} {base:.2f} µs | ×{ratio:.2f} | within 3× | "
-                    f"{'met' if ratio <= 3 else 'missed'} |")
+        bound = 2 if "validated" in name else 3    # issue 15: the public calls within 2× of the engine
+        rows.append(f"| {name} | {ours:.2f} µs | pinocchio {base_name} {base:.2f} µs | ×{ratio:.2f} | within {bound}× | "
+                    f"{'met' if ratio <= bound else 'missed'} |")
     lesson = per_call(lambda: dynamics.inertia_matrix_lesson(robot, q), calls=2000)
     crba = per_call(baselines["crba"])
     rows.append(f"| A(q): `inertia_matrix_lesson` (the course's sum, for teaching) | {lesson:.1f} µs | "
@@ -104,10 +105,11 @@ def main() -> None:
         "|---|---|---|---|---|---|",
         *rows,
         "",
-        "Notes. The engine rows are the models' own calls (pinocchio behind the lock and g₀). The validated rows add",
-        "the input checks of the public functions: each of q, q̇, q̈ checked for its size, finiteness and magnitude",
-        "and τ for overflow, ~0.5–1 µs of Python each — for `inverse_dynamics` more than the RNEA itself, so the 3×",
-        "target is missed there (the REST endpoint pays it once per request, beside ~1 ms of HTTP).",
+        "Notes. The engine rows are the models' own calls (pinocchio behind the lock and g₀). The validated rows are",
+        "the public functions, inputs checked (sizes, finite, within ±MAX_MAGNITUDE; τ finite): for float64 arrays",
+        "in one compiled pass (`server/models/engine/checked.py`; `inverse_dynamics` judges q, q̇, q̈ and τ in one",
+        "pass after the RNEA), anything else by the Python checks in order, which name the field at fault. Target:",
+        "within 2× of pinocchio for the validated calls (issue 15), 3× for the engine's.",
         "",
     ])
     print(section)

@@ -26,7 +26,7 @@ from server.models.engine import pinocchio_model
 from server.models.presets import load_preset
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import call_seconds, interleaved_medians, median_seconds, write_section  # noqa: E402
+from common import call_seconds, interleaved_medians, load_average, median_seconds, write_section  # noqa: E402
 
 REPEAT = 15
 
@@ -81,6 +81,7 @@ def main() -> None:
         return pin.updateFramePlacement(pr.model, pr.data, pr.tool_frame_id).homogeneous
 
     single, single_pin = interleaved_medians([lambda: tool_transform(robot, q), pinocchio_fk], 2000, 3 * REPEAT)
+    load = load_average()
     full = median_seconds(lambda: forward(robot, q), 200, REPEAT)
 
     Q = rng.uniform(robot.q_lower, robot.q_upper, size=(10_000, 6))
@@ -98,8 +99,9 @@ def main() -> None:
                          "fk_batch": ("/v1/fk/batch", batch_body)})
 
     rows = [
-        ("single FK, world → tool (Puma 560)", f"{single * 1e6:.2f} µs", f"pinocchio forwardKinematics + frame: {single_pin * 1e6:.2f} µs",
-         f"{single / single_pin:.2f}×", "≤ 3×"),
+        ("single FK, world → tool (Puma 560), validated", f"{single * 1e6:.2f} µs",
+         f"pinocchio forwardKinematics + frame: {single_pin * 1e6:.2f} µs", f"{single / single_pin:.2f}×",
+         f"≤ 2× (issue 15): {'met' if single / single_pin <= 2 else 'missed'}"),
         ("full forward model (all T_{i-1,i} and frames, the course's product)", f"{full * 1e6:.1f} µs", "—", "—", "—"),
         ("batched FK, 10 000 configurations", f"{10_000 / batch / 1e6:.2f} M configs/s ({batch * 1e3:.2f} ms)",
          f"pinocchio, Python loop: {10_000 / batch_pin / 1e6:.3f} M configs/s", f"{batch_pin / batch:.1f}× faster", "≥ 1.2 M/s"),
@@ -112,13 +114,17 @@ def main() -> None:
     section = "\n".join([
         "## Forward geometric model (issue 2)",
         f"Run: `.venv/bin/python bench/bench_geometric.py`, {time.strftime('%Y-%m-%d %H:%M')}, "
-        "2-core machine, medians. HTTP over loopback, one keep-alive connection of the standard library's http.client (the same client for the floor and the measures).",
+        f"2-core machine shared with other jobs (load average {load:.1f} during the single FK), medians: compare the "
+        "ratios, not the absolute times. HTTP over loopback, one keep-alive connection of the standard library's "
+        "http.client (the same client for the floor and the measures).",
         "",
         *table,
         "",
-        "The single FK and its baseline are timed interleaved (the machine's load weighs on both alike); it runs on",
-        "pinocchio behind our input check. The full forward model and the batch run the course's DHM product,",
-        "compiled (`server/models/kernels.py`): the batch is one compiled loop over the configurations.",
+        "The single FK and its baseline are timed interleaved (the machine's load weighs on both alike). Ours is the",
+        "public `tool_transform`, q validated: a float64 q is checked (size, finite, within ±MAX_MAGNITUDE) in the",
+        "compiled pass that computes the pose (`server/models/engine/checked.py`), anything else by the Python check",
+        "that names the fault. The full forward model and the batch run the course's DHM product, compiled",
+        "(`server/models/engine/kernels.py`): the batch is one compiled loop over the configurations.",
     ])
     write_section("geometric", section)
     print(section)

@@ -204,3 +204,12 @@ def test_the_numeric_mgi_reaches_its_targets_with_a_plain_history():
         assert isinstance(result.history, list) and len(result.history) == result.iterations
         assert all(isinstance(e, float) for e in result.history)
         assert np.all(result.q >= PUMA.q_lower - 1e-12) and np.all(result.q <= PUMA.q_upper + 1e-12)
+
+
+def test_a_target_in_any_memory_order_or_as_lists_is_taken_alike():
+    from server.models.arm.inverse_geometric import target_from_matrix
+    T = _target()
+    for given in (T, np.asfortranarray(T), T.tolist(), np.repeat(T, 2, axis=1)[:, ::2]):
+        checked = target_from_matrix(given)
+        np.testing.assert_array_equal(checked.T, T)
+        assert checked.T is not given and checked.T.flags.c_contiguous
