@@ -51,9 +51,10 @@ Rebuilds
 """
 from __future__ import annotations
 
+import contextlib
 import logging
 import threading
-from typing import TYPE_CHECKING, Callable, Literal
+from typing import TYPE_CHECKING, Callable, ContextManager, Literal
 
 import numpy as np
 
@@ -148,8 +149,14 @@ class LabSession:
             if np.allclose(q, self.q, rtol=0.0, atol=Q_ECHO_TOLERANCE):
                 return
             self.q = q
-            for callback in list(self._q_callbacks):
-                callback(self)
+            with self._atomic():        # one window for the frames' poses and the numbers: one wake-up, one frame
+                for callback in list(self._q_callbacks):
+                    callback(self)
+
+    def _atomic(self) -> ContextManager[None]:
+        """viser's ``client.atomic()``: the messages queued inside go out together (a stand-in client has none)."""
+        atomic = getattr(self.client, "atomic", None)
+        return atomic() if callable(atomic) else contextlib.nullcontext()
 
     def shows(self, key: str) -> bool:
         """True when the tab ``key`` is the page's open tab, or the page has not said which one is (then every tab
