@@ -71,6 +71,8 @@ def require_inertia(robot: Robot, field: str = "robot") -> None:
 _DEFAULT_G0 = np.array(DEFAULT_GRAVITY)
 _DEFAULT_G0.flags.writeable = False
 _FLOAT64 = np.dtype(np.float64)
+_ndarray = np.ndarray
+_within, _motion_check = checked.within, checked.motion_within_and_effort_finite
 
 
 def gravity_vector3(gravity, field: str = "gravity") -> np.ndarray:
@@ -163,6 +165,33 @@ class DynamicEngine:
             tau = pin.rnea(self.model, self.data, q, qd, qdd)
         return tau + self.friction(qd) if friction and self.has_friction else tau
 
+    def checked_inverse(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, friction: bool,
+                        bound: float) -> np.ndarray | None:
+        """τ at the default g₀ (:meth:`inverse`) when q, q̇, q̈ have n values each within ±``bound`` and τ is finite,
+        all judged in one compiled pass after the RNEA (``checked.motion_within_and_effort_finite``: the RNEA costs
+        about as much as checking each vector in Python, and computing on a refused input only wastes that work);
+        None otherwise, and for a size pinocchio refuses or an argument that is not a float64 vector."""
+        try:
+            with self.lock:
+                if _DEFAULT_G0 is not self._g0:
+                    self._gravity(_DEFAULT_G0)
+                tau = pin.rnea(self.model, self.data, q, qd, qdd)
+            if friction and self.has_friction:
+                tau = tau + self.friction(qd)
+            return tau if _motion_check(q, qd, qdd, tau, self.dof, bound) else None
+        except (ValueError, TypeError):
+            return None
+
+    def checked_inertia(self, q: np.ndarray, bound: float) -> np.ndarray | None:
+        """A(q) (:meth:`inertia`) when q has n values within ±``bound`` (one compiled pass first), else None."""
+        try:
+            if not _within(q, self.dof, bound):
+                return None
+        except TypeError:                            # not a C-contiguous float64 vector: not the compiled signature
+            return None
+        with self.lock:
+            return pin.crba(self.model, self.data, q)
+
     def forward(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, g0: np.ndarray,
                 friction: bool = True) -> np.ndarray:
         """q̈ = A⁻¹(τ − C q̇ − g − friction) (ABA)."""
@@ -235,13 +264,11 @@ def inertia_matrix(robot: Robot, q) -> np.ndarray:
                [0.0453, 0.0453]])
     """
     engine_ = robot.__dict__.get("_dynamic_engine") or dynamic_engine(robot)
-    if type(q) is np.ndarray and q.dtype is _FLOAT64:
-        try:
-            if checked.within(q, engine_.dof, MAX_MAGNITUDE):      # one compiled pass over q
-                return engine_.inertia(q)
-        except TypeError:                            # strided or read-only: not the compiled signature
-            pass
-    return engine_.inertia(check_configuration(robot, q, "q"))
+    if type(q) is _ndarray and q.dtype is _FLOAT64:
+        A = engine_.checked_inertia(q, MAX_MAGNITUDE)   # q checked in one compiled pass
+        if A is not None:
+            return A
+    return engine_.inertia(check_configuration(robot, q, "q"))   # names what is wrong, or converts a list
 
 
 def inertia_derivatives(robot: Robot, q) -> np.ndarray:
@@ -391,16 +418,10 @@ def inverse_dynamics(robot: Robot, q, qd, qdd, gravity=None, friction: bool = Tr
         array([9.9325, 0.1353])
     """
     engine_ = robot.__dict__.get("_dynamic_engine") or dynamic_engine(robot)
-    if gravity is None and wrench is None and type(q) is np.ndarray and type(qd) is np.ndarray \
-            and type(qdd) is np.ndarray:
-        # arrays: q, q̇, q̈ and τ judged in one compiled pass after the RNEA, which costs about as much as checking
-        # each vector in Python (computing on a refused input only wastes that work)
-        try:
-            tau = engine_.inverse(q, qd, qdd, _DEFAULT_G0, friction)
-            if checked.motion_within_and_effort_finite(q, qd, qdd, tau, engine_.dof, MAX_MAGNITUDE):
-                return tau
-        except (ValueError, TypeError):              # pinocchio refuses a size; not a float64 vector (numba)
-            pass                                     # checked in order below, which says what is wrong
+    if gravity is None and wrench is None and type(q) is _ndarray and type(qd) is _ndarray and type(qdd) is _ndarray:
+        tau = engine_.checked_inverse(q, qd, qdd, friction, MAX_MAGNITUDE)   # inputs and τ in one compiled pass
+        if tau is not None:
+            return tau
     q, qd, qdd = check_state(robot, q, qd, qdd)      # one pass over the 3n values; names what is wrong
     tau = engine_.inverse(q, qd, qdd, gravity_vector3(gravity), friction)
     if wrench is not None:
