@@ -181,7 +181,9 @@ def main() -> None:
         "",
         "Server time: `LabSession.set_q` and every callback it fires (models, the robot's drawing, the numbers of "
         "the tabs). Bytes: the websocket frames the server sends until the wire is quiet for "
-        f"{int(QUIET_S * 1000)} ms (no browser: nothing else is on the socket).",
+        f"{int(QUIET_S * 1000)} ms (no browser: nothing else is on the socket). The two sides run one after the "
+        "other, each in its own process, after the page's first Derivation answer has gone (it is sent once, "
+        "whatever the tab): the server times feel the machine's load of the moment, the bytes do not.",
         "",
         "What one event queues (after), by kind: messages and msgpack bytes before viser's zstd compression.",
         "",
