@@ -236,3 +236,33 @@ def test_every_derivation_downloads_as_the_models_latex(lab_page, ui):
         text = open(info.value.path(), encoding="utf-8").read()
         expected = derive(kind, robot).answer.latex
         assert text == expected and len(text) > 100
+
+
+def test_the_redundancy_charts_download_as_the_played_motion(lab_page, ui):
+    from server.models.arm import differential
+
+    page, session = lab_page, lab_page.session
+    ui.choose(page, "Preset", "Planar 3R (RRR)")
+    ui.wait_until(lambda: session.robot.id == "planar_3r", "the planar 3R")
+    start = np.array([0.4, 0.9, 0.7])
+    session.set_q(start)
+    ui.open_tab(page, "Redundancy")
+    robot = session.robot
+    qdot0 = differential.secondary_velocity(robot, start, "joint_limits", 40.0, "planar")
+    first = differential.solve_mdi(robot, start, [0.0, 0.0], "pinv", qdot0=qdot0, task="planar").qdot
+    page.get_by_role("button", name="Play the motion").click()
+    qdot_row = "⤓ q̇(t) by J⁺ (pseudo-inverse)"
+    ui.row(page, qdot_row).wait_for(state="visible")
+    name, content = _download(page, ui, qdot_row, "CSV")
+    assert name == "qd_t_by_J_pseudo_inverse.csv"
+    rows = _csv_rows(content)
+    assert rows[0] == ["t (s)", "q̇1 (rad/s, m/s)", "q̇2 (rad/s, m/s)", "q̇3 (rad/s, m/s)"]
+    qdot = np.array(rows[1:], dtype=float)
+    assert qdot[0, 0] == 0.0 and abs(qdot[-1, 0] - 3.0) < 0.05 and len(qdot) > 20   # the default 3 s motion
+    np.testing.assert_allclose(qdot[0, 1:], first, rtol=1e-9, atol=1e-12)          # q̇ at the start, as the MDI
+    name, content = _download(page, ui, "⤓ ‖q̇(t)‖ by J⁺ (pseudo-inverse)", "CSV")
+    speed = np.array(_csv_rows(content)[1:], dtype=float)
+    np.testing.assert_array_equal(speed[:, 0], qdot[:, 0])
+    np.testing.assert_allclose(speed[:, 1], np.linalg.norm(qdot[:, 1:], axis=1), rtol=1e-9, atol=1e-12)
+    name, content = _download(page, ui, qdot_row, "PNG")
+    assert _png_pixels(content).shape[:2] == (540, 960)
