@@ -55,6 +55,8 @@ def _no_server_error(case, client) -> None:
     assert response.status_code < 500, f"{case.method} {case.formatted_path}: {response.status_code} {response.text[:300]}"
 
 
+# schemathesis generates no .npy bodies (the batch routes' other media type): tests/api/test_batches.py sends them
+@pytest.mark.filterwarnings("ignore:Skipped test cases with unsupported payload media types")
 @schema.exclude(path_regex=HEAVY).parametrize()
 @_bounded(FUZZ_EXAMPLES)
 def test_no_request_is_a_server_error(case, fuzz_client):
