@@ -6,6 +6,7 @@ robot's id in the query); :func:`request_body` documents both."""
 from __future__ import annotations
 
 import io
+import math
 from typing import Any
 
 import numpy as np
@@ -69,17 +70,33 @@ def needed_query(value: str | None, name: str, what: str) -> str:
     return value
 
 
+_HEADER_READERS = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+
+
 def read_npy(body: bytes) -> np.ndarray:
-    """The float64 array a ``.npy`` body holds (numbers only, no pickled objects); a 422 when it is no such file."""
+    """The float64 array a ``.npy`` body holds (numbers only, no pickled objects); a 422 when it is no such file.
+
+    The header is read first and its shape held to the bytes that follow it: a 200-byte file that declares
+    10¹⁰ rows is refused, not allocated."""
     if not body.startswith(NPY_MAGIC):
         raise _refused(f"not a .npy file: one starts with {NPY_MAGIC!r} (numpy.save writes it)")
+    stream = io.BytesIO(body)
     try:
-        array = np.load(io.BytesIO(body), allow_pickle=False)
+        version = np.lib.format.read_magic(stream)
+        read_header = _HEADER_READERS.get(version)
+        if read_header is None:
+            raise ValueError(f".npy format version {version[0]}.{version[1]} (1.0 and 2.0 are read)")
+        shape, fortran_order, dtype = read_header(stream)
     except (ValueError, OSError, EOFError) as exc:
         raise _refused(f"not a .npy array of numbers: {str(exc)[:100]}") from None
-    if not isinstance(array, np.ndarray) or array.dtype.kind not in ("f", "i", "u"):
-        raise _refused(f"a .npy array of numbers is expected, not of dtype {getattr(array, 'dtype', '?')}")
-    return array.astype(np.float64, copy=False)
+    if dtype.kind not in ("f", "i", "u") or dtype.hasobject:
+        raise _refused(f"a .npy array of numbers is expected, not of dtype {dtype}")
+    data = memoryview(body)[stream.tell():]
+    if math.prod(shape) * dtype.itemsize != len(data):
+        raise _refused(f"the header's shape {shape} of {dtype} needs {math.prod(shape) * dtype.itemsize} bytes of "
+                       f"data; the body holds {len(data)}")
+    array = np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran_order else "C")
+    return array.astype(np.float64)
 
 
 class NpyResponse(Response):

@@ -54,6 +54,9 @@ def test_npy_in_and_out_is_the_json_answer(client, puma):
     np.testing.assert_array_equal(T, as_json)
     json_in = client.post("/v1/fk/batch", json={"robot": "puma560", "q": puma.tolist()}, headers={"accept": NPY})
     np.testing.assert_array_equal(from_npy(json_in.content), as_json)
+    for layout in (puma.astype(">f8"), np.asfortranarray(puma)):          # big-endian, column-major
+        other = client.post("/v1/fk/batch?robot=puma560", content=npy_bytes(layout), headers={"content-type": NPY})
+        np.testing.assert_array_equal(other.json()["T"], as_json)
     float32 = client.post("/v1/fk/batch?robot=puma560", content=npy_bytes(puma.astype(np.float32)),
                           headers={"content-type": NPY})
     np.testing.assert_allclose(float32.json()["T"], as_json, atol=1e-5)
@@ -62,10 +65,12 @@ def test_npy_in_and_out_is_the_json_answer(client, puma):
 @pytest.mark.parametrize("body,loc,words", [
     (b"not numpy at all", ["body"], "not a .npy file"),
     (npy_bytes(np.array([["a", "b"]])), ["body"], "array of numbers"),
-    (npy_bytes(np.array([[None, 1.0]], dtype=object)), ["body"], "not a .npy array of numbers"),
+    (npy_bytes(np.array([[None, 1.0]], dtype=object)), ["body"], "not of dtype object"),
     (npy_bytes(np.zeros((3, 5))), ["body", "q"], "6 joint values"),
     (npy_bytes(np.full((2, 6), np.nan)), ["body", "q"], "finite"),
     (npy_bytes(np.zeros(6)), ["body", "q"], "one row of 6"),
+    (npy_bytes(np.zeros((2, 6))).replace(b"(2, 6)", b"(9999999999, 6)"), ["body"], "needs 479999999952 bytes"),
+    (npy_bytes(np.zeros((2, 6)))[:-8], ["body"], "needs 96 bytes of data; the body holds 88"),
 ])
 def test_a_bad_npy_body_is_a_named_422(client, body, loc, words):
     response = client.post("/v1/fk/batch?robot=puma560", content=body, headers={"content-type": NPY})
