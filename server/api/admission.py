@@ -17,7 +17,8 @@ import orjson
 RETRY_AFTER_S = 2
 
 
-def _cores() -> int:
+def cores() -> int:
+    """The cores the expensive families' limits count (2 at least)."""
     return max(2, os.cpu_count() or 2)
 
 
@@ -41,11 +42,11 @@ def default_families() -> list[Family]:
     return [
         # two derivations per sympy worker: one running, one ready to start when it ends
         Family("symbolic", ("/v1/symbolic",), 2 * MAX_SYMBOLIC_WORKERS),
-        Family("simulation", ("/v1/dynamics/simulate", "/v1/mobile/simulate"), _cores()),
+        Family("simulation", ("/v1/dynamics/simulate", "/v1/mobile/simulate"), cores()),
         # before "ik": /v1/ik/batch is a batch (run in the batch workers, server.api.offload)
         Family("batch", ("/v1/fk/batch", "/v1/jacobian/batch", "/v1/ik/batch", "/v1/trajectories", "/v1/workspace"),
-               _cores()),
-        Family("ik", ("/v1/ik",), 2 * _cores()),
+               cores()),
+        Family("ik", ("/v1/ik",), 2 * cores()),
     ]
 
 

@@ -34,7 +34,9 @@ Configurations = Annotated[np.ndarray, read_as_array(_CONFIGURATIONS, ((1, MAX_B
 Targets = Annotated[np.ndarray, read_as_array(_TARGETS, ((1, MAX_IK_BATCH), (4, 4), (4, 4))), documented_as(_TARGETS)]
 
 
-class FKBatchRequest(BaseModel):
+class ConfigurationsRequest(BaseModel):
+    """The body of /v1/fk/batch and /v1/jacobian/batch: a robot and its configurations."""
+
     model_config = ConfigDict(extra="forbid")
     robot: RobotRef
     q: Configurations = Field(description=f"one configuration per row, at most {MAX_BATCH}",
@@ -44,13 +46,6 @@ class FKBatchRequest(BaseModel):
 class FKBatchResponse(BaseModel):
     positions: list[list[float]] = Field(description="tool point per configuration, m")
     T: list[list[list[float]]] = Field(description="world → tool frame per configuration, 4×4")
-
-
-class JacobianBatchRequest(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    robot: RobotRef
-    q: Configurations = Field(description=f"one configuration per row, at most {MAX_BATCH}",
-                              examples=[[[0.0, 0.0], [0.3, -0.5]]])
 
 
 class JacobianBatchResponse(BaseModel):
@@ -80,22 +75,20 @@ class IKBatchResponse(BaseModel):
     task: Task = Field(description="the task solved")
 
 
-_FK = JsonBody(TypeAdapter(FKBatchRequest))
-_JACOBIAN = JsonBody(TypeAdapter(JacobianBatchRequest))
+_CONFIGURATIONS_BODY = JsonBody(TypeAdapter(ConfigurationsRequest))
 _IK = JsonBody(TypeAdapter(IKBatchRequest))
 
 
-def _configurations(body: bytes, content_type: str | None, robot_id: str | None,
-                    spec: JsonBody) -> tuple[Robot, np.ndarray]:
+def _configurations(body: bytes, content_type: str | None, robot_id: str | None) -> tuple[Robot, np.ndarray]:
     if is_npy(content_type):
         return resolve_robot(needed_query(robot_id, "robot", "an application/x-npy body")), read_npy(body)
-    req = spec.value(json_body(body, content_type, robot_id, "robot"))
+    req = _CONFIGURATIONS_BODY.value(json_body(body, content_type, robot_id, "robot"))
     return resolve_robot(req.robot), req.q
 
 
 def fk_batch_reply(body: bytes, content_type: str | None, accept: str | None, robot_id: str | None) -> Response:
     """/v1/fk/batch: the tool pose T (m, 4, 4) of each configuration (and its point, in JSON)."""
-    robot, Q = _configurations(body, content_type, robot_id, _FK)
+    robot, Q = _configurations(body, content_type, robot_id)
     T = forward_batch(robot, Q)
     if is_npy(accept):
         return NpyResponse(T)
@@ -105,7 +98,7 @@ def fk_batch_reply(body: bytes, content_type: str | None, accept: str | None, ro
 def jacobian_batch_reply(body: bytes, content_type: str | None, accept: str | None,
                          robot_id: str | None) -> Response:
     """/v1/jacobian/batch: J (m, 6, n) at each configuration."""
-    robot, Q = _configurations(body, content_type, robot_id, _JACOBIAN)
+    robot, Q = _configurations(body, content_type, robot_id)
     J = jacobians(robot, Q)
     return NpyResponse(J) if is_npy(accept) else NumpyJSONResponse(out(JacobianBatchResponse, None, J=J))
 

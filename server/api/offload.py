@@ -21,9 +21,10 @@ import orjson
 from fastapi import HTTPException, Response
 from fastapi.exceptions import RequestValidationError
 
-from server.api.admission import RETRY_AFTER_S
+from server.api.admission import RETRY_AFTER_S, cores
 from server.api.errors import model_error_content, validation_error_content
 from server.models.core.errors import ModelInputError
+from server.models.core.limits import WORKER_NICENESS
 
 #: An answer as it crosses from the worker: status, media type, body.
 Reply = tuple[int, str, bytes]
@@ -32,7 +33,7 @@ _JSON = "application/json"
 
 def worker_count() -> int:
     """Batch workers per API process: as many as the batch family admits at once (one per core)."""
-    return max(2, os.cpu_count() or 2)
+    return cores()
 
 
 _pool: ProcessPoolExecutor | None = None
@@ -46,13 +47,8 @@ def _executor() -> ProcessPoolExecutor:
     return _pool
 
 
-#: How much less CPU priority a worker takes than the API's event loop (``nice``): on a machine of 2 cores, with
-#: the batch and symbolic workers all busy, the loop still answers /health at once.
-WORKER_NICENESS = 10
-
-
 def _behind_requests() -> None:
-    os.nice(WORKER_NICENESS)
+    os.nice(WORKER_NICENESS)     # on 2 busy cores the event loop still answers /health at once
 
 
 def _answer(work: Callable[..., Response], args: tuple[Any, ...]) -> Reply:

@@ -9,9 +9,9 @@ from pydantic import BaseModel, ConfigDict, Field
 from starlette.concurrency import run_in_threadpool
 
 from server.api.batches import (
+                                ConfigurationsRequest,
                                 IKBatchRequest,
                                 IKBatchResponse,
-                                JacobianBatchRequest,
                                 JacobianBatchResponse,
                                 ik_batch_reply,
                                 jacobian_batch_reply,
@@ -90,7 +90,7 @@ async def jacobian(req: JacobianRequest) -> NumpyJSONResponse:
 
 
 @router.post("/jacobian/batch", response_model=JacobianBatchResponse, responses=NPY_ANSWER,
-             openapi_extra=request_body(JacobianBatchRequest, "Q, (m, n) float64: one configuration per row"))
+             openapi_extra=request_body(ConfigurationsRequest, "Q, (m, n) float64: one configuration per row"))
 async def jacobian_batch(request: Request, robot: str | None = ROBOT_QUERY) -> Response:
     """J (6 × n, world axes, of the tool point) at many configurations at once: a JSON body, or an
     application/x-npy body (``?robot=<id>``); the (m, 6, n) answer as JSON or, with ``Accept:

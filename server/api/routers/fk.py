@@ -4,7 +4,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Request, Response
 from pydantic import BaseModel, ConfigDict, Field
 
-from server.api.batches import FKBatchRequest, FKBatchResponse, fk_batch_reply
+from server.api.batches import ConfigurationsRequest, FKBatchResponse, fk_batch_reply
 from server.api.deps import robot_of
 from server.api.npy import NPY_ANSWER, ROBOT_QUERY, request_body
 from server.api.offload import in_worker
@@ -49,7 +49,7 @@ async def fk(req: FKRequest) -> NumpyJSONResponse:
 
 
 @router.post("/fk/batch", response_model=FKBatchResponse, responses=NPY_ANSWER,
-             openapi_extra=request_body(FKBatchRequest, "Q, (m, n) float64: one configuration per row"))
+             openapi_extra=request_body(ConfigurationsRequest, "Q, (m, n) float64: one configuration per row"))
 async def fk_batch(request: Request, robot: str | None = ROBOT_QUERY) -> Response:
     """The tool pose for many configurations at once (one compiled loop): a JSON body, or an application/x-npy
     body (``?robot=<id>``); the answer as JSON, or as the (m, 4, 4) poses T in .npy with

@@ -11,9 +11,9 @@ import numpy.typing as npt
 
 from server.models import engine
 from server.models.arm.geometric import check_configurations
-from server.models.arm.inverse_geometric import DEFAULT_ITERATIONS, resolve_method, solve_ik, target_from_matrix
+from server.models.arm.inverse_geometric import DEFAULT_ITERATIONS, solve_ik, target_from_matrix
 from server.models.core.errors import ModelInputError
-from server.models.core.limits import MAX_IK_BATCH, MAX_IK_BATCH_ITERATIONS, MAX_ITERATIONS, MAX_RESTARTS
+from server.models.core.limits import MAX_IK_BATCH, MAX_IK_BATCH_ITERATIONS
 from server.models.robot import Robot
 
 
@@ -79,17 +79,13 @@ def inverse_batch(robot: Robot, targets: npt.ArrayLike, method: str | None = Non
     T = np.asarray(targets, dtype=float)
     if T.ndim != 3 or T.shape[1:] != (4, 4) or not 1 <= T.shape[0] <= MAX_IK_BATCH:
         raise ModelInputError("targets", f"expected 1 to {MAX_IK_BATCH} 4×4 frames, got shape {T.shape}")
-    if not 0 <= restarts <= MAX_RESTARTS:
-        raise ModelInputError("restarts", f"must be within 0..{MAX_RESTARTS}")
-    if max_iterations is not None and not 1 <= max_iterations <= MAX_ITERATIONS:
-        raise ModelInputError("max_iterations", f"must be within 1..{MAX_ITERATIONS}")
+    # the first solve checks every other argument (restarts, max_iterations, method, task, q0, tolerance)
     first = solve_ik(robot, target_from_matrix(T[0], "targets[0]"), method, q0, tolerance, max_iterations,
                      restarts, task)
     per_target = (restarts + 1) * (max_iterations or DEFAULT_ITERATIONS.get(first.method, 0))
     if first.method != "analytic" and T.shape[0] * per_target > MAX_IK_BATCH_ITERATIONS:
         raise ModelInputError("targets", f"{T.shape[0]} targets × {per_target} iterations each is more than "
                               f"{MAX_IK_BATCH_ITERATIONS} iterations in all: send fewer targets or iterations")
-    resolve_method(robot, first.method, first.task)
     results = [first] + [solve_ik(robot, target_from_matrix(T_k, f"targets[{k}]"), method, q0, tolerance,
                                   max_iterations, restarts, task) for k, T_k in enumerate(T[1:], start=1)]
     return IKBatch(q=np.array([r.q for r in results]), converged=np.array([r.converged for r in results]),

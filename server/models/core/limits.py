@@ -30,3 +30,4 @@ MAX_SIMULATION_SAMPLES = 20_001  # samples one simulation returns (every k-th st
 MAX_SIMULATION_WORK = 600_000    # state values one simulation integrates: steps × state size (x, y, θ[, φ]; q, q̇)
 MAX_IK_BATCH = 10_000       # targets of one batched MGI
 MAX_IK_BATCH_ITERATIONS = 2_000_000  # iterations one batched MGI may ask for: targets × (restarts + 1) × max_iterations
+WORKER_NICENESS = 10        # CPU priority a worker process (batch, symbolic) gives up to the process that asked

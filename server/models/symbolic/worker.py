@@ -7,6 +7,7 @@ import os
 import sys
 from multiprocessing.connection import Connection
 
+from server.models.core import limits
 from server.models.core.errors import ModelInputError
 from server.models.symbolic.tasks import TASKS
 
@@ -27,9 +28,6 @@ def serve(requests: Connection, answers: Connection) -> None:
             answers.send(("failed", f"{type(exc).__name__}: {exc}"))
 
 
-#: CPU priority a worker gives up (``nice``) to the process that asked: its requests' answers come first.
-NICENESS = 10
-
 if __name__ == "__main__":
-    os.nice(NICENESS)
+    os.nice(limits.WORKER_NICENESS)
     serve(Connection(int(sys.argv[1]), writable=False), Connection(int(sys.argv[2]), readable=False))
