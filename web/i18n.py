@@ -27,7 +27,7 @@ LABELS: dict[str, tuple[str, str]] = {
     "app.no_presenter": ("No tab is presenting yet", "Aucun onglet ne présente pour l'instant"),
     "app.state": ("Lab state", "État du laboratoire"),
     "app.state_tab": ("Tab to re-open", "Onglet à rouvrir"),
-    "app.state_export": ("Export this lab state", "Exporter cet état du laboratoire"),
+    "app.state_export": ("Export this lab state", "Exporter cet état"),   # the folder says "du laboratoire"; the button fits in large text
     "app.state_code": ("State code", "Code d'état"),
     "app.state_hint": ("Open the link in a new browser tab, or paste the code in Robot › Restore a lab state, to "
                        "re-open this robot, q and tab.",

@@ -32,6 +32,8 @@ SLIDER_STEPS = 720
 CURVE_COLORS = ("#1c7ed6", "#e03131", "#2f9e44", "#f08c00", "#9c36b5", "#0c8599", "#5c940d", "#d6336c")
 #: x is a time in seconds, not a date (uPlot's default).
 TIME_SCALE: dict[str, uplot.Scale] = {"x": {"time": False}}
+#: The same, y logarithmic: uPlot's arcsinh distribution, linear only below 1e-15 (where an exact 0 lands).
+LOG_Y_SCALE: dict[str, uplot.Scale] = {**TIME_SCALE, "y": {"distr": 3, "log": 10}}
 
 
 def set_value(handle: viser.GuiInputHandle[Any], value: object) -> None:
@@ -183,12 +185,12 @@ class Replay:
 
 
 def line_series(names: Sequence[str], colors: Sequence[str] = CURVE_COLORS,
-                width: float | Sequence[float] = 2.0) -> tuple[uplot.Series, ...]:
-    """uPlot series: the x series "t (s)", then one line per name (colours cycled, one width or one each)."""
+                width: float | Sequence[float] = 2.0, x_label: str = "t (s)") -> tuple[uplot.Series, ...]:
+    """uPlot series: the x series (``x_label``), then one line per name (colours cycled, one width or one each)."""
     widths = [float(width)] * len(names) if isinstance(width, (int, float)) else [float(w) for w in width]
     lines: list[uplot.Series] = [{"label": name, "stroke": colors[j % len(colors)], "width": w}
                                  for j, (name, w) in enumerate(zip(names, widths))]
-    return ({"label": "t (s)"}, *lines)
+    return ({"label": x_label}, *lines)
 
 
 def switch_axis(t_f: float, switches: Sequence[float], color: str) -> uplot.Axis:
@@ -255,16 +257,18 @@ class Plots:
             unit: str | None = None, extra_axes: Sequence[uplot.Axis] = (), colors: Sequence[str] = CURVE_COLORS,
             width: float | Sequence[float] = 2.0, legend: bool = True, height: int | None = None,
             aspect: float = 1.0, order: float | None = None, visible: bool = True,
-            x_label: str = "t (s)") -> viser.GuiUplotHandle:
+            x_label: str = "t (s)", log_y: bool = False) -> viser.GuiUplotHandle:
         """A chart of ``columns`` (one curve each, named) over the times ``t_s`` (s); ``unit`` labels y (and
-        ``x_label`` x, when x is not a time: e.g. an iteration count)."""
+        ``x_label`` x, when x is not a time: e.g. an iteration count); ``log_y`` draws y on a logarithmic scale
+        (an error falling over decades; 0 stays drawable)."""
         data = (np.asarray(t_s, dtype=float), *(np.asarray(c, dtype=float) for c in columns))
         axes: tuple[uplot.Axis, ...] | None = None
         if unit is not None:
             axes = ({"label": x_label}, {"label": unit}, *extra_axes)
         own_axes = axes if axes is not None else ({}, {})
         with self.tab:
-            handle = self.gui.add_uplot(data, line_series(names, colors, width), title=title, scales=TIME_SCALE,
+            handle = self.gui.add_uplot(data, line_series(names, colors, width, x_label), title=title,
+                                        scales=LOG_Y_SCALE if log_y else TIME_SCALE,
                                         axes=axes, legend={"show": True} if legend else None, height=height,
                                         aspect=aspect, order=order, visible=visible)
             self.downloads.append(add_downloads(

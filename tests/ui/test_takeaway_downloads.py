@@ -103,6 +103,9 @@ def test_the_ik_convergence_downloads_as_the_models_history(lab_page, ui):
     page.get_by_role("button", name="Solve").click()
     row_label = "⤓ IK convergence"
     ui.row(page, row_label).wait_for(state="visible")
+    # the cursor's legend names x as the chart does (it said "t (s)")
+    legend = page.locator(".u-legend").last
+    assert legend.inner_text().startswith("iteration k"), legend.inner_text()
     # what the panel solved, asked of the model again: same target, same start, same restarts
     T_d = np.eye(4)
     T_d[:3, :3], T_d[:3, 3] = orientation_from_display("rpy", orientation), goal

@@ -192,7 +192,7 @@ class InversePanel:
         if result is not None and result.history:
             self.plots.add(t(s, "inverse.convergence"), np.arange(len(result.history), dtype=float),
                            [np.asarray(result.history, dtype=float)], ["‖e‖"], unit="‖e‖ (m | rad)",
-                           x_label=t(s, "inverse.iteration_axis"))
+                           x_label=t(s, "inverse.iteration_axis"), log_y=True)
 
     def run(self, T: np.ndarray, restarts: int, plot: bool = False) -> None:
         """Solve for the target T from the current q with the chosen method; the robot moves to the answer (and,
