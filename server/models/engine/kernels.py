@@ -128,9 +128,10 @@ def tool_pose(C, base, tool, q, T):
     _append_constant(F, tool, T)
 
 
-@_jit
+@numba.njit(cache=True, fastmath=False, nogil=True)
 def tool_poses(C, base, tool, Q, out):
-    """out (m, 4, 4) ← world → R_{n+1} at each row of Q (m, n)."""
+    """out (m, 4, 4) ← world → R_{n+1} at each row of Q (m, n). It runs without the GIL (``nogil``): a batch in
+    a thread of the API's process leaves its event loop free."""
     for k in range(Q.shape[0]):
         tool_pose(C, base, tool, Q[k], out[k])
         out[k, 3, 0] = out[k, 3, 1] = out[k, 3, 2] = 0.0
