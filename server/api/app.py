@@ -34,11 +34,16 @@ SKIP_WARMUP_VARIABLE = "ROBOLAB_SKIP_WARMUP"
 @asynccontextmanager
 async def _warm_kernels(_: FastAPI) -> AsyncIterator[None]:
     """Before the first request, whatever launches the app (uvicorn, each of its --workers, robolab serve): the
-    compiled kernels are loaded (or compiled) in a worker thread, so the first IK answers at once; the batch
-    worker processes (server.api.offload, stopped with the app) and the symbolic ones are started."""
+    compiled kernels are loaded (or compiled) in a worker thread, so the first IK answers at once; then the batch
+    worker processes (server.api.offload, stopped with the app) and the symbolic ones are started, together.
+
+    The kernels come first, alone: on a cold numba cache this process compiles them (~30 s of one core) and writes
+    the cache, from which the workers started after it load them in a second. Started alongside, every batch
+    worker (it runs compile_kernels) and every symbolic worker (its import compiles ``engine.checked``) compiled
+    the same kernels at the same time on the same cores. Warm, waiting for the load costs ~0.2 s."""
     if os.environ.get(SKIP_WARMUP_VARIABLE, "") in ("", "0"):
-        await asyncio.gather(run_in_threadpool(compile_kernels), run_in_threadpool(offload.start),
-                             run_in_threadpool(start_workers))
+        await run_in_threadpool(compile_kernels)
+        await asyncio.gather(run_in_threadpool(offload.start), run_in_threadpool(start_workers))
     try:
         yield
     finally:

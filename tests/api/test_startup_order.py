@@ -1,0 +1,45 @@
+"""The app's start-up compiles the kernels once, in the API process, before any worker process starts.
+
+On a cold numba cache the batch workers (each runs ``compile_kernels``) and the symbolic workers (their import of
+``server.models.engine.checked`` compiles its explicit signatures) would otherwise compile the same kernels at the
+same time as the API process, on the same cores: started after it, they load what it wrote to the cache.
+"""
+from __future__ import annotations
+
+import threading
+import time
+
+from fastapi.testclient import TestClient
+
+from server.api import app as app_module
+
+
+def _start(monkeypatch) -> list[str]:
+    events: list[str] = []
+    lock = threading.Lock()
+
+    def record(event: str) -> None:
+        with lock:
+            events.append(event)
+
+    def compile_kernels() -> float:
+        record("compile begins")
+        time.sleep(0.3)            # long enough for a worker started alongside to show itself first
+        record("compile ends")
+        return 0.3
+
+    monkeypatch.setattr(app_module, "compile_kernels", compile_kernels)
+    monkeypatch.setattr(app_module.offload, "start", lambda: record("batch workers start"))
+    monkeypatch.setattr(app_module, "start_workers", lambda: record("symbolic workers start"))
+    monkeypatch.delenv(app_module.SKIP_WARMUP_VARIABLE, raising=False)
+    with TestClient(app_module.create_app()) as client:
+        record("serving")
+        assert client.get("/health").status_code == 200
+    return events
+
+
+def test_workers_start_only_after_the_kernels_are_compiled(monkeypatch):
+    events = _start(monkeypatch)
+    assert events[:2] == ["compile begins", "compile ends"], events
+    assert sorted(events[2:4]) == ["batch workers start", "symbolic workers start"], events
+    assert events[4:] == ["serving"], events
