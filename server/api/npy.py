@@ -105,6 +105,7 @@ class NpyResponse(Response):
     media_type = NPY
 
     def render(self, content: np.ndarray) -> bytes:
-        buffer = io.BytesIO()
-        np.save(buffer, np.ascontiguousarray(content, dtype=np.float64), allow_pickle=False)
-        return buffer.getvalue()
+        array = np.ascontiguousarray(content, dtype=np.float64)
+        header = io.BytesIO()
+        np.lib.format.write_array_header_1_0(header, np.lib.format.header_data_from_array_1_0(array))
+        return b"".join((header.getvalue(), memoryview(array)))      # the data copied once

@@ -6,6 +6,7 @@ from __future__ import annotations
 import io
 import os
 import signal
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -72,11 +73,70 @@ def test_npy_in_and_out_is_the_json_answer(client, puma):
     (npy_bytes(np.zeros((2, 6))).replace(b"(2, 6)", b"(9999999999, 6)"), ["body"], "needs 479999999952 bytes"),
     (npy_bytes(np.zeros((2, 6)))[:-8], ["body"], "needs 96 bytes of data; the body holds 88"),
 ])
-def test_a_bad_npy_body_is_a_named_422(client, body, loc, words):
-    response = client.post("/v1/fk/batch?robot=puma560", content=body, headers={"content-type": NPY})
+@pytest.mark.parametrize("accept", ["application/json", NPY])      # in a batch worker, in a thread
+def test_a_bad_npy_body_is_a_named_422(client, body, loc, words, accept):
+    response = client.post("/v1/fk/batch?robot=puma560", content=body, headers={"content-type": NPY, "accept": accept})
     assert response.status_code == 422
     (error,) = response.json()["detail"]
     assert error["loc"] == loc and words in error["msg"]
+
+
+def test_an_npy_batch_runs_in_a_thread_of_the_api_and_json_in_a_worker(client, puma, monkeypatch):
+    from server.api.routers import fk
+    from server.models.arm.geometric import forward_batch
+    from server.models.presets import load_preset
+
+    sent = []
+
+    async def counted(work, *args):
+        sent.append(work.__name__)
+        return await offload.in_worker(work, *args)
+
+    monkeypatch.setattr(fk, "in_worker", counted)
+    binary = client.post("/v1/fk/batch?robot=puma560", content=npy_bytes(puma), headers={"content-type": NPY, "accept": NPY})
+    assert binary.status_code == 200 and sent == []
+    np.testing.assert_array_equal(from_npy(binary.content), forward_batch(load_preset("puma560"), puma))
+    assert client.post("/v1/fk/batch", json={"robot": "puma560", "q": puma.tolist()}, headers={"accept": NPY}).status_code == 200
+    assert client.post("/v1/fk/batch?robot=puma560", content=npy_bytes(puma), headers={"content-type": NPY}).status_code == 200
+    assert sent == ["fk_batch_reply", "fk_batch_reply"]          # a JSON side goes to a worker
+
+
+def test_the_batched_forward_model_leaves_the_gil_to_other_threads():
+    """While one compiled loop over a large batch runs in a thread, this thread keeps running Python at a good
+    part of its own pace (holding the GIL, the loop would leave it one switch interval, 5 ms, of ~60 ms)."""
+    import threading
+    import time
+
+    from server.models.arm.geometric import forward_batch
+    from server.models.engine import kernels
+    from server.models.presets import load_preset
+
+    robot = load_preset("puma560")
+    ch = kernels.chain(robot)
+    Q = RNG.uniform(-3, 3, (200_000, 6))
+    out = np.empty((Q.shape[0], 4, 4))
+    kernels.tool_poses(ch.C, ch.base, ch.tool, Q[:2], out[:2])        # compiled (or loaded) before the clock
+    spans: list[float] = []
+
+    def batch() -> None:
+        start = time.perf_counter()
+        kernels.tool_poses(ch.C, ch.base, ch.tool, Q, out)
+        spans.append(time.perf_counter() - start)
+
+    def pace(work: Callable[[], None]) -> float:
+        """Steps per second of this thread's loop while ``work`` runs in another thread."""
+        other = threading.Thread(target=work)
+        steps, start = 0, time.perf_counter()
+        other.start()
+        while other.is_alive():
+            steps += 1
+        return steps / (time.perf_counter() - start)
+
+    alone = pace(lambda: time.sleep(0.06))
+    beside = pace(batch)
+    np.testing.assert_array_equal(out[-1], forward_batch(robot, Q[-1:])[0])      # the batch ran to its end
+    assert spans and beside > 0.3 * alone, (beside / alone, spans)
+
 
 
 def test_where_the_robot_of_a_batch_goes(client):

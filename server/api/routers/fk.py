@@ -3,10 +3,11 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request, Response
 from pydantic import BaseModel, ConfigDict, Field
+from starlette.concurrency import run_in_threadpool
 
 from server.api.batches import ConfigurationsRequest, FKBatchResponse, fk_batch_reply
 from server.api.deps import robot_of
-from server.api.npy import NPY_ANSWER, ROBOT_QUERY, request_body
+from server.api.npy import NPY_ANSWER, ROBOT_QUERY, is_npy, request_body
 from server.api.offload import in_worker
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import OrjsonRoute
@@ -53,6 +54,12 @@ async def fk(req: FKRequest) -> NumpyJSONResponse:
 async def fk_batch(request: Request, robot: str | None = ROBOT_QUERY) -> Response:
     """The tool pose for many configurations at once (one compiled loop): a JSON body, or an application/x-npy
     body (``?robot=<id>``); the answer as JSON, or as the (m, 4, 4) poses T in .npy with
-    ``Accept: application/x-npy``."""
-    return await in_worker(fk_batch_reply, await request.body(), request.headers.get("content-type"),
-                           request.headers.get("accept"), robot)
+    ``Accept: application/x-npy``.
+
+    .npy in and out, no number becomes a Python object and the compiled loop runs without the GIL: that batch
+    runs in a thread of this process, which spares the copies of both arrays to a worker process and back.
+    Any JSON side (decoding, encoding: seconds holding the GIL) runs in a batch worker."""
+    body, content_type, accept = await request.body(), request.headers.get("content-type"), request.headers.get("accept")
+    if is_npy(content_type) and is_npy(accept):
+        return await run_in_threadpool(fk_batch_reply, body, content_type, accept, robot)
+    return await in_worker(fk_batch_reply, body, content_type, accept, robot)
