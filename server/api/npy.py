@@ -108,4 +108,4 @@ class NpyResponse(Response):
         array = np.ascontiguousarray(content, dtype=np.float64)
         header = io.BytesIO()
         np.lib.format.write_array_header_1_0(header, np.lib.format.header_data_from_array_1_0(array))
-        return b"".join((header.getvalue(), memoryview(array)))      # the data copied once
+        return b"".join((header.getvalue(), array.data))      # the data copied once
