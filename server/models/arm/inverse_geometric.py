@@ -184,15 +184,14 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
     total = 0
     for attempt in range(restarts + 1):
         if attempt == 0:
-            start = q0.copy()
-            kernels.project_limits(start, chain[3], chain[4], chain[5])     # lo, hi, wraps
+            q = q0.copy()                              # kernels.attempt brings it within the limits
         else:
             rng = rng or np.random.default_rng(seed)
-            start = rng.uniform(robot.q_lower, robot.q_upper)
+            q = rng.uniform(robot.q_lower, robot.q_upper)
         budget = min(max_iterations, bound - total)
         # kernels.Iteration's fields, as a plain tuple (see _kernel_chain)
         settings = (code, float(tolerance), int(budget), LM_GAIN, LM_DAMPING, MAX_STEP, RANK_TOL)
-        q, err, steps, status = kernels.iterate(chain, T_d, rows, start, settings, history)
+        err, steps, status = kernels.attempt(chain, T_d, rows, q, settings, history)   # q in place
         total += steps
         done += history[:steps].tolist()
         if err < best_err:

@@ -1,5 +1,5 @@
 """Compiled loops (numba) of the forward model and of the numeric MGI: the code that runs thousands of
-times per request, where Python's per-call overhead would dominate (a numeric MGI iteration costs ~1 µs
+times per request, where Python's per-call overhead would dominate (a numeric MGI iteration costs ~0.6 µs
 here against ~12 µs as a Python loop over pinocchio and numpy calls).
 
 The chain is packed by :func:`chain` as C (n, 6), one row per joint: (cos α_{i-1}, sin α_{i-1}, a_{i-1},
@@ -154,9 +154,17 @@ def tool_pose_jacobian(C, base, tool, q, T, J):
     """T (3, 4) ← world → R_{n+1} at q; J (6, n) ← the tool point's geometric Jacobian, world axes
     (:func:`jacobian_columns` with P = O_{n+1})."""
     n = C.shape[0]
-    F = base[:3, :].copy()
-    axes = np.empty((n, 3))
-    origins = np.empty((n, 3))
+    _tool_pose_jacobian(C, base, tool, q, T, J, np.empty((3, 4)), np.empty((n, 3)), np.empty((n, 3)))
+
+
+@_jit
+def _tool_pose_jacobian(C, base, tool, q, T, J, F, axes, origins):
+    """:func:`tool_pose_jacobian` in the caller's workspace F (3, 4), axes and origins (n, 3): the numeric MGI
+    allocates it once per attempt, not once per iteration."""
+    n = C.shape[0]
+    for row in range(3):
+        for c in range(4):
+            F[row, c] = base[row, c]
     for i in range(n):
         ca, sa, a, ct, st, r = _joint(C, i, q[i])
         append_joint(F, ca, sa, a, ct, st, r)
@@ -191,7 +199,12 @@ def jacobian_columns(sigma, axes, origins, px, py, pz, body, J):
 def pose_error(T, T_d, e):
     """e (6,) ← [p_d − p; θ·u], θ·u = log(R_d·Rᵀ) the remaining rotation in world axes; T, T_d world
     → tool (the top 3 rows are read)."""
-    Re = np.empty((3, 3))
+    _pose_error(T, T_d, e, np.empty((3, 3)))
+
+
+@_jit
+def _pose_error(T, T_d, e, Re):
+    """:func:`pose_error` in the caller's workspace Re (3, 3) (R_d·Rᵀ)."""
     for i in range(3):
         e[i] = T_d[i, 3] - T[i, 3]
         for j in range(3):
@@ -246,9 +259,16 @@ def _solve_spd(A, b):
 @_jit
 def _dls_step(J, e, lam, rank_tol):
     """(JᵀJ + λI)⁻¹Jᵀe, by a Cholesky solve of the n×n normal equations (J⁺e if they are not definite)."""
-    m, n = J.shape
-    A = np.empty((n, n))
+    n = J.shape[1]
     b = np.empty(n)
+    _dls_step_into(J, e, lam, rank_tol, np.empty((n, n)), b)
+    return b
+
+
+@_jit
+def _dls_step_into(J, e, lam, rank_tol, A, b):
+    """b (n,) ← :func:`_dls_step`, A (n, n) the workspace of the normal equations."""
+    m, n = J.shape
     for i in range(n):
         s = 0.0
         for k in range(m):
@@ -260,26 +280,28 @@ def _dls_step(J, e, lam, rank_tol):
                 s += J[k, i] * J[k, j]
             A[i, j] = s
         A[i, i] += lam
-    return b if _solve_spd(A, b) else pseudo_inverse(J, rank_tol) @ e
+    if not _solve_spd(A, b):
+        b[:] = pseudo_inverse(J, rank_tol) @ e
 
 
 @_jit
-def _step(method, J, e, err, gain, damping, rank_tol):
-    """The joint step of one iteration (codes of METHOD_CODES)."""
+def _step(method, J, e, err, gain, damping, rank_tol, A, dq):
+    """dq (n,) ← the joint step of one iteration (codes of METHOD_CODES); A (n, n) the DLS workspace."""
     if method == DLS:                                      # λ = gain·min(‖e‖, 1)² + damping
         c = min(err, 1.0)
-        return _dls_step(J, e, gain * c * c + damping, rank_tol)
-    if method == NEWTON and J.shape[0] == J.shape[1]:      # J⁻¹e, J⁺e where J is singular
+        _dls_step_into(J, e, gain * c * c + damping, rank_tol, A, dq)
+    elif method == NEWTON and J.shape[0] == J.shape[1]:    # J⁻¹e, J⁺e where J is singular
         try:
-            return np.linalg.solve(J, e)
+            dq[:] = np.linalg.solve(J, e)
         except Exception:
-            return pseudo_inverse(J, rank_tol) @ e
-    if method == GRADIENT:                                 # α·Jᵀe, α the best step along Jᵀe
+            dq[:] = pseudo_inverse(J, rank_tol) @ e
+    elif method == GRADIENT:                               # α·Jᵀe, α the best step along Jᵀe
         g = J.T @ e
         Jg = J @ g
         denom = Jg @ Jg
-        return g * ((e @ Jg) / denom) if denom > 0.0 else g
-    return pseudo_inverse(J, rank_tol) @ e                 # PINV (and NEWTON on a non-square J)
+        dq[:] = g * ((e @ Jg) / denom) if denom > 0.0 else g
+    else:
+        dq[:] = pseudo_inverse(J, rank_tol) @ e            # PINV (and NEWTON on a non-square J)
 
 
 @_jit
@@ -297,52 +319,80 @@ def project_limits(q, lo, hi, wraps):
 
 @_jit
 def iterate(chain, T_d, rows, q0, settings, history):
-    """One attempt of the numeric MGI on ``chain`` (a :class:`Chain`) from q0 (within the limits), with the
-    :class:`Iteration` ``settings``, at most ``settings.budget`` steps: at each
+    """One attempt of the numeric MGI (:func:`attempt`) from q0, left untouched.
+
+    Returns (q, ‖e‖, steps, status), q a new array."""
+    q = q0.copy()
+    err, steps, status = attempt(chain, T_d, rows, q, settings, history)
+    return q, err, steps, status
+
+
+@_jit
+def attempt(chain, T_d, rows, q, settings, history):
+    """One attempt of the numeric MGI on ``chain`` (a :class:`Chain`) from q, first brought within the limits
+    (:func:`project_limits`), with the :class:`Iteration` ``settings``, at most ``settings.budget`` steps: at each
     iteration e = task rows of pose_error, stop when ‖e‖ ≤ tolerance, else q ← project(q + dq), the step
     scaled so that no revolute joint turns more than ``max_step`` (rad) and no prismatic joint moves more
     than max(``max_step``, ‖e‖) (m: a longer move is never useful, a shorter cap would make a long stroke
     take thousands of iterations). history[k] ← ‖e‖ before step k.
 
-    Returns (q, ‖e‖, steps, status): q the converged configuration (status CONVERGED) or the best one
-    met; status EXHAUSTED (budget spent), STALLED (‖e‖ not dropping) or NOT_FINITE."""
+    q (n,) is overwritten by the converged configuration (status CONVERGED) or the best one met; returns
+    (‖e‖ there, steps, status), status EXHAUSTED (budget spent), STALLED (‖e‖ not dropping) or NOT_FINITE.
+    The arrays are allocated once per attempt (none per iteration) and nothing is returned as an array: at
+    ~0.6 µs an iteration, an allocation or the boxing of an array for Python costs as much as a tenth of one."""
     C, base, tool, lo, hi, wraps = chain
     method, tolerance, budget, gain, damping, max_step, rank_tol = settings
-    n, m = q0.size, rows.size
-    q = q0.copy()
-    best, best_err = q0.copy(), np.inf
+    n, m = q.size, rows.size
+    project_limits(q, lo, hi, wraps)
+    best, best_err = q.copy(), np.inf
     T = np.empty((3, 4))
+    F = np.empty((3, 4))
+    axes = np.empty((n, 3))
+    origins = np.empty((n, 3))
+    Re = np.empty((3, 3))
     J_full = np.empty((6, n))
     e_full = np.empty(6)
-    J = np.empty((m, n))
-    e = np.empty(m)
+    whole = m == 6                                         # the full task: rows 0..5, nothing to gather
+    for i in range(m):
+        whole = whole and rows[i] == i
+    J = J_full if whole else np.empty((m, n))
+    e = e_full if whole else np.empty(m)
+    A = np.empty((n, n))
+    dq = np.empty(n)
     last, stall = np.inf, 0
     for k in range(budget):
-        tool_pose_jacobian(C, base, tool, q, T, J_full)
-        pose_error(T, T_d, e_full)
+        _tool_pose_jacobian(C, base, tool, q, T, J_full, F, axes, origins)
+        _pose_error(T, T_d, e_full, Re)
+        if not whole:
+            for i in range(m):
+                e[i] = e_full[rows[i]]
+                J[i] = J_full[rows[i]]
+        s = 0.0                                            # e·e in order: the bits of BLAS ddot on so few terms
         for i in range(m):
-            e[i] = e_full[rows[i]]
-            J[i] = J_full[rows[i]]
-        err = math.sqrt(e @ e)
+            s += e[i] * e[i]
+        err = math.sqrt(s)
         if not math.isfinite(err):
-            return best, best_err, k, NOT_FINITE
+            q[:] = best
+            return best_err, k, NOT_FINITE
         if err < best_err:
             best[:] = q
             best_err = err
         if err <= tolerance:
-            return q, err, k, CONVERGED
+            return err, k, CONVERGED
         stall = stall + 1 if err > 0.999 * last else 0
         if stall >= STALL_ITERATIONS:
-            return best, best_err, k, STALLED
+            q[:] = best
+            return best_err, k, STALLED
         last = err
         history[k] = err
-        dq = _step(method, J, e, err, gain, damping, rank_tol)
+        _step(method, J, e, err, gain, damping, rank_tol, A, dq)
         scale = 1.0
         for i in range(n):
             cap = max_step if C[i, 5] == 0.0 else max(max_step, err)
             if abs(dq[i]) * scale > cap:
                 scale = cap / abs(dq[i])
-        dq *= scale
-        q += dq
+        for i in range(n):
+            q[i] += dq[i] * scale
         project_limits(q, lo, hi, wraps)
-    return best, best_err, budget, EXHAUSTED
+    q[:] = best
+    return best_err, budget, EXHAUSTED
