@@ -196,10 +196,10 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
         done += history[:steps].tolist()
         if err < best_err:
             best_q, best_err = q, err
-        if status == kernels.CONVERGED:
-            return IKResult(True, q, [q.copy()], total, err,
+        if status == kernels.CONVERGED:                # q is this solve's own array (as analytic_ik's sols[0])
+            return IKResult(True, q, [q], total, err,
                             f"converged in {total} iterations" + (f" after {attempt} restarts" if attempt else ""),
-                            done, method, task, all_solutions=[q.copy()], within_limits=[True])
+                            done, method, task, all_solutions=[q], within_limits=[True])
         if total >= bound:
             break
     reason = (f"not converged after {total} iterations and {attempt} restarts: the target seems out of reach "
@@ -241,6 +241,11 @@ def target_from_matrix(T_target, field: str = "target.T") -> IKTarget:
 
     T is judged in one compiled pass (``checked.homogeneous_fault``); only a T refused there is looked at closer
     by :func:`_check_homogeneous`, which says what is wrong."""
+    return IKTarget(_checked_matrix(T_target, field))
+
+
+def _checked_matrix(T_target, field: str) -> np.ndarray:
+    """The check of :func:`target_from_matrix`: T as a new C-ordered float array (4, 4), else ModelInputError."""
     try:
         T = np.array(T_target, dtype=float, order="C")
     except (TypeError, ValueError):
@@ -249,7 +254,7 @@ def target_from_matrix(T_target, field: str = "target.T") -> IKTarget:
         raise ModelInputError(field, _NOT_A_MATRIX)
     if checked.homogeneous_fault(T, ORTHONORMAL_TOL, MAX_TARGET_DISTANCE):
         _check_homogeneous(T, field)
-    return IKTarget(T)
+    return T
 
 
 _NOT_A_MATRIX = "T is a 4×4 matrix of finite numbers"
@@ -291,7 +296,8 @@ def _finite_answer(result: IKResult) -> IKResult:
     """``result`` when every number in it is finite (an answer never carries NaN or ±inf)."""
     values = [result.error, *result.history, *result.residual, *result.q.tolist()]
     for q in (*result.solutions, *result.all_solutions):
-        values += q.tolist()
+        if q is not result.q:                         # read above (a numeric solve keeps q as its solution)
+            values += q.tolist()
     if not all(map(math.isfinite, values)):           # on Python floats: no numpy call per array
         raise ModelInputError("target", "the task error of this target is not a finite number "
                               "(the target or the robot's dimensions are too large)")
@@ -338,8 +344,11 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
         >>> [np.round(q, 4) + 0.0 for q in result.solutions]
         [array([-0.6435,  1.5708]), array([ 0.6435, -1.5708])]
     """
-    checked = target if isinstance(target, IKTarget) else target_from_matrix(target)
-    T, target_rows, named = checked.T, checked.rows, task
+    if isinstance(target, IKTarget):
+        T, target_rows = target.T, target.rows
+    else:                                            # a frame, checked (an IKTarget of it would cost ~0.4 µs)
+        T, target_rows = _checked_matrix(target, "target.T"), FULL_POSE
+    named = task
     if task is not None:
         task_rows(task)
     q0 = robot.q_home() if q0 is None else check_configuration(robot, q0, "q0")
@@ -374,8 +383,8 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
     full_by_closed_form = task == "full" and own != "full"
     if full_by_closed_form:
         task = own                                   # a closed form solves its own task; the rest is checked
-    result = _solve(robot, T, resolve_method(robot, method, task), q0, task, tolerance, iterations, restarts,
-                    seed, MAX_ITERATIONS)
+    result = _solve(robot, T, method or resolve_method(robot, None, task), q0, task, tolerance, iterations,
+                    restarts, seed, MAX_ITERATIONS)          # a named method was checked above
     if full_by_closed_form:
         result = _reaching_full_pose(robot, result, T)
     return _finite_answer(_account(robot, result, T, target_rows, named is None,
