@@ -43,3 +43,28 @@ def test_workers_start_only_after_the_kernels_are_compiled(monkeypatch):
     assert events[:2] == ["compile begins", "compile ends"], events
     assert sorted(events[2:4]) == ["batch workers start", "symbolic workers start"], events
     assert events[4:] == ["serving"], events
+
+
+def test_processes_sharing_a_cache_compile_one_at_a_time(monkeypatch, tmp_path):
+    """Of several API processes starting on one cold cache (uvicorn --workers N), one compiles, the others wait for
+    it and then load: here the lock is held by another open file, as another process would hold it."""
+    import fcntl
+
+    from server.models import warmup
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))        # a lock of this test's own
+    calls: list[str] = []
+    monkeypatch.setattr(warmup, "_call_every_kernel", lambda start, progress: calls.append("compiled"))
+    lines: list[str] = []
+    with open(warmup.lock_path(), "a") as other:
+        fcntl.flock(other, fcntl.LOCK_EX)
+        compiling = threading.Thread(target=warmup.compile_kernels, args=(lines.append,))
+        compiling.start()
+        compiling.join(0.5)
+        assert compiling.is_alive() and calls == [], "it compiled while another process held the cache"
+        assert lines == ["another process is compiling the kernels: waiting for it, then loading them"]
+        fcntl.flock(other, fcntl.LOCK_UN)
+    compiling.join(10)
+    assert calls == ["compiled"]
+    warmup.compile_kernels()                                   # the lock was released: no wait
+    assert calls == ["compiled", "compiled"]
