@@ -27,11 +27,12 @@ from server.models.robot import Robot
 
 _CONFIGURATIONS = Annotated[list[JointVector], Field(min_length=1, max_length=MAX_BATCH)]
 _TARGETS = Annotated[list[Matrix4], Field(min_length=1, max_length=MAX_IK_BATCH)]
+_Q_SIZES = ((1, MAX_BATCH), (1, MAX_JOINTS))
+_TARGET_SIZES = ((1, MAX_IK_BATCH), (4, 4), (4, 4))
 #: Configurations of one batch, read as one (m, n) array.
-Configurations = Annotated[np.ndarray, read_as_array(_CONFIGURATIONS, ((1, MAX_BATCH), (1, MAX_JOINTS))),
-                           documented_as(_CONFIGURATIONS)]
+Configurations = Annotated[np.ndarray, read_as_array(_CONFIGURATIONS, _Q_SIZES), documented_as(_CONFIGURATIONS)]
 #: Target frames of one batched MGI, read as one (m, 4, 4) array.
-Targets = Annotated[np.ndarray, read_as_array(_TARGETS, ((1, MAX_IK_BATCH), (4, 4), (4, 4))), documented_as(_TARGETS)]
+Targets = Annotated[np.ndarray, read_as_array(_TARGETS, _TARGET_SIZES), documented_as(_TARGETS)]
 
 
 class ConfigurationsRequest(BaseModel):
@@ -75,8 +76,8 @@ class IKBatchResponse(BaseModel):
     task: Task = Field(description="the task solved")
 
 
-_CONFIGURATIONS_BODY = JsonBody(TypeAdapter(ConfigurationsRequest))
-_IK = JsonBody(TypeAdapter(IKBatchRequest))
+_CONFIGURATIONS_BODY = JsonBody(TypeAdapter(ConfigurationsRequest), arrays={"q": _Q_SIZES})
+_IK = JsonBody(TypeAdapter(IKBatchRequest), arrays={"targets": _TARGET_SIZES})
 
 
 def _configurations(body: bytes, content_type: str | None, robot_id: str | None) -> tuple[Robot, np.ndarray]:

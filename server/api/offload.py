@@ -77,9 +77,11 @@ async def in_worker(work: Callable[..., Response], *args: Any) -> Response:
 
 
 def _ready(_: int) -> int:
+    from server.api.json_numbers import numbers_of
     from server.models.warmup import compile_kernels
 
     compile_kernels()
+    numbers_of(b'{"q": [[0.5, 1e-300]]}', "q", ((1, 1), (2, 2)))     # the JSON batches' reader, with strtod
     return os.getpid()
 
 

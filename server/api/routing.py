@@ -16,12 +16,15 @@ import json
 from typing import Any, Callable
 
 import fastapi.routing
+import numpy as np
 import orjson
 from fastapi import Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.routing import APIRoute
 from pydantic import TypeAdapter, ValidationError
 from starlette.concurrency import run_in_threadpool
+
+from server.api.json_numbers import numbers_of
 
 #: Depth of nested JSON arrays and objects read at most (no schema of the API needs a tenth of it); orjson's own.
 MAX_JSON_DEPTH = 1024
@@ -143,22 +146,44 @@ def misplaced_booleans(value: Any, schema: dict[str, Any], defs: dict[str, Any],
 
 
 class JsonBody:
-    """How a JSON body is decoded and validated: by a type adapter, strictly, booleans checked against its schema."""
+    """How a JSON body is decoded and validated: by a type adapter, strictly, booleans checked against its schema.
 
-    def __init__(self, adapter: TypeAdapter[Any]) -> None:
+    ``arrays`` names top-level members that hold large arrays of numbers, each with the (low, high) bounds of its
+    size per level: each is read straight into a float64 array (server.api.json_numbers) when it is one, and
+    decoded with the rest of the body otherwise."""
+
+    def __init__(self, adapter: TypeAdapter[Any], arrays: dict[str, tuple[tuple[int, int], ...]] | None = None) -> None:
         self.adapter = adapter
         schema = adapter.json_schema(mode="validation")
         self.defs: dict[str, Any] = schema.pop("$defs", {})
         self.schema: dict[str, Any] = schema
+        self.arrays = arrays or {}
+
+    def decode(self, body: bytes) -> tuple[Any, bytes]:
+        """The JSON value of ``body`` and the bytes that were decoded as JSON (the body without the members read
+        as arrays); a 422 as :func:`decode_json`'s."""
+        read: dict[str, np.ndarray] = {}
+        rest = body
+        for key, bounds in self.arrays.items():
+            found = numbers_of(rest, key, bounds)
+            if found is not None:
+                read[key], rest = found
+        if not read:
+            return decode_json(body), body
+        try:
+            data = decode_json(rest)
+        except RequestValidationError:
+            return decode_json(body), body                  # the error of the body as it was sent
+        return {**data, **read}, rest
 
     def check(self, body: bytes) -> _Checked:
-        data = decode_json(body)
+        data, decoded = self.decode(body)
         try:
             value = self.adapter.validate_python(data, strict=True)
         except ValidationError as exc:
             return _Checked(None, [{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)])
         # a JSON boolean is spelt true or false: a body without either word has none to look for
-        wrong = misplaced_booleans(data, self.schema, self.defs) if b"true" in body or b"false" in body else []
+        wrong = misplaced_booleans(data, self.schema, self.defs) if b"true" in decoded or b"false" in decoded else []
         if wrong:
             return _Checked(None, [{"type": "number_type", "loc": ("body", *where), "input": True,
                                     "msg": "Input should be a number, not a boolean"} for where in wrong[:20]])
