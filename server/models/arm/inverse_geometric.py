@@ -160,11 +160,11 @@ def has_closed_form(robot: Robot, task: str | None = None) -> bool:
 
 # --- numeric --------------------------------------------------------------------------------
 
-def _kernel_chain(robot: Robot) -> tuple[np.ndarray, ...]:
-    """``kernels.chain(robot)`` as a plain tuple, kept on the robot: numba types a plain tuple of arrays on its
-    fast path and a NamedTuple on a slow one (a solve's ``kernels.iterate`` call costs ~2 µs less)."""
-    chain = robot.__dict__.get("_kernel_chain_tuple")   # where Robot.memo keeps it: read without memo's closure
-    return chain if chain is not None else robot.memo("kernel_chain_tuple", lambda: tuple(kernels.chain(robot)))
+def _kernel_chain(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """``kernels.chain(robot)`` packed in the two arrays of ``kernels.attempt`` (``kernels.pack``), kept on the
+    robot: each array argument costs numba's call ~0.1 µs to unbox (two arrays for six save an attempt ~0.6 µs)."""
+    packed = robot.__dict__.get("_kernel_pack")         # where Robot.memo keeps it: read without memo's closure
+    return packed if packed is not None else robot.memo("kernel_pack", lambda: kernels.pack(*kernels.chain(robot)))
 
 
 def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, task: str,
@@ -172,7 +172,7 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
                bound: int = MAX_ITERATIONS) -> IKResult:
     """Iterate ``method`` from q0, then from random starts within the limits, until ‖e‖ ≤ tolerance
     (the iterations run compiled: ``kernels.iterate``); ``bound`` iterations in all (at most MAX_ITERATIONS)."""
-    chain = _kernel_chain(robot)
+    K, ends = _kernel_chain(robot)
     rows = _TASK_ROWS[task]
     code = kernels.METHOD_CODES[method]
     T_d = np.ascontiguousarray(T_target)
@@ -189,9 +189,9 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
             rng = rng or np.random.default_rng(seed)
             q = rng.uniform(robot.q_lower, robot.q_upper)
         budget = min(max_iterations, bound - total)
-        # kernels.Iteration's fields, as a plain tuple (see _kernel_chain)
+        # kernels.Iteration's fields, as a plain tuple (numba types a NamedTuple on a slow path: ~2 µs a call)
         settings = (code, float(tolerance), int(budget), LM_GAIN, LM_DAMPING, MAX_STEP, RANK_TOL)
-        err, steps, status = kernels.attempt(chain, T_d, rows, q, settings, history)   # q in place
+        err, steps, status = kernels.attempt(K, ends, T_d, rows, q, settings, history)   # q in place
         total += steps
         done += history[:steps].tolist()
         if err < best_err:

@@ -318,19 +318,38 @@ def project_limits(q, lo, hi, wraps):
 
 
 @_jit
+def pack(C, base, tool, lo, hi, wraps):
+    """A :class:`Chain`'s arrays in the two that :func:`attempt` reads (numba unboxes each array argument of a
+    call from Python: 0.1 µs or more each): K (n, 9) = [C | lo | hi | wraps (1.0 or 0.0)], ends (2, 4, 4) =
+    [base, tool]."""
+    n = C.shape[0]
+    K = np.empty((n, 9))
+    for i in range(n):
+        for j in range(6):
+            K[i, j] = C[i, j]
+        K[i, 6], K[i, 7], K[i, 8] = lo[i], hi[i], 1.0 if wraps[i] else 0.0
+    ends = np.empty((2, 4, 4))
+    ends[0] = base
+    ends[1] = tool
+    return K, ends
+
+
+@_jit
 def iterate(chain, T_d, rows, q0, settings, history):
-    """One attempt of the numeric MGI (:func:`attempt`) from q0, left untouched.
+    """One attempt of the numeric MGI (:func:`attempt`) on ``chain`` (a :class:`Chain`, as a plain tuple) from q0,
+    left untouched.
 
     Returns (q, ‖e‖, steps, status), q a new array."""
+    K, ends = pack(*chain)
     q = q0.copy()
-    err, steps, status = attempt(chain, T_d, rows, q, settings, history)
+    err, steps, status = attempt(K, ends, T_d, rows, q, settings, history)
     return q, err, steps, status
 
 
 @_jit
-def attempt(chain, T_d, rows, q, settings, history):
-    """One attempt of the numeric MGI on ``chain`` (a :class:`Chain`) from q, first brought within the limits
-    (:func:`project_limits`), with the :class:`Iteration` ``settings``, at most ``settings.budget`` steps: at each
+def attempt(K, ends, T_d, rows, q, settings, history):
+    """One attempt of the numeric MGI on a chain packed by :func:`pack` (K, ends) from q, first brought within the
+    limits (:func:`project_limits`), with the :class:`Iteration` ``settings``, at most ``settings.budget`` steps: at each
     iteration e = task rows of pose_error, stop when ‖e‖ ≤ tolerance, else q ← project(q + dq), the step
     scaled so that no revolute joint turns more than ``max_step`` (rad) and no prismatic joint moves more
     than max(``max_step``, ‖e‖) (m: a longer move is never useful, a shorter cap would make a long stroke
@@ -340,7 +359,8 @@ def attempt(chain, T_d, rows, q, settings, history):
     (‖e‖ there, steps, status), status EXHAUSTED (budget spent), STALLED (‖e‖ not dropping) or NOT_FINITE.
     The arrays are allocated once per attempt (none per iteration) and nothing is returned as an array: at
     ~0.6 µs an iteration, an allocation or the boxing of an array for Python costs as much as a tenth of one."""
-    C, base, tool, lo, hi, wraps = chain
+    C, lo, hi, wraps = K, K[:, 6], K[:, 7], K[:, 8]        # C: K's first six columns are the chain's
+    base, tool = ends[0], ends[1]
     method, tolerance, budget, gain, damping, max_step, rank_tol = settings
     n, m = q.size, rows.size
     project_limits(q, lo, hi, wraps)
