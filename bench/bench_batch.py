@@ -15,15 +15,17 @@ import orjson
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_http import serve  # noqa: E402
 from common import interleaved_medians, load_average, median_seconds, write_section  # noqa: E402
 
 from server.models.arm.geometric import forward_batch  # noqa: E402
 from server.models.presets import load_preset  # noqa: E402
-from tests.api.live_load import start_api  # noqa: E402
+from tests.api.live_load import free_port, start_api  # noqa: E402
 
 CONFIGURATIONS = 100_000
 REPEAT = 5
 NPY = "application/x-npy"
+NUMPY = orjson.OPT_SERIALIZE_NUMPY
 
 
 def _post(port: int, path: str, body: bytes, headers: dict[str, str]) -> bytes:
@@ -45,27 +47,42 @@ def main() -> None:
     np.save(buffer, Q)
     npy_body = buffer.getvalue()
     forward_batch(robot, Q[:2])
+    T = forward_batch(robot, Q)
+    answer_sizes = {"json": len(orjson.dumps({"positions": T[:, :3, 3].copy(), "T": T}, option=NUMPY)),
+                    "npy": len(npy_body) - Q.nbytes + T.nbytes}
     proc, port = start_api()
+    floor_port = free_port()
+    floor = serve("bench.floor_app:app", floor_port)
     try:
         _post(port, "/v1/fk/batch", json_body, {"content-type": "application/json"})     # untimed
-        in_process, json_s, npy_s = interleaved_medians([
+        in_process, json_s, npy_s, json_floor, npy_floor = interleaved_medians([
             lambda: forward_batch(robot, Q),
             lambda: _post(port, "/v1/fk/batch", json_body, {"content-type": "application/json"}),
             lambda: np.load(io.BytesIO(_post(port, "/v1/fk/batch?robot=puma560", npy_body,
                                              {"content-type": NPY, "accept": NPY}))),
+            lambda: _post(floor_port, f"/bytes?n={answer_sizes['json']}", json_body, {}),
+            lambda: _post(floor_port, f"/bytes?n={answer_sizes['npy']}", npy_body, {}),
         ], repeat=REPEAT)
         answer = _post(port, "/v1/fk/batch", json_body, {"content-type": "application/json"})
         check = np.load(io.BytesIO(_post(port, "/v1/fk/batch?robot=puma560", npy_body,
                                          {"content-type": NPY, "accept": NPY})))
     finally:
-        proc.terminate()
-        proc.wait(30)
+        for process in (proc, floor):
+            process.terminate()
+            process.wait(30)
+    assert len(answer) == answer_sizes["json"]
     client_parse = median_seconds(lambda: orjson.loads(answer), repeat=REPEAT)
+    encoding = median_seconds(lambda: orjson.dumps({"positions": T[:, :3, 3].copy(), "T": T}, option=NUMPY),
+                              repeat=REPEAT)
     agree = float(np.abs(check - forward_batch(robot, Q)).max())
     rows = [
         ("in-process `forward_batch` (the baseline)", in_process, None, ""),
         (f"JSON in and out ({len(json_body) / 1e6:.1f} MB up, {len(answer) / 1e6:.0f} MB down)", json_s, 5, ""),
         (f".npy in and out ({len(npy_body) / 1e6:.1f} MB up, {check.nbytes / 1e6:.1f} MB down)", npy_s, 2, ""),
+        ("floor: the JSON answer's encoding alone (orjson, numpy arrays, in process)", encoding, None, ""),
+        ("floor: the JSON exchange's bytes alone (bench/floor_app.py /bytes, same uvicorn, no work)", json_floor,
+         None, ""),
+        ("floor: the .npy exchange's bytes alone (the same)", npy_floor, None, ""),
     ]
     lines = [
         f"POST /v1/fk/batch of {CONFIGURATIONS} Puma 560 configurations to a live uvicorn on 127.0.0.1 (kernels and "
@@ -82,6 +99,10 @@ def main() -> None:
         verdict = "" if goal is None else ("met" if ratio <= goal else "missed")
         lines.append(f"| {label} | {seconds * 1e3:.0f} ms | {ratio:.1f} | {'' if goal is None else f'≤ {goal}'} | "
                      f"{verdict} |")
+    least = in_process + encoding + json_floor
+    lines += ["", f"What JSON costs whatever the server does: the model, the answer's encoding and the bytes' exchange "
+                  f"add up to {least * 1e3:.0f} ms, {least / in_process:.1f}× the in-process batch, before the request "
+                  f"is read or the answer leaves its worker."]
     body = "## REST batch path, end to end (`bench/bench_batch.py`)\n\n" + "\n".join(lines)
     write_section("batch", body)
     print(body)
