@@ -171,7 +171,7 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
                tolerance: float, max_iterations: int, restarts: int, seed: int = 0,
                bound: int = MAX_ITERATIONS) -> IKResult:
     """Iterate ``method`` from q0, then from random starts within the limits, until ‖e‖ ≤ tolerance
-    (the iterations run compiled: ``kernels.iterate``); ``bound`` iterations in all (at most MAX_ITERATIONS)."""
+    (the iterations run compiled: ``kernels.attempt``); ``bound`` iterations in all (at most MAX_ITERATIONS)."""
     K, ends = _kernel_chain(robot)
     rows = _TASK_ROWS[task]
     code = kernels.METHOD_CODES[method]
@@ -186,8 +186,10 @@ def numeric_ik(robot: Robot, T_target: np.ndarray, method: str, q0: np.ndarray, 
         if attempt == 0:
             q = q0.copy()                              # kernels.attempt brings it within the limits
         else:
-            rng = rng or np.random.default_rng(seed)
-            q = rng.uniform(robot.q_lower, robot.q_upper)
+            if rng is None:
+                rng = np.random.default_rng(seed)
+                lo, span = K[:, 6], K[:, 7] - K[:, 6]  # the limits (kernels.pack); q_min < q_max, both finite
+            q = lo + span * rng.random(lo.size)        # rng.uniform(lo, hi) bit for bit, less its ~10 µs of checks
         budget = min(max_iterations, bound - total)
         # kernels.Iteration's fields, as a plain tuple (numba types a NamedTuple on a slow path: ~2 µs a call)
         settings = (code, float(tolerance), int(budget), LM_GAIN, LM_DAMPING, MAX_STEP, RANK_TOL)
