@@ -95,10 +95,12 @@ def main() -> None:
         from spatialmath import SE3
         ets = rtb.ets()                                   # the chain without the tool: aim at T·tool⁻¹
         tool_inv = np.linalg.inv(robot.tool)
+        # the C++ solver's own targets, computed before the clock: its time is its solve alone
+        ets_targets = {id(T): np.ascontiguousarray(T @ tool_inv) for T in targets}
         for name, solve in (
             ("ikine_LM (Python)", lambda T: rtb.ikine_LM(SE3(T, check=False), q0=home, joint_limits=True,
                                                         seed=SEED, tol=1e-18)),
-            ("ETS.ik_LM (C++)", lambda T: ets.ik_LM(T @ tool_inv, q0=home, joint_limits=True, tol=1e-18)),
+            ("ETS.ik_LM (C++)", lambda T: ets.ik_LM(ets_targets[id(T)], q0=home, joint_limits=True, tol=1e-18)),
         ):
             baseline = []            # each solve timed once, its result kept
             t = call_seconds(lambda T: baseline.append(solve(T)), [(T,) for T in targets])
@@ -112,8 +114,8 @@ def main() -> None:
         ours_t, cpp_t = [], []
         for T in targets:
             ours_t.append(call_seconds(lambda T: solve_ik(robot, T, "dls", q0=home), [(T,)])[0])
-            cpp_t.append(call_seconds(lambda T: ets.ik_LM(T @ tool_inv, q0=home, joint_limits=True, tol=1e-18),
-                                      [(T,)])[0])
+            cpp_t.append(call_seconds(lambda T: ets.ik_LM(T, q0=home, joint_limits=True, tol=1e-18),
+                                      [(ets_targets[id(T)],)])[0])
         share = float(np.median(ours_t) / np.median(cpp_t))
         lines.append(f"| numeric IK (dls) beside ETS.ik_LM (C++), interleaved target by target | median {us(np.median(ours_t))} "
                      f"| ETS.ik_LM (C++) median {us(np.median(cpp_t))} | ×{share:.2f} | ≤ ×0.4, 100 % (issue 15) | "
@@ -156,8 +158,10 @@ def main() -> None:
         "Notes. The Jacobian per call is the public `geometric_jacobian`, q validated: a float64 q is checked in the",
         "compiled pass that computes J (`server/models/engine/checked.py`), anything else by the Python check that",
         "names the fault. The numeric and closed-form MGI run compiled (numba, `server/models/engine/kernels.py`, the",
-        "equation types and the wrist solver): an LM iteration costs ~1 µs; the target is checked once on Python",
-        "floats and the Python around the compiled attempt is what remains; the p90 is the ~1/3 of targets that need random restarts",
+        "equation types and the wrist solver): an LM iteration costs ~0.6 µs (its workspace allocated once per",
+        "attempt); the target is checked in one compiled pass and the Python around the compiled attempt (~9 µs",
+        "warm: the checks, the answer) is what remains. ETS.ik_LM is given its targets T·tool⁻¹ computed before the",
+        "clock. The p90 is the ~1/3 of targets that need random restarts",
         "from q_home (joint limits). The target applies to the default numeric method (dls); Newton, undamped, needs",
         "~3× the iterations. The closed form enumerates up to 8 candidates, checks each by the compiled forward",
         "model, brings it within the limits and drops repeats in one compiled pass. Times exclude the one-off",
