@@ -92,8 +92,10 @@ def test_dls_attempt_converges_and_reports_its_history():
     T_d = forward(robot, q_goal).T
     history = np.empty(100)
     settings = kernels.Iteration(kernels.DLS, 1e-10, 100, 0.05, 1e-12, 1.0, 1e-8)
-    # plain tuples, as inverse_geometric passes them (one compiled version of iterate, not two)
-    q, err, steps, status = kernels.iterate(tuple(ch), T_d, np.arange(6), q_goal + 0.2, tuple(settings), history)
+    # the chain packed and the settings a plain tuple, as inverse_geometric passes them
+    K, ends = kernels.pack(*ch)
+    q = q_goal + 0.2
+    err, steps, status = kernels.attempt(K, ends, T_d, np.arange(6), q, tuple(settings), history)
     assert status == kernels.CONVERGED and err <= 1e-10 and 1 <= steps < 20
     np.testing.assert_allclose(forward(robot, q).T, T_d, atol=1e-9)
     assert history[0] > history[steps - 1] > 0                # ‖e‖ before each step, decreasing overall

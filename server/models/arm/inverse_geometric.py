@@ -62,7 +62,7 @@ DEFAULT_ITERATIONS = {"newton": 60, "gradient": 2000, "pinv": 60, "dls": 100}
 LM_GAIN = 0.05
 LM_DAMPING = 1e-12
 #: Largest revolute step of one numeric iteration (rad): keeps Newton sane near singularities (a prismatic
-#: joint may move max(MAX_STEP, ‖e‖) m, see ``kernels.iterate``).
+#: joint may move max(MAX_STEP, ‖e‖) m, see ``kernels.attempt``).
 MAX_STEP = 1.0
 #: Task error accepted for a closed-form solution checked by the forward model.
 ANALYTIC_CHECK_TOL = 1e-7

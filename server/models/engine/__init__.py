@@ -3,7 +3,7 @@
 Forward model and Jacobian (:mod:`.frames`): ``dhm_transform``, ``joint_transforms``, ``tool_pose``,
 ``tool_poses``, ``tool_pose_and_jacobian``, ``jacobian_from_frames``, ``pose_error``, ``pseudo_inverse``;
 ``checked_tool_pose`` and ``checked_jacobian`` check q in the same compiled pass (:mod:`.checked`).
-Numeric MGI iterations (:mod:`.kernels`: ``iterate``, ``project_limits``); closed-form candidates and their
+Numeric MGI iterations (:mod:`.kernels`: ``attempt``, ``pack``, ``project_limits``); closed-form candidates and their
 check (:mod:`.closed_form`); the course's equation types (:mod:`.equations`); dynamics (:mod:`.pinocchio_model`:
 ``pinocchio_model``, ``build_model``). Inputs are checked by the callers (``server.models.arm``), the
 ``checked_`` functions' at once with the computation.

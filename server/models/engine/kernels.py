@@ -25,10 +25,10 @@ from server.models.core import spatial
 if TYPE_CHECKING:
     from server.models.robot import Robot
 
-#: Codes of the numeric MGI methods in :func:`iterate` (see ``arm.inverse_geometric`` for the formulas).
+#: Codes of the numeric MGI methods in :func:`attempt` (see ``arm.inverse_geometric`` for the formulas).
 NEWTON, GRADIENT, PINV, DLS = 0, 1, 2, 3
 METHOD_CODES = {"newton": NEWTON, "gradient": GRADIENT, "pinv": PINV, "dls": DLS}
-#: How :func:`iterate` ended an attempt.
+#: How :func:`attempt` ended an attempt.
 CONVERGED, EXHAUSTED, STALLED, NOT_FINITE = 0, 1, 2, 3
 #: An attempt stalls when ‖e‖ has not dropped by 0.1 % for this many iterations in a row.
 STALL_ITERATIONS = 8
@@ -43,7 +43,7 @@ remainder = compiled(spatial.angle_remainder)
 
 
 class Iteration(NamedTuple):
-    """The settings of one numeric MGI attempt (:func:`iterate`): ``method`` a code of METHOD_CODES,
+    """The settings of one numeric MGI attempt (:func:`attempt`): ``method`` a code of METHOD_CODES,
     stop at ‖e‖ ≤ ``tolerance`` or after ``budget`` steps; the DLS damping λ = gain·min(‖e‖, 1)² + damping;
     ``max_step`` caps a revolute step (rad); singular values under ``rank_tol``·max(1, σ_1) count as 0."""
 
@@ -332,18 +332,6 @@ def pack(C, base, tool, lo, hi, wraps):
     ends[0] = base
     ends[1] = tool
     return K, ends
-
-
-@_jit
-def iterate(chain, T_d, rows, q0, settings, history):
-    """One attempt of the numeric MGI (:func:`attempt`) on ``chain`` (a :class:`Chain`, as a plain tuple) from q0,
-    left untouched.
-
-    Returns (q, ‖e‖, steps, status), q a new array."""
-    K, ends = pack(*chain)
-    q = q0.copy()
-    err, steps, status = attempt(K, ends, T_d, rows, q, settings, history)
-    return q, err, steps, status
 
 
 @_jit
