@@ -76,17 +76,26 @@ async def in_worker(work: Callable[..., Response], *args: Any) -> Response:
     return Response(body, status_code=status, media_type=media_type)
 
 
-def _ready(_: int) -> int:
+def _load_json_reader() -> None:
     from server.api.json_numbers import numbers_of
+
+    numbers_of(b'{"q": [[0.5, 1e-300]]}', "q", ((1, 1), (2, 2)))     # the JSON batches' reader, with strtod
+
+
+def _ready(_: int) -> int:
     from server.models.warmup import compile_kernels
 
     compile_kernels()
-    numbers_of(b'{"q": [[0.5, 1e-300]]}', "q", ((1, 1), (2, 2)))     # the JSON batches' reader, with strtod
+    _load_json_reader()
     return os.getpid()
 
 
 def start() -> None:
-    """Start every worker and load its compiled kernels (blocking: for the app's start-up, off the loop)."""
+    """Start every worker and load its compiled kernels (blocking: for the app's start-up, off the loop).
+
+    The JSON reader is compiled (or loaded) here first, as the app's lifespan does the kernels before it calls
+    this: on a cold numba cache the workers then load it, instead of each compiling it at once (~3 s of a core)."""
+    _load_json_reader()
     pool = _executor()
     list(pool.map(_ready, range(worker_count())))
 

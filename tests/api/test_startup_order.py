@@ -68,3 +68,19 @@ def test_processes_sharing_a_cache_compile_one_at_a_time(monkeypatch, tmp_path):
     assert calls == ["compiled"]
     warmup.compile_kernels()                                   # the lock was released: no wait
     assert calls == ["compiled", "compiled"]
+
+
+def test_the_batch_workers_start_after_their_json_reader_is_compiled(monkeypatch):
+    """offload.start compiles (or loads) the JSON reader in the API process before it spawns the workers that load
+    it (each would otherwise compile it at once on a cold cache)."""
+    events: list[str] = []
+
+    class Pool:
+        def map(self, fn, items):
+            events.append("workers start")
+            return []
+
+    monkeypatch.setattr(app_module.offload, "_load_json_reader", lambda: events.append("json reader"))
+    monkeypatch.setattr(app_module.offload, "_executor", lambda: events.append("pool") or Pool())
+    app_module.offload.start()
+    assert events == ["json reader", "pool", "workers start"]
