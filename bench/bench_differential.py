@@ -7,7 +7,8 @@ Measured in one run, on the Puma 560 preset, with baselines timed in the same pr
 - Numeric IK per solve over 200 reachable random targets (seed 0, from q_home): median, p90, success
   rate — target: median ≤ 100 µs, 100 % success; beside the Robotics Toolbox's ``ikine_LM`` on the same
   DHM table when ``roboticstoolbox-python`` is installed.
-- Analytic IK (all solutions, each checked by the forward model) — target ≤ 50 µs.
+- Analytic IK (all solutions, each checked by the forward model) — target ≤ 50 µs, and (issue 15) ≤ 0.3× the
+  C++ ``ETS.ik_LM`` median on the same targets, the two timed target by target, interleaved.
 - One drag step: the target moved 5 mm and 0.5° from a solved pose, warm-started DLS without restarts —
   target ≤ 1 ms.
 """
@@ -109,17 +110,30 @@ def main() -> None:
             lines.append(f"| baseline: Robotics Toolbox {roboticstoolbox.__version__} {name}, same table and targets, "
                          f"from q_home, tol E = ½‖e‖² ≤ 1e-18 | median {us(np.median(t))}, p90 {us(np.percentile(t, 90))}, "
                          f"success {np.mean(ok):.0%} | | ours (dls) / this: ×{medians['dls'] / np.median(t):.2f} | | |")
-        # issue 15's goal, head to head: ours (dls) and the C++ ik_LM timed target by target, interleaved, so that
-        # a change of the machine's load during the run weighs on both alike
-        ours_t, cpp_t = [], []
-        for T in targets:
-            ours_t.append(call_seconds(lambda T: solve_ik(robot, T, "dls", q0=home), [(T,)])[0])
-            cpp_t.append(call_seconds(lambda T: ets.ik_LM(T, q0=home, joint_limits=True, tol=1e-18),
-                                      [(ets_targets[id(T)],)])[0])
-        share = float(np.median(ours_t) / np.median(cpp_t))
-        lines.append(f"| numeric IK (dls) beside ETS.ik_LM (C++), interleaved target by target | median {us(np.median(ours_t))} "
-                     f"| ETS.ik_LM (C++) median {us(np.median(cpp_t))} | ×{share:.2f} | ≤ ×0.4, 100 % (issue 15) | "
+
+        def head_to_head(method: str) -> tuple[float, float]:
+            """Medians of ours (``method``, from q_home) and of the C++ ik_LM, timed target by target, interleaved,
+            so that a change of the machine's load during the run weighs on both alike."""
+            ours_t, cpp_t = [], []
+            for T in targets:
+                ours_t.append(call_seconds(lambda T: solve_ik(robot, T, method, q0=home), [(T,)])[0])
+                cpp_t.append(call_seconds(lambda T: ets.ik_LM(T, q0=home, joint_limits=True, tol=1e-18),
+                                          [(ets_targets[id(T)],)])[0])
+            return float(np.median(ours_t)), float(np.median(cpp_t))
+
+        # issue 15's goals, head to head: the numeric MGI, then the closed form (every solution, FK-checked,
+        # within the limits, no repeats) against the same C++ solver's one solution
+        ours_m, cpp_m = head_to_head("dls")
+        share = ours_m / cpp_m
+        lines.append(f"| numeric IK (dls) beside ETS.ik_LM (C++), interleaved target by target | median {us(ours_m)} "
+                     f"| ETS.ik_LM (C++) median {us(cpp_m)} | ×{share:.2f} | ≤ ×0.4, 100 % (issue 15) | "
                      f"{'met' if share <= 0.4 and dls_success == 1.0 else 'missed'} |")
+        analytic_ok = all(solve_ik(robot, T, "analytic", q0=home).converged for T in targets)
+        ours_m, cpp_m = head_to_head("analytic")
+        share = ours_m / cpp_m
+        lines.append(f"| analytic IK (all solutions, FK-checked) beside ETS.ik_LM (C++), interleaved target by target "
+                     f"| median {us(ours_m)} | ETS.ik_LM (C++) median {us(cpp_m)} | ×{share:.2f} | ≤ ×0.3 (issue 15) | "
+                     f"{'met' if share <= 0.3 and analytic_ok else 'missed'} |")
     else:
         lines.append("| baseline: Robotics Toolbox ikine_LM | not installed (`pip install roboticstoolbox-python` failed) | | | | |")
 
