@@ -15,7 +15,8 @@ directory, and is stopped (SIGTERM) once measured.
   kernels and started the batch and symbolic workers), today and, for comparison, with the start-up code of
   ``--baseline`` (before issue 15.4: kernels, batch workers and symbolic workers started all at once, no lock
   between processes): a copy of today's ``server`` package in a temporary folder, its ``server/api/app.py`` and
-  ``server/models/warmup.py`` taken from the baseline, so that both sides compile the same kernels.
+  ``server/models/warmup.py`` taken from the baseline, so that both sides compile the same kernels (and both compile
+  the JSON batches' reader in the API process before the batch workers start: today's ``server/api/offload.py``).
 
 Every cold run checks that its cache directory received every kernel the tree's ``__pycache__`` holds (by
 module and function): a kernel loaded from elsewhere would make the cold figure too good.
@@ -43,7 +44,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import load_average, write_section  # noqa: E402
 
-from tests.api.live_load import free_port  # noqa: E402
+from tests.api.live_load import children, free_port  # noqa: E402
 
 REPEAT = 3
 #: The last commit before issue 15.4 changed the start-up (server/api/app.py's lifespan, server/models/warmup.py).
@@ -96,9 +97,24 @@ def _healthy(port: int) -> bool:
         return False
 
 
+def tree_cpu_seconds(pid: int) -> float:
+    """CPU seconds (user + system) spent so far by pid and every process under it, alive or reaped (from /proc)."""
+    total, todo = 0.0, [pid]
+    while todo:
+        current = todo.pop()
+        try:
+            fields = Path(f"/proc/{current}/stat").read_text().rsplit(")", 1)[1].split()
+            total += sum(int(x) for x in fields[11:15]) / os.sysconf("SC_CLK_TCK")   # utime stime cutime cstime
+            todo += children(current)
+        except (OSError, ValueError):
+            continue                                      # ended meanwhile
+    return total
+
+
 @dataclass
 class Serve:
     seconds: float                                           # command → banner
+    cpu_s: float                                             # CPU of the process tree by then
     compile_s: float                                         # compile_kernels, as "ready in" prints it
     groups: list[tuple[str, float]] = field(default_factory=list)   # (group, seconds)
 
@@ -127,6 +143,7 @@ def run_serve(cache: Path) -> Serve:
         if not banner.wait(TIMEOUT_S):
             raise SystemExit(f"robolab serve printed no banner within {TIMEOUT_S:.0f} s: {lines[-5:]}")
         seconds = next(t for t, text in lines if text == BANNER)
+        cpu = tree_cpu_seconds(proc.pid)
         if not _healthy(api_port):
             raise SystemExit("robolab serve printed its banner but /health does not answer")
     finally:
@@ -137,12 +154,12 @@ def run_serve(cache: Path) -> Serve:
     if not marks or not ready:
         raise SystemExit(f"robolab serve printed no progress lines: {lines[:5]}")
     ends = [t for t, _ in marks[1:]] + [ready[0][0]]
-    return Serve(seconds, ready[0][1], [(group, end - t) for (t, group), end in zip(marks, ends)])
+    return Serve(seconds, cpu, ready[0][1], [(group, end - t) for (t, group), end in zip(marks, ends)])
 
 
-def run_uvicorn(cache: Path, root: Path = ROOT) -> float:
+def run_uvicorn(cache: Path, root: Path = ROOT) -> tuple[float, float]:
     """``uvicorn server.api.app:app`` of the tree at root with ``NUMBA_CACHE_DIR=cache``: seconds from the command
-    to the first 200 of /health."""
+    to the first 200 of /health, and the CPU seconds its processes had spent by then."""
     port = free_port()
     start = time.monotonic()
     proc = subprocess.Popen([sys.executable, "-m", "uvicorn", "server.api.app:app", "--host", "127.0.0.1",
@@ -153,7 +170,7 @@ def run_uvicorn(cache: Path, root: Path = ROOT) -> float:
             if proc.poll() is not None or time.monotonic() - start > TIMEOUT_S:
                 raise SystemExit(f"uvicorn ({root}) did not answer /health")
             time.sleep(0.1)
-        return time.monotonic() - start
+        return time.monotonic() - start, tree_cpu_seconds(proc.pid)
     finally:
         _stop(proc)
 
@@ -240,9 +257,9 @@ def main() -> None:
           f"{sorted(found.uncalled)}", flush=True)
     serve_cold: list[Serve] = []
     serve_warm: list[Serve] = []
-    uv_before: list[float] = []
-    uv_cold: list[float] = []
-    uv_warm: list[float] = []
+    uv_before: list[tuple[float, float]] = []          # (seconds, CPU seconds)
+    uv_cold: list[tuple[float, float]] = []
+    uv_warm: list[tuple[float, float]] = []
     loads: list[float] = []
     caches: list[Path] = []
     missing: set[str] = set()
@@ -257,18 +274,21 @@ def main() -> None:
                     check_cold(cache, expected, missing)
                     serve_warm.append(run_serve(cache))
                     print(f"[{r + 1}/{args.repeat}] robolab serve: cold {serve_cold[-1].seconds:.1f} s "
+                          f"({serve_cold[-1].cpu_s:.0f} s CPU) "
                           f"(compile {serve_cold[-1].compile_s:.1f} s), warm {serve_warm[-1].seconds:.1f} s "
                           f"(compile {serve_warm[-1].compile_s:.1f} s), load {loads[-1]:.1f}", flush=True)
                 elif kind == "uvicorn before":
                     uv_before.append(run_uvicorn(cache, before))
                     check_cold(cache, expected, missing)
-                    print(f"[{r + 1}/{args.repeat}] uvicorn, start-up of {args.baseline}: cold {uv_before[-1]:.1f} s, "
+                    print(f"[{r + 1}/{args.repeat}] uvicorn, start-up of {args.baseline}: cold {uv_before[-1][0]:.1f} s "
+                          f"({uv_before[-1][1]:.0f} s CPU), "
                           f"load {loads[-1]:.1f}", flush=True)
                 else:
                     uv_cold.append(run_uvicorn(cache))
                     check_cold(cache, expected, missing)
                     uv_warm.append(run_uvicorn(cache))
-                    print(f"[{r + 1}/{args.repeat}] uvicorn: cold {uv_cold[-1]:.1f} s, warm {uv_warm[-1]:.1f} s, "
+                    print(f"[{r + 1}/{args.repeat}] uvicorn: cold {uv_cold[-1][0]:.1f} s ({uv_cold[-1][1]:.0f} s CPU), "
+                          f"warm {uv_warm[-1][0]:.1f} s, "
                           f"load {loads[-1]:.1f}", flush=True)
         loads.append(load_average())
     finally:
@@ -285,18 +305,23 @@ def main() -> None:
         f"{os.cpu_count()} cores "
         f"({_cpu()}), 1-minute load average {min(loads):.1f}–{max(loads):.1f} during the run (median "
         f"{median(loads):.1f}). `robolab serve` is timed from the command to its banner (printed once /health "
-        f"answers), uvicorn to its first /health 200 (kernels loaded, batch and symbolic workers started).",
+        f"answers), uvicorn to its first /health 200 (kernels loaded, batch and symbolic workers started). CPU: "
+        f"user + system seconds of the server's processes (the API, its batch and symbolic workers) by then.",
         "",
-        "| start | cold (empty numba cache) | warm | runs, cold |",
-        "|---|---|---|---|",
+        "| start | cold (empty numba cache) | CPU, cold | warm | CPU, warm | runs, cold |",
+        "|---|---|---|---|---|---|",
         f"| `robolab serve` (banner) | {median([s.seconds for s in serve_cold]):.1f} s | "
-        f"{median([s.seconds for s in serve_warm]):.1f} s | {_runs([s.seconds for s in serve_cold])} |",
-        f"| … of which `compile_kernels` | {median([s.compile_s for s in serve_cold]):.1f} s | "
-        f"{median([s.compile_s for s in serve_warm]):.2f} s | {_runs([s.compile_s for s in serve_cold])} |",
-        f"| `uvicorn server.api.app:app` (/health), kernels first, then the workers | {median(uv_cold):.1f} s | "
-        f"{median(uv_warm):.1f} s | {_runs(uv_cold)} |",
+        f"{median([s.cpu_s for s in serve_cold]):.0f} s | {median([s.seconds for s in serve_warm]):.1f} s | "
+        f"{median([s.cpu_s for s in serve_warm]):.0f} s | {_runs([s.seconds for s in serve_cold])} |",
+        f"| … of which `compile_kernels` | {median([s.compile_s for s in serve_cold]):.1f} s | | "
+        f"{median([s.compile_s for s in serve_warm]):.2f} s | | {_runs([s.compile_s for s in serve_cold])} |",
+        f"| `uvicorn server.api.app:app` (/health): kernels first, then the workers | "
+        f"{median([x[0] for x in uv_cold]):.1f} s | {median([x[1] for x in uv_cold]):.0f} s | "
+        f"{median([x[0] for x in uv_warm]):.1f} s | {median([x[1] for x in uv_warm]):.0f} s | "
+        f"{_runs([x[0] for x in uv_cold])} |",
         f"| the same, start-up of {args.baseline} (before issue 15.4: kernels, batch and symbolic workers at once) "
-        f"| {median(uv_before):.1f} s | | {_runs(uv_before)} |",
+        f"| {median([x[0] for x in uv_before]):.1f} s | {median([x[1] for x in uv_before]):.0f} s | | | "
+        f"{_runs([x[0] for x in uv_before])} |",
         "",
         "`compile_kernels`' groups in the cold `robolab serve` (from one progress line to the next, medians):",
         "",

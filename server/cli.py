@@ -11,7 +11,8 @@ import urllib.request
 
 import uvicorn
 
-#: Seconds between two "still compiling" lines while one kernel group compiles (minutes on a cold cache).
+#: Seconds between two "still compiling" lines while one kernel group compiles (a cold cache compiles two groups of
+#: ~15 s each on 2 cores, longer when they are busy: bench/bench_startup.py).
 HEARTBEAT = 30.0
 #: How long the banner waits for the REST API's /health (s): its workers import the app before they listen.
 API_START_TIMEOUT = 300.0
@@ -99,8 +100,8 @@ def serve(host: str, api_port: int, lab_port: int, workers: int = 1) -> None:
     key = presenter_key_from_env()
     os.environ[PRESENTER_KEY_ENV] = key   # the API's processes check the same key (exercise results)
 
-    print("Robot Modeling Lab: loading the compiled kernels (a fresh clone compiles them first: about 4 min on "
-          "2 busy cores; then a few seconds)…", flush=True)
+    print("Robot Modeling Lab: loading the compiled kernels (a fresh clone compiles them first: about 30 s on "
+          "2 cores; then a fraction of a second)…", flush=True)
     seconds = _compile_with_progress()
     print(f"  ready in {seconds:.1f} s", flush=True)
     lab = create_lab(host=host, port=lab_port, presenter_key=key)
