@@ -260,6 +260,7 @@ def main() -> None:
     uv_before: list[tuple[float, float]] = []          # (seconds, CPU seconds)
     uv_cold: list[tuple[float, float]] = []
     uv_warm: list[tuple[float, float]] = []
+    uv_before_warm: list[tuple[float, float]] = []
     loads: list[float] = []
     caches: list[Path] = []
     missing: set[str] = set()
@@ -280,8 +281,9 @@ def main() -> None:
                 elif kind == "uvicorn before":
                     uv_before.append(run_uvicorn(cache, before))
                     check_cold(cache, expected, missing)
+                    uv_before_warm.append(run_uvicorn(cache, before))
                     print(f"[{r + 1}/{args.repeat}] uvicorn, start-up of {args.baseline}: cold {uv_before[-1][0]:.1f} s "
-                          f"({uv_before[-1][1]:.0f} s CPU), "
+                          f"({uv_before[-1][1]:.0f} s CPU), warm {uv_before_warm[-1][0]:.1f} s, "
                           f"load {loads[-1]:.1f}", flush=True)
                 else:
                     uv_cold.append(run_uvicorn(cache))
@@ -320,7 +322,8 @@ def main() -> None:
         f"{median([x[0] for x in uv_warm]):.1f} s | {median([x[1] for x in uv_warm]):.0f} s | "
         f"{_runs([x[0] for x in uv_cold])} |",
         f"| the same, start-up of {args.baseline} (before issue 15.4: kernels, batch and symbolic workers at once) "
-        f"| {median([x[0] for x in uv_before]):.1f} s | {median([x[1] for x in uv_before]):.0f} s | | | "
+        f"| {median([x[0] for x in uv_before]):.1f} s | {median([x[1] for x in uv_before]):.0f} s | "
+        f"{median([x[0] for x in uv_before_warm]):.1f} s | {median([x[1] for x in uv_before_warm]):.0f} s | "
         f"{_runs([x[0] for x in uv_before])} |",
         "",
         "`compile_kernels`' groups in the cold `robolab serve` (from one progress line to the next, medians):",
