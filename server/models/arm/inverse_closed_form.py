@@ -166,20 +166,22 @@ def _two_link(L1: np.ndarray, L2: np.ndarray, target: np.ndarray, free_first: fl
 
 # --- spherical-wrist arms ------------------------------------------------------------------------
 
-def _wrist_constants(robot: Robot) -> tuple[np.ndarray, ...]:
+def wrist_constants(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     """The target-independent inputs of ``closed_form.wrist_candidates`` (kept on the immutable robot): the table
-    (6, 5) of (a_{i-1}, α_{i-1}, r_i, θ_i, σ_i), base⁻¹, tool⁻¹ and A_0⁻¹ = (Rot(x, α_0)·Trans(x, a_0))⁻¹."""
+    (6, 5) of (a_{i-1}, α_{i-1}, r_i, θ_i, σ_i) and, stacked in one array (3, 4, 4), base⁻¹, tool⁻¹ and
+    A_0⁻¹ = (Rot(x, α_0)·Trans(x, a_0))⁻¹."""
     j = robot.joints
     return robot.memo("wrist_constants", lambda: (
         np.array([[jt.a, jt.alpha, jt.r, jt.theta, jt.sigma] for jt in j], dtype=float),
-        inverse_transform(robot.base), inverse_transform(robot.tool),
-        inverse_transform(dhm_transform(j[0].a, j[0].alpha, 0.0, 0.0))))
+        np.stack([inverse_transform(robot.base), inverse_transform(robot.tool),
+                  inverse_transform(dhm_transform(j[0].a, j[0].alpha, 0.0, 0.0))]).astype(float, order="C")))
 
 
 def _solve_wrist(robot: Robot, T: np.ndarray, free: np.ndarray) -> np.ndarray:
     """Every candidate q (k, 6) of a spherical-wrist arm for world → tool T (``closed_form.wrist_candidates``)."""
+    table, inverses = wrist_constants(robot)
     return closed_form.wrist_candidates(np.ascontiguousarray(T, dtype=float), np.ascontiguousarray(free, dtype=float),
-                             *_wrist_constants(robot))
+                                        table, inverses[0], inverses[1], inverses[2])
 
 
 def candidates(robot: Robot, form: ClosedForm, T: np.ndarray, free: np.ndarray) -> list[np.ndarray] | np.ndarray:

@@ -36,6 +36,7 @@ of an answer is finite.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -126,30 +127,53 @@ def _plural(k: int, what: str = "solution") -> str:
 def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -> IKResult | None:
     """All closed-form solutions, each checked by the forward model: ``solutions`` those within the joint
     limits, ``all_solutions`` those and then the ones outside, ``within_limits`` which is which; None when
-    the robot has no closed form for ``task``."""
-    form = closed.recognise(robot)
+    the robot has no closed form for ``task``. A spherical-wrist arm is solved, checked and ordered in one
+    compiled call (``closed_form.wrist_solutions``); the other families' candidates come from Python and are
+    checked in one compiled call (``closed_form.select_solutions``)."""
+    kept = robot.__dict__
+    form = kept["_closed_form"] if "_closed_form" in kept else closed.recognise(robot)   # recognise's memo, read
     if form is None or form.task != task:
         return None
-    rows = TASKS[task]
-    Q = np.array(closed.candidates(robot, form, T_target, q0), dtype=float).reshape(-1, robot.dof)
-    ch = kernels.chain(robot)
-    S, errors, reaching, O = closed_form.select_solutions(ch.C, ch.base, ch.tool, ch.lo, ch.hi, Q, T_target,
-                                                          _TASK_ROWS[task], q0, ANALYTIC_CHECK_TOL)
-    sols, others = list(S), list(O)
-    every, flags = sols + others, [True] * len(sols) + [False] * len(others)
-    if not sols:
-        reason = (f"out of reach: every solution is beyond the joint limits ({_plural(len(others))} outside "
+    rows = _TASK_ROWS[task]
+    if form.family == "wrist":
+        K, ends, table, inverses = _wrist_inputs(robot)
+        A, k, error, reaching, finite = closed_form.wrist_solutions(K, ends, table, inverses, T_target, q0, rows,
+                                                             ANALYTIC_CHECK_TOL)
+    else:
+        K, ends = _kernel_chain(robot)
+        A, k, error, reaching, finite = closed_form.select_solutions(K, ends, _candidates(robot, form, T_target, q0),
+                                                              T_target, rows, q0, ANALYTIC_CHECK_TOL)
+    if not finite:                                   # the guard of _finite_answer, on A in the compiled pass
+        raise ModelInputError("target", _NOT_FINITE)
+    every = list(A)                                  # within the limits first, then outside
+    flags = [True] * k + [False] * (len(every) - k)
+    if not k:
+        reason = (f"out of reach: every solution is beyond the joint limits ({_plural(len(every))} outside "
                   f"the joint limits, {form.description})" if reaching
                   else "out of reach: the target is outside the workspace")
         # the best pose within the limits: q0, or a candidate clipped into the limits
+        Q = _candidates(robot, form, T_target, q0)
         poses = [q0] + [np.clip(q, robot.q_lower, robot.q_upper) for q in Q if np.isfinite(q).all()]
-        errs = [float(np.linalg.norm(task_error(tool_transform(robot, p), T_target, rows))) for p in poses]
-        k = int(np.argmin(errs))
-        return IKResult(False, poses[k], [], 0, errs[k], reason, [], "analytic", task, beyond_limits=reaching > 0,
-                        all_solutions=every, within_limits=flags)
-    reason = f"{_plural(len(sols))} within the joint limits, {len(others)} outside ({form.description})"
-    return IKResult(True, sols[0], sols, 0, float(errors[0]), reason, [], "analytic", task,
+        errs = [float(np.linalg.norm(task_error(tool_transform(robot, p), T_target, TASKS[task]))) for p in poses]
+        best = int(np.argmin(errs))
+        return IKResult(False, poses[best], [], 0, errs[best], reason, [], "analytic", task,
+                        beyond_limits=reaching > 0, all_solutions=every, within_limits=flags)
+    reason = f"{_plural(k)} within the joint limits, {len(every) - k} outside ({form.description})"
+    return IKResult(True, every[0], every[:k], 0, error, reason, [], "analytic", task,
                     all_solutions=every, within_limits=flags)
+
+
+def _candidates(robot: Robot, form: closed.ClosedForm, T_target: np.ndarray, q0: np.ndarray) -> np.ndarray:
+    """The closed form's candidates (k, n), unchecked."""
+    return np.array(closed.candidates(robot, form, T_target, q0), dtype=float).reshape(-1, robot.dof)
+
+
+def _wrist_inputs(robot: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The arrays of ``closed_form.wrist_solutions`` that depend on the robot alone (kept on it): the packed chain
+    (``_kernel_chain``) and the wrist constants (``inverse_closed_form.wrist_constants``)."""
+    found = robot.__dict__.get("_wrist_inputs")       # where Robot.memo keeps it: read without memo's closure
+    return found if found is not None else robot.memo(
+        "wrist_inputs", lambda: (*_kernel_chain(robot), *closed.wrist_constants(robot)))
 
 
 def has_closed_form(robot: Robot, task: str | None = None) -> bool:
@@ -294,15 +318,24 @@ def target_from_pose(position, representation: str | None = None, value=None, fi
     return IKTarget(homogeneous(R, p))
 
 
-def _finite_answer(result: IKResult) -> IKResult:
-    """``result`` when every number in it is finite (an answer never carries NaN or ±inf)."""
+_NOT_FINITE = ("the task error of this target is not a finite number "
+               "(the target or the robot's dimensions are too large)")
+
+
+def _finite_answer(result: IKResult, solutions_checked: bool = False) -> IKResult:
+    """``result`` when every number in it is finite (an answer never carries NaN or ±inf). ``solutions_checked``:
+    the arrays of ``solutions`` and ``all_solutions`` were judged where they were made (``analytic_ik``: in the
+    closed form's compiled pass), so only the other numbers are read here."""
     values = [result.error, *result.history, *result.residual, *result.q.tolist()]
-    for q in (*result.solutions, *result.all_solutions):
-        if q is not result.q:                         # read above (a numeric solve keeps q as its solution)
-            values += q.tolist()
+    if not solutions_checked:
+        sols, every = result.solutions, result.all_solutions
+        # the solutions are most often the first of all_solutions, the same arrays: then each is read once
+        arrays = every if len(sols) <= len(every) and all(map(operator.is_, sols, every)) else (*sols, *every)
+        for q in arrays:
+            if q is not result.q:                     # read above (a numeric solve keeps q as its solution)
+                values += q.tolist()
     if not all(map(math.isfinite, values)):           # on Python floats: no numpy call per array
-        raise ModelInputError("target", "the task error of this target is not a finite number "
-                              "(the target or the robot's dimensions are too large)")
+        raise ModelInputError("target", _NOT_FINITE)
     return result
 
 
@@ -389,8 +422,9 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
                     restarts, seed, MAX_ITERATIONS)          # a named method was checked above
     if full_by_closed_form:
         result = _reaching_full_pose(robot, result, T)
+    analytic = result.method == "analytic"             # its solutions were judged finite by analytic_ik
     return _finite_answer(_account(robot, result, T, target_rows, named is None,
-                                   ANALYTIC_CHECK_TOL if result.method == "analytic" else tolerance))
+                                   ANALYTIC_CHECK_TOL if analytic else tolerance), analytic)
 
 
 def _solve(robot: Robot, T: np.ndarray, method: str, q0: np.ndarray, task: str, tolerance: float,

@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from server.models.engine import equations as eq
-from server.models.engine.kernels import append_joint, compiled, pose_error, remainder, tool_pose
+from server.models.engine.kernels import _pose_error, append_joint, compiled, remainder, tool_pose
 
 
 @compiled
@@ -21,11 +21,11 @@ def _turn(F, alpha, theta):
 
 
 @compiled
-def _transpose_times(F, R):
-    """(rotation of F)ᵀ·R, F (3, 4), R (3, 3)."""
-    out = np.zeros((3, 3))
+def _transpose_times(F, R, out):
+    """out (3, 3) ← (rotation of F)ᵀ·R, F (3, 4), R (3, 3); returns out."""
     for i in range(3):
         for j in range(3):
+            out[i, j] = 0.0
             for k in range(3):
                 out[i, j] += F[k, i] * R[k, j]
     return out
@@ -81,6 +81,8 @@ def wrist_candidates(T, free, table, base_inv, tool_inv, A0_inv):
     out = np.empty((2 * len(arms), 6))
     count = 0
     F = np.empty((3, 4))
+    M = np.empty((3, 3))
+    N = np.empty((3, 3))
     for th1, th2, x3 in arms:
         # M = (R_{0,3}·Rot(x, α_3))ᵀ·R_{0,6} = Rz(θ_4)·Rx(α_4)·Rz(θ_5)·Rx(α_5)·Rz(θ_6)
         F[:, :] = 0.0
@@ -89,7 +91,7 @@ def wrist_candidates(T, free, table, base_inv, tool_inv, A0_inv):
         _turn(F, alpha[1], th2)
         _turn(F, alpha[2], x3 if revolute_elbow else theta[2])
         _turn(F, alpha[3], 0.0)
-        M = _transpose_times(F, R06)
+        _transpose_times(F, R06, M)
         c5 = min(1.0, max(-1.0, -s4 * s5 * M[2, 2]))
         for th5 in eq.type1(1.0, 0.0, c5):
             sth5 = math.sin(th5)
@@ -100,7 +102,7 @@ def wrist_candidates(T, free, table, base_inv, tool_inv, A0_inv):
                 _turn(F, 0.0, th4)
                 _turn(F, alpha[4], th5)
                 _turn(F, alpha[5], 0.0)                  # (Rz(θ_4)·Rx(α_4)·Rz(θ_5)·Rx(α_5))ᵀ·M = Rz(θ_6)
-                N = _transpose_times(F, M)
+                _transpose_times(F, M, N)
                 th6 = math.atan2(N[1, 0], N[0, 0])
             else:
                 th4s = eq.type2(0.0, s5 * sth5, M[0, 2], s5 * sth5, 0.0, M[1, 2])
@@ -152,38 +154,66 @@ def _nearest_turn(q, q_ref, C, lo, hi, out):
 
 @compiled
 def _is_repeat(kept, count, q):
+    """True when some row of kept[:count] is within 1e-9 of q in every entry (max |kept[j] − q| < 1e-9, read
+    entry by entry: no temporary array per row)."""
     for j in range(count):
-        if np.abs(kept[j] - q).max() < 1e-9:
+        row = kept[j]
+        same = True
+        for i in range(q.size):
+            if not abs(row[i] - q[i]) < 1e-9:
+                same = False
+                break
+        if same:
             return True
     return False
 
 
 @compiled
-def _by_distance(kept, count, q_ref):
-    return np.argsort(np.array([np.linalg.norm(kept[j] - q_ref) for j in range(count)]))
+def _finite(q):
+    for v in q:
+        if not math.isfinite(v):
+            return False
+    return True
 
 
 @compiled
-def select_solutions(C, base, tool, lo, hi, Q, T_d, rows, q_ref, tolerance):
-    """The closed-form candidates Q (m, n) that reach T_d (task error ≤ tolerance), brought within the
-    limits, without repeats, sorted by their distance to q_ref; and those that reach T_d only outside the
-    limits, each revolute angle at its turn nearest q_ref, without repeats, sorted the same way.
+def _by_distance(kept, count, q_ref, diff):
+    """The order of kept[:count] by ‖kept[j] − q_ref‖, diff (n,) the workspace of each difference."""
+    distance = np.empty(count)
+    for j in range(count):
+        for i in range(q_ref.size):
+            diff[i] = kept[j, i] - q_ref[i]
+        distance[j] = np.linalg.norm(diff)
+    return np.argsort(distance)
 
-    Returns (S (k, n), errors (k,), reaching, O (k', n)): ``reaching`` counts the candidates that reach T_d
-    (within the limits or not, repeats included)."""
+
+@compiled
+def select_solutions(K, ends, Q, T_d, rows, q_ref, tolerance):
+    """The closed-form candidates Q (m, n) that reach T_d (task error ≤ tolerance), brought within the
+    limits, without repeats, sorted by their distance to q_ref; then those that reach T_d only outside the
+    limits, each revolute angle at its turn nearest q_ref, without repeats, sorted the same way. The chain is
+    packed by ``kernels.pack`` (K (n, 9) = [C | lo | hi | wraps], ends = [base, tool]).
+
+    Returns (A (k + k', n), k, error, reaching, finite): A's first k rows the solutions within the limits, the
+    k' others after them; ``error`` the task error of A[0] when k > 0 (else NaN); ``reaching`` counts the
+    candidates that reach T_d (within the limits or not, repeats included); ``finite`` False when some entry
+    of A is not a finite number (the answer's guard, read here rather than row by row in Python). One array and
+    four numbers: numba boxes each array it returns to Python at ~1 µs (it unpickles the array's type each time)."""
+    C, base, tool, lo, hi = K, ends[0], ends[1], K[:, 6], K[:, 7]   # C: K's first six columns are the chain's
     m, n = Q.shape
     T = np.empty((3, 4))
     e = np.empty(6)
+    Re = np.empty((3, 3))
     kept = np.empty((m, n))
     errors = np.empty(m)
     outside = np.empty((m, n))
     count, reaching, count_out = 0, 0, 0
     q_in = np.empty(n)
     for k in range(m):
-        if not np.isfinite(Q[k]).all():                    # a degenerate equation may give no number
+        if not _finite(Q[k]):                              # a degenerate equation may give no number
             continue
         tool_pose(C, base, tool, Q[k], T)
-        pose_error(T, T_d, e)
+        _pose_error(T, T_d, e, Re)                        # pose_error in this call's workspace Re
         s = 0.0
         for i in rows:
             s += e[i] * e[i]
@@ -201,6 +231,24 @@ def select_solutions(C, base, tool, lo, hi, Q, T_d, rows, q_ref, tolerance):
             kept[count] = q_in
             errors[count] = err
             count += 1
-    order = _by_distance(kept, count, q_ref)
-    order_out = _by_distance(outside, count_out, q_ref)
-    return kept[order], errors[order], reaching, outside[order_out]
+    order = _by_distance(kept, count, q_ref, q_in)
+    order_out = _by_distance(outside, count_out, q_ref, q_in)
+    A = np.empty((count + count_out, n))
+    for j in range(count):
+        A[j] = kept[order[j]]
+    for j in range(count_out):
+        A[count + j] = outside[order_out[j]]
+    finite = True
+    for j in range(count + count_out):
+        finite = finite and _finite(A[j])
+    return A, count, errors[order[0]] if count else math.nan, reaching, finite
+
+
+@compiled
+def wrist_solutions(K, ends, table, inverses, T_d, q_ref, rows, tolerance):
+    """The closed-form MGI of a spherical-wrist arm in one compiled call: :func:`wrist_candidates` for the
+    world → tool T_d (q_ref fills what a singular wrist leaves free), checked and ordered by
+    :func:`select_solutions` (same returns). ``table`` (6, 5) and ``inverses`` (3, 4, 4) = [base⁻¹, tool⁻¹,
+    A_0⁻¹] as ``inverse_closed_form.wrist_constants`` gives them."""
+    Q = wrist_candidates(T_d, q_ref, table, inverses[0], inverses[1], inverses[2])
+    return select_solutions(K, ends, Q, T_d, rows, q_ref, tolerance)
