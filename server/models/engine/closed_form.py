@@ -55,7 +55,9 @@ def wrist_candidates(T, free, table, base_inv, tool_inv, A0_inv):
         p2z = s2a * (st3 * c3[0] + ct3 * c3[1])          # constant (θ_3 fixed)
         e = a[2] + ct3 * c3[0] - st3 * c3[1]
     d = -s1 * (p2z + r[1])                               # O_4 in R_1, y: constant
-    for th1 in eq.type1(P[1], -P[0], d, free[0] + theta[0]):
+    k1, th1_a, th1_b = eq.type1_roots(P[1], -P[0], d, free[0] + theta[0])
+    for m1 in range(k1):
+        th1 = th1_a if m1 == 0 else th1_b
         U = math.cos(th1) * P[0] + math.sin(th1) * P[1] - a[1]
         V = (P[2] - r[0]) / s1
         if revolute_elbow:
@@ -78,6 +80,8 @@ def wrist_candidates(T, free, table, base_inv, tool_inv, A0_inv):
                     arms.append((th1, th2, -p2y / s2a - c3[2]))
     R06 = T06[:3, :3]
     s4, s5 = math.sin(alpha[4]), math.sin(alpha[5])
+    ca = np.array([math.cos(alpha[i]) for i in range(4)])   # the turns' constant cos α_i, sin α_i: once per call
+    sa = np.array([math.sin(alpha[i]) for i in range(4)])
     out = np.empty((2 * len(arms), 6))
     count = 0
     F = np.empty((3, 4))
@@ -87,13 +91,16 @@ def wrist_candidates(T, free, table, base_inv, tool_inv, A0_inv):
         # M = (R_{0,3}·Rot(x, α_3))ᵀ·R_{0,6} = Rz(θ_4)·Rx(α_4)·Rz(θ_5)·Rx(α_5)·Rz(θ_6)
         F[:, :] = 0.0
         F[0, 0] = F[1, 1] = F[2, 2] = 1.0
-        _turn(F, alpha[0], th1)
-        _turn(F, alpha[1], th2)
-        _turn(F, alpha[2], x3 if revolute_elbow else theta[2])
-        _turn(F, alpha[3], 0.0)
+        th3 = x3 if revolute_elbow else theta[2]
+        append_joint(F, ca[0], sa[0], 0.0, math.cos(th1), math.sin(th1), 0.0)      # _turn(F, α_0, θ_1)
+        append_joint(F, ca[1], sa[1], 0.0, math.cos(th2), math.sin(th2), 0.0)
+        append_joint(F, ca[2], sa[2], 0.0, math.cos(th3), math.sin(th3), 0.0)
+        append_joint(F, ca[3], sa[3], 0.0, 1.0, 0.0, 0.0)                          # cos 0, sin 0
         _transpose_times(F, R06, M)
         c5 = min(1.0, max(-1.0, -s4 * s5 * M[2, 2]))
-        for th5 in eq.type1(1.0, 0.0, c5):
+        k5, th5_a, th5_b = eq.type1_roots(1.0, 0.0, c5)
+        for m5 in range(k5):
+            th5 = th5_a if m5 == 0 else th5_b
             sth5 = math.sin(th5)
             if abs(sth5) < 1e-9:                         # wrist singular: keep θ_4, solve θ_6
                 th4 = free[3] + theta[3]
@@ -104,6 +111,10 @@ def wrist_candidates(T, free, table, base_inv, tool_inv, A0_inv):
                 _turn(F, alpha[5], 0.0)                  # (Rz(θ_4)·Rx(α_4)·Rz(θ_5)·Rx(α_5))ᵀ·M = Rz(θ_6)
                 _transpose_times(F, M, N)
                 th6 = math.atan2(N[1, 0], N[0, 0])
+            elif (eq.type2_independent(0.0, s5 * sth5, s5 * sth5, 0.0)
+                  and eq.type2_independent(0.0, s4 * sth5, -s4 * sth5, 0.0)):   # the usual case: no lists
+                th4 = eq.type2_root(0.0, s5 * sth5, M[0, 2], s5 * sth5, 0.0, M[1, 2])
+                th6 = eq.type2_root(0.0, s4 * sth5, M[2, 0], -s4 * sth5, 0.0, M[2, 1])
             else:
                 th4s = eq.type2(0.0, s5 * sth5, M[0, 2], s5 * sth5, 0.0, M[1, 2])
                 th6s = eq.type2(0.0, s4 * sth5, M[2, 0], -s4 * sth5, 0.0, M[2, 1])

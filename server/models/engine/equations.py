@@ -74,35 +74,61 @@ def _unique(values: list[float]) -> list[float]:
 
 
 @_jit
-def type1(X: float, Y: float, Z: float, free: float = 0.0) -> list[float]:
-    """X·cos q + Y·sin q = Z: all q. Solvable iff X² + Y² ≥ Z²; 0 = 0 gives ``[free]``."""
+def type1_roots(X: float, Y: float, Z: float, free: float = 0.0) -> tuple[int, float, float]:
+    """:func:`type1` without a list, for the compiled solvers' inner loops: (k, q_a, q_b), its k ∈ {0, 1, 2}
+    solutions q_a then q_b (the unused ones 0.0)."""
     r2 = X * X + Y * Y
-    out = _none()
     if r2 < EPS * EPS:
         if abs(Z) < EPS:
-            out.append(free)
-        return out
+            return 1, free, 0.0
+        return 0, 0.0, 0.0
     disc = r2 - Z * Z
     if disc < -EPS * max(1.0, r2):
-        return out
+        return 0, 0.0, 0.0
     root = math.sqrt(max(disc, 0.0))
-    for eps in (1.0, -1.0):
-        s = (Y * Z + eps * X * root) / r2
-        c = (X * Z - eps * Y * root) / r2
-        out.append(_wrap(math.atan2(s, c)))
-    return _unique(out)
+    q_a = _wrap(math.atan2((Y * Z + 1.0 * X * root) / r2, (X * Z - 1.0 * Y * root) / r2))
+    q_b = _wrap(math.atan2((Y * Z + -1.0 * X * root) / r2, (X * Z - -1.0 * Y * root) / r2))
+    if abs(_remainder(q_b - q_a)) <= 1e-9:       # a double root counts once (``_unique``)
+        return 1, q_a, 0.0
+    return 2, q_a, q_b
+
+
+@_jit
+def type1(X: float, Y: float, Z: float, free: float = 0.0) -> list[float]:
+    """X·cos q + Y·sin q = Z: all q. Solvable iff X² + Y² ≥ Z²; 0 = 0 gives ``[free]``."""
+    k, q_a, q_b = type1_roots(X, Y, Z, free)
+    out = _none()
+    if k > 0:
+        out.append(q_a)
+    if k > 1:
+        out.append(q_b)
+    return out
+
+
+@_jit
+def type2_independent(X1: float, Y1: float, X2: float, Y2: float) -> bool:
+    """True when the two equations of a type 2 are independent (|X1·Y2 − X2·Y1| > EPS): then q is unique,
+    :func:`type2_root`."""
+    return abs(X1 * Y2 - X2 * Y1) > EPS
+
+
+@_jit
+def type2_root(X1: float, Y1: float, Z1: float, X2: float, Y2: float, Z2: float) -> float:
+    """The one q of an independent type 2 (:func:`type2_independent`), by Cramer's rule: no list, for the
+    wrist solver that needs it for every candidate."""
+    det = X1 * Y2 - X2 * Y1
+    s = (Z1 * Y2 - Z2 * Y1) / det
+    c = (Z2 * X1 - Z1 * X2) / det
+    return _wrap(math.atan2(s, c))
 
 
 @_jit
 def type2(X1: float, Y1: float, Z1: float, X2: float, Y2: float, Z2: float,
           free: float = 0.0) -> list[float]:
     """X1·sin q + Y1·cos q = Z1 and X2·sin q + Y2·cos q = Z2: the q satisfying both."""
-    det = X1 * Y2 - X2 * Y1
-    if abs(det) > EPS:
-        s = (Z1 * Y2 - Z2 * Y1) / det
-        c = (Z2 * X1 - Z1 * X2) / det
+    if type2_independent(X1, Y1, X2, Y2):
         out = _none()
-        out.append(_wrap(math.atan2(s, c)))
+        out.append(type2_root(X1, Y1, Z1, X2, Y2, Z2))
         return out
     # Dependent equations: solve the better-conditioned one as a type 1, keep roots of both.
     if X1 * X1 + Y1 * Y1 >= X2 * X2 + Y2 * Y2:
@@ -181,7 +207,9 @@ def type6(X: float, Y: float, Z1: float, Z2: float, free: float = 0.0) -> list[t
     out = _no_pair()
     if abs(X * Y) < EPS:
         return out
-    for qj in type1(2.0 * X * Y, 0.0, Z1 * Z1 + Z2 * Z2 - X * X - Y * Y):
+    k, qj_a, qj_b = type1_roots(2.0 * X * Y, 0.0, Z1 * Z1 + Z2 * Z2 - X * X - Y * Y)
+    for m in range(k):
+        qj = qj_a if m == 0 else qj_b
         b1, b2 = X + Y * math.cos(qj), Y * math.sin(qj)
         if b1 * b1 + b2 * b2 < EPS * EPS:
             out.append((free, qj))         # arm folded on the axis: q_i arbitrary
