@@ -72,6 +72,21 @@ def baseline_tree(revision: str) -> Path:
     return root
 
 
+def _lock_of(cache: Path) -> Path:
+    """The lock file compile_kernels takes for this cache (server.models.warmup.lock_path), to remove with it."""
+    from server.models.warmup import lock_path
+
+    saved = os.environ.get("NUMBA_CACHE_DIR")
+    os.environ["NUMBA_CACHE_DIR"] = str(cache)
+    try:
+        return lock_path()
+    finally:
+        if saved is None:
+            del os.environ["NUMBA_CACHE_DIR"]
+        else:
+            os.environ["NUMBA_CACHE_DIR"] = saved
+
+
 def _env(cache: Path, root: Path = ROOT) -> dict[str, str]:
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "ROBOLAB_DATA": tempfile.mkdtemp(prefix="robolab-start-"),
            "PYTHONUNBUFFERED": "1", "PYTHONPATH": os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")])}
@@ -296,6 +311,8 @@ def main() -> None:
     finally:
         for folder in [*caches, before]:
             shutil.rmtree(folder, ignore_errors=True)
+        for cache in caches:
+            _lock_of(cache).unlink(missing_ok=True)
 
     n = args.repeat
     group_names = [g for g, _ in serve_cold[0].groups]
