@@ -189,13 +189,28 @@ def _finite(q):
 
 @compiled
 def _by_distance(kept, count, q_ref, diff):
-    """The order of kept[:count] by ‖kept[j] − q_ref‖, diff (n,) the workspace of each difference."""
-    distance = np.empty(count)
+    """The order of kept[:count] by ‖kept[j] − q_ref‖: np.argsort of the np.linalg.norm's (BLAS nrm2), diff (n,)
+    the workspace of each difference. The squared distances summed in plain arithmetic give that same order
+    whenever no two of them are within 1e-12 (relative: far beyond the rounding of either sum), at a tenth of
+    the cost; a near tie is left to the norms."""
+    n = q_ref.size
+    squared = np.empty(count)
     for j in range(count):
-        for i in range(q_ref.size):
-            diff[i] = kept[j, i] - q_ref[i]
-        distance[j] = np.linalg.norm(diff)
-    return np.argsort(distance)
+        s = 0.0
+        for i in range(n):
+            d = kept[j, i] - q_ref[i]
+            s += d * d
+        squared[j] = s
+    order = np.argsort(squared)
+    for j in range(count - 1):
+        if not squared[order[j + 1]] - squared[order[j]] > 1e-12 * squared[order[j + 1]]:
+            distance = np.empty(count)                     # a near tie (or an overflow): the norms decide
+            for k in range(count):
+                for i in range(n):
+                    diff[i] = kept[k, i] - q_ref[i]
+                distance[k] = np.linalg.norm(diff)
+            return np.argsort(distance)
+    return order
 
 
 @compiled
