@@ -178,7 +178,9 @@ def main() -> None:
         "clock. The p90 is the ~1/3 of targets that need random restarts",
         "from q_home (joint limits). The target applies to the default numeric method (dls); Newton, undamped, needs",
         "~3× the iterations. The closed form enumerates up to 8 candidates, checks each by the compiled forward",
-        "model, brings it within the limits and drops repeats in one compiled pass. Times exclude the one-off",
+        "model, brings it within the limits and drops repeats in one compiled call (`closed_form.wrist_solutions`,",
+        "~7 µs of the solve: ~2 µs the 8 forward models); the rest is the Python edge (target and q0 checks, the",
+        "answer's 8 arrays and fields). ETS.ik_LM returns one solution; the closed form all of them. Times exclude the one-off",
         "compilation (cached in `__pycache__`, done by `robolab serve` before it listens).",
         "",
     ])
