@@ -6,12 +6,19 @@ Decoding, validating and encoding a batch of 100 000 configurations are single c
 with it. In a worker process they stall nothing; the event loop only copies the bytes. Workers start (spawn,
 so no lock of a running thread is inherited) at the first batch, or at start-up (:func:`start`); a worker
 that dies (out of memory) is replaced, its request answered 503 with Retry-After.
+
+A worker never outlives the API process. uvicorn ends on SIGTERM by raising the signal again once the app has
+stopped, so no exit handler of the interpreter runs: :func:`stop` therefore waits for the workers itself. A
+worker also leaves on its own within PARENT_CHECK_S once its parent is gone (killed, out of memory), since each
+worker holds its queue's write end and would otherwise wait on it forever.
 """
 from __future__ import annotations
 
 import asyncio
 import multiprocessing
 import os
+import threading
+import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -47,8 +54,22 @@ def _executor() -> ProcessPoolExecutor:
     return _pool
 
 
+#: How often a worker checks that the API process that started it is still there, s.
+PARENT_CHECK_S = 1.0
+
+
 def _behind_requests() -> None:
-    os.nice(WORKER_NICENESS)     # on 2 busy cores the event loop still answers /health at once
+    """A worker's set-up: niced, so that on 2 busy cores the event loop still answers /health at once, and
+    watching its parent."""
+    os.nice(WORKER_NICENESS)
+    threading.Thread(target=_leave_with, args=(os.getppid(),), daemon=True, name="robolab-parent-check").start()
+
+
+def _leave_with(parent: int) -> None:
+    """End this worker once ``parent`` is gone (its children then belong to another process)."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_CHECK_S)
+    os._exit(1)
 
 
 def _answer(work: Callable[..., Response], args: tuple[Any, ...]) -> Reply:
@@ -104,5 +125,5 @@ def stop() -> None:
     """Stop the workers (the app's shutdown): none is left behind a stopped server."""
     global _pool
     if _pool is not None:
-        _pool.shutdown(wait=False, cancel_futures=True)
+        _pool.shutdown(wait=True, cancel_futures=True)      # the server has answered its requests: they are idle
         _pool = None
