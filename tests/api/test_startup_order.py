@@ -9,9 +9,8 @@ from __future__ import annotations
 import threading
 import time
 
-from fastapi.testclient import TestClient
-
 from server.api import app as app_module
+from tests.api.conftest import ContractClient
 
 
 def _start(monkeypatch) -> list[str]:
@@ -32,7 +31,7 @@ def _start(monkeypatch) -> list[str]:
     monkeypatch.setattr(app_module.offload, "start", lambda: record("batch workers start"))
     monkeypatch.setattr(app_module, "start_workers", lambda: record("symbolic workers start"))
     monkeypatch.delenv(app_module.SKIP_WARMUP_VARIABLE, raising=False)
-    with TestClient(app_module.create_app()) as client:
+    with ContractClient(app_module.create_app()) as client:
         record("serving")
         assert client.get("/health").status_code == 200
     return events
