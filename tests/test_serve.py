@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-START_TIMEOUT = 600.0           # s: a cold numba cache compiles for minutes on this (2-core, shared) machine
+START_TIMEOUT = 600.0           # s: a cold numba cache compiles ~30 s on 2 idle cores, over a minute on busy ones
 REFUSAL_TIMEOUT = 60.0          # s: a taken port is refused before any kernel is compiled
 
 

@@ -254,3 +254,8 @@ def numbers_of(body: bytes, key: str, bounds: tuple[tuple[int, int], ...]) -> tu
         return None
     return array.copy(), body[:start] + b"null" + body[stop:]
 
+
+
+def load() -> None:
+    """Compile the reader, or load it from numba's cache, with its strtod path (at a process's start)."""
+    numbers_of(b'{"q": [[0.5, 1e-300]]}', "q", ((1, 1), (2, 2)))

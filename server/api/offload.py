@@ -28,6 +28,7 @@ import orjson
 from fastapi import HTTPException, Response
 from fastapi.exceptions import RequestValidationError
 
+from server.api import json_numbers
 from server.api.admission import RETRY_AFTER_S, cores
 from server.api.errors import model_error_content, validation_error_content
 from server.models.core.errors import ModelInputError
@@ -97,17 +98,11 @@ async def in_worker(work: Callable[..., Response], *args: Any) -> Response:
     return Response(body, status_code=status, media_type=media_type)
 
 
-def _load_json_reader() -> None:
-    from server.api.json_numbers import numbers_of
-
-    numbers_of(b'{"q": [[0.5, 1e-300]]}', "q", ((1, 1), (2, 2)))     # the JSON batches' reader, with strtod
-
-
 def _ready(_: int) -> int:
     from server.models.warmup import compile_kernels
 
     compile_kernels()
-    _load_json_reader()
+    json_numbers.load()
     return os.getpid()
 
 
@@ -116,7 +111,7 @@ def start() -> None:
 
     The JSON reader is compiled (or loaded) here first, as the app's lifespan does the kernels before it calls
     this: on a cold numba cache the workers then load it, instead of each compiling it at once (~3 s of a core)."""
-    _load_json_reader()
+    json_numbers.load()
     pool = _executor()
     list(pool.map(_ready, range(worker_count())))
 

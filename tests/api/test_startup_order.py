@@ -79,7 +79,7 @@ def test_the_batch_workers_start_after_their_json_reader_is_compiled(monkeypatch
             events.append("workers start")
             return []
 
-    monkeypatch.setattr(app_module.offload, "_load_json_reader", lambda: events.append("json reader"))
+    monkeypatch.setattr(app_module.offload.json_numbers, "load", lambda: events.append("json reader"))
     monkeypatch.setattr(app_module.offload, "_executor", lambda: events.append("pool") or Pool())
     app_module.offload.start()
     assert events == ["json reader", "pool", "workers start"]
