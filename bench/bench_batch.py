@@ -23,7 +23,7 @@ from server.models.presets import load_preset  # noqa: E402
 from tests.api.live_load import free_port, start_api  # noqa: E402
 
 CONFIGURATIONS = 100_000
-REPEAT = 5
+REPEAT = 9
 NPY = "application/x-npy"
 NUMPY = orjson.OPT_SERIALIZE_NUMPY
 

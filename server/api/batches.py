@@ -16,12 +16,12 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 
 from server.api.arrays import documented_as, read_as_array
 from server.api.deps import resolve_robot
-from server.api.npy import NpyResponse, is_npy, json_body, needed_query, read_npy
+from server.api.npy import NpyResponse, is_npy, json_body, needed_query, npy_answer, read_npy
 from server.api.responses import NumpyJSONResponse, out
 from server.api.routing import JsonBody
 from server.api.schemas import FiniteFloat, IKMethod, JointVector, Matrix4, RobotRef, Task
 from server.models.arm.batch import inverse_batch, jacobians
-from server.models.arm.geometric import forward_batch
+from server.models.arm.geometric import check_configurations, forward_batch
 from server.models.core.limits import MAX_BATCH, MAX_IK_BATCH, MAX_ITERATIONS, MAX_JOINTS, MAX_RESTARTS
 from server.models.robot import Robot
 
@@ -90,9 +90,12 @@ def _configurations(body: bytes, content_type: str | None, robot_id: str | None)
 def fk_batch_reply(body: bytes, content_type: str | None, accept: str | None, robot_id: str | None) -> Response:
     """/v1/fk/batch: the tool pose T (m, 4, 4) of each configuration (and its point, in JSON)."""
     robot, Q = _configurations(body, content_type, robot_id)
-    T = forward_batch(robot, Q)
     if is_npy(accept):
-        return NpyResponse(T)
+        Q = check_configurations(robot, Q)                # before the answer's bytes are allocated
+        answer, T = npy_answer((len(Q), 4, 4))
+        forward_batch(robot, Q, out=T)
+        return NpyResponse(answer)
+    T = forward_batch(robot, Q)
     return NumpyJSONResponse(out(FKBatchResponse, None, positions=T[:, :3, 3], T=T))
 
 

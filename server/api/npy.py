@@ -99,13 +99,30 @@ def read_npy(body: bytes) -> np.ndarray:
     return array.astype(np.float64)
 
 
+def _header(shape: tuple[int, ...]) -> bytes:
+    """The header of a .npy file (version 1.0) of a float64 array of ``shape``, C order."""
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": shape})
+    return header.getvalue()
+
+
 class NpyResponse(Response):
-    """An array answered as a ``.npy`` file (float64, C order)."""
+    """An array answered as a ``.npy`` file (float64, C order): an array, copied once into the answer, or the
+    bytes of :func:`npy_answer`, sent as they are."""
 
     media_type = NPY
 
-    def render(self, content: np.ndarray) -> bytes:
-        array = np.ascontiguousarray(content, dtype=np.float64)
-        header = io.BytesIO()
-        np.lib.format.write_array_header_1_0(header, np.lib.format.header_data_from_array_1_0(array))
-        return b"".join((header.getvalue(), array.data))      # the data copied once
+    def render(self, content: np.ndarray | memoryview) -> bytes | memoryview:
+        if isinstance(content, memoryview):
+            return content
+        array = np.ascontiguousarray(content, dtype="<f8")
+        return b"".join((_header(array.shape), array.data))
+
+
+def npy_answer(shape: tuple[int, ...]) -> tuple[memoryview, np.ndarray]:
+    """The bytes of a ``.npy`` file of a float64 array of ``shape``, and that array, a view into them for the
+    model to fill: the answer is then neither copied nor its memory faulted in twice (~9 ms for 12.8 MB)."""
+    header = _header(shape)
+    data = bytearray(len(header) + 8 * math.prod(shape))
+    data[:len(header)] = header
+    return memoryview(data), np.frombuffer(data, dtype="<f8", offset=len(header)).reshape(shape)

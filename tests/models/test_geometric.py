@@ -80,6 +80,18 @@ def test_frames_chain_and_batch_equals_one_by_one(preset):
         np.testing.assert_allclose(T, geometric.tool_transform(robot, q), rtol=0, atol=1e-12)   # pinocchio's pose
 
 
+def test_a_batch_is_written_into_the_array_it_is_given():
+    """``out`` (e.g. a view into the bytes of an answer) receives the poses, equal to the batch's own."""
+    robot = load_preset("puma560")
+    Q = random_q(robot, 16, seed=6)
+    out = np.full((16, 4, 4), np.nan)
+    assert geometric.forward_batch(robot, Q, out=out) is out
+    np.testing.assert_array_equal(out, geometric.forward_batch(robot, Q))
+    for wrong in (np.empty((15, 4, 4)), np.empty((16, 4, 4), dtype=np.float32), np.empty((16, 4, 4), order="F")):
+        with pytest.raises(ValueError, match="out must be"):
+            geometric.forward_batch(robot, Q, out=wrong)
+
+
 def test_operational_coordinates():
     robot = load_preset("planar_2r")
     T = geometric.tool_transform(robot, [0.5, 0.25])

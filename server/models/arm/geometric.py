@@ -175,9 +175,10 @@ def tool_transform(robot: Robot, q: npt.ArrayLike) -> np.ndarray:
     return engine.tool_pose(robot, check_configuration(robot, q))
 
 
-def forward_batch(robot: Robot, Q: Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:
-    """world → tool frame for each row of Q (m, n) → (m, 4, 4) (one compiled loop over the configurations)."""
-    return engine.tool_poses(robot, check_configurations(robot, Q))
+def forward_batch(robot: Robot, Q: Sequence[Sequence[float]] | np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """world → tool frame for each row of Q (m, n) → (m, 4, 4) (one compiled loop over the configurations),
+    written into ``out`` when given (float64, C order, (m, 4, 4): e.g. a view into an answer's bytes)."""
+    return engine.tool_poses(robot, check_configurations(robot, Q), out)
 
 
 def operational_coordinates(T: np.ndarray, representation: str = "rpy") -> tuple[np.ndarray, Orientation]:

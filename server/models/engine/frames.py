@@ -74,10 +74,14 @@ def checked_jacobian(robot: Robot, q: np.ndarray, bound: float) -> np.ndarray | 
     return J if ok else None
 
 
-def tool_poses(robot: Robot, Q: np.ndarray) -> np.ndarray:
-    """world → tool frame for each row of Q (m, n) → (m, 4, 4), one compiled loop."""
+def tool_poses(robot: Robot, Q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """world → tool frame for each row of Q (m, n) → (m, 4, 4), one compiled loop; written into ``out`` when
+    given (float64, C order, (m, 4, 4))."""
     ch = _chain(robot)
-    out = np.empty((Q.shape[0], 4, 4))
+    if out is None:
+        out = np.empty((Q.shape[0], 4, 4))
+    elif out.shape != (Q.shape[0], 4, 4) or out.dtype != np.float64 or not out.flags.c_contiguous:
+        raise ValueError(f"out must be a C-ordered float64 array of shape {(Q.shape[0], 4, 4)}")
     kernels.tool_poses(ch.C, ch.base, ch.tool, np.ascontiguousarray(Q, dtype=float), out)
     return out
 
