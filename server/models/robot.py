@@ -96,6 +96,11 @@ class Robot:
         except KeyError:
             return self.__dict__.setdefault(key, build())
 
+    def kept(self, name: str, default: Any = None) -> Any:
+        """The value :meth:`memo` keeps under ``name``, or ``default`` before it is built: one dict read, for
+        the per-call paths where memo's closure and call cost a fraction of the model itself."""
+        return self.__dict__.get("_" + name, default)
+
     def __getstate__(self) -> dict[str, Any]:
         """Pickle the description only, not the values kept by :meth:`memo`."""
         return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}

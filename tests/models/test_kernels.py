@@ -108,5 +108,7 @@ def test_the_compiled_dls_step_is_the_damped_inverse_of_the_mdi():
     for shape in ((6, 6), (3, 6), (6, 3)):
         J, e, lam = rng.normal(size=shape), rng.normal(size=shape[0]), 0.07
         # (JᵀJ + λI)⁻¹Jᵀe = Jᵀ(JJᵀ + λI)⁻¹e = J_DLS·e with μ² = λ
-        np.testing.assert_allclose(kernels._dls_step(J, e, lam, 1e-8), damped_inverse(J, math.sqrt(lam)) @ e,
-                                   atol=1e-12)
+        n = shape[1]
+        dq = np.empty(n)
+        kernels._dls_step(J, e, lam, 1e-8, np.empty((n, n)), dq)
+        np.testing.assert_allclose(dq, damped_inverse(J, math.sqrt(lam)) @ e, atol=1e-12)

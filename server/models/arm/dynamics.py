@@ -239,7 +239,7 @@ _NO_GRAVITY.flags.writeable = False
 
 def dynamic_engine(robot: Robot) -> DynamicEngine:
     """The robot's cached engine; refuses (ModelInputError) a robot whose links lack inertial parameters."""
-    engine_ = robot.__dict__.get("_dynamic_engine")   # where Robot.memo keeps it: read without memo's closure
+    engine_ = robot.kept("dynamic_engine")
     return engine_ if engine_ is not None else robot.memo("dynamic_engine", lambda: DynamicEngine(robot))
 
 
@@ -263,7 +263,7 @@ def inertia_matrix(robot: Robot, q) -> np.ndarray:
         array([[0.3925, 0.0453],
                [0.0453, 0.0453]])
     """
-    engine_ = robot.__dict__.get("_dynamic_engine") or dynamic_engine(robot)
+    engine_ = robot.kept("dynamic_engine") or dynamic_engine(robot)
     if type(q) is _ndarray and q.dtype is _FLOAT64:
         A = engine_.checked_inertia(q, MAX_MAGNITUDE)   # q checked in one compiled pass
         if A is not None:
@@ -417,7 +417,7 @@ def inverse_dynamics(robot: Robot, q, qd, qdd, gravity=None, friction: bool = Tr
         >>> np.round(tau, 4) + 0.0
         array([9.9325, 0.1353])
     """
-    engine_ = robot.__dict__.get("_dynamic_engine") or dynamic_engine(robot)
+    engine_ = robot.kept("dynamic_engine") or dynamic_engine(robot)
     if gravity is None and wrench is None and type(q) is _ndarray and type(qd) is _ndarray and type(qdd) is _ndarray:
         tau = engine_.checked_inverse(q, qd, qdd, friction, MAX_MAGNITUDE)   # inputs and τ in one compiled pass
         if tau is not None:

@@ -51,6 +51,9 @@ def _is(angle: float, value: float) -> bool:
     return abs(math.remainder(angle - value, 2 * math.pi)) < ANGLE_TOL
 
 
+_UNKNOWN = object()
+
+
 def recognise(robot: Robot) -> ClosedForm | None:
     """The closed-form family of ``robot`` from its DHM table, or None when there is none (kept on the
     immutable robot after the first call).
@@ -66,7 +69,8 @@ def recognise(robot: Robot) -> ClosedForm | None:
     >>> recognise(load_preset("rrprrr")).task, recognise(load_preset("panda")) is None
     ('full', True)
     """
-    return robot.memo("closed_form", lambda: _recognise(robot))
+    known = robot.kept("closed_form", _UNKNOWN)             # None is a known answer: no closed form
+    return robot.memo("closed_form", lambda: _recognise(robot)) if known is _UNKNOWN else known
 
 
 def _recognise(robot: Robot) -> ClosedForm | None:

@@ -130,8 +130,7 @@ def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -
     the robot has no closed form for ``task``. A spherical-wrist arm is solved, checked and ordered in one
     compiled call (``closed_form.wrist_solutions``); the other families' candidates come from Python and are
     checked in one compiled call (``closed_form.select_solutions``)."""
-    kept = robot.__dict__
-    form = kept["_closed_form"] if "_closed_form" in kept else closed.recognise(robot)   # recognise's memo, read
+    form = closed.recognise(robot)
     if form is None or form.task != task:
         return None
     rows = _TASK_ROWS[task]
@@ -171,7 +170,7 @@ def _candidates(robot: Robot, form: closed.ClosedForm, T_target: np.ndarray, q0:
 def _wrist_inputs(robot: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The arrays of ``closed_form.wrist_solutions`` that depend on the robot alone (kept on it): the packed chain
     (``_kernel_chain``) and the wrist constants (``inverse_closed_form.wrist_constants``)."""
-    found = robot.__dict__.get("_wrist_inputs")       # where Robot.memo keeps it: read without memo's closure
+    found = robot.kept("wrist_inputs")
     return found if found is not None else robot.memo(
         "wrist_inputs", lambda: (*_kernel_chain(robot), *closed.wrist_constants(robot)))
 
@@ -187,7 +186,7 @@ def has_closed_form(robot: Robot, task: str | None = None) -> bool:
 def _kernel_chain(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     """``kernels.chain(robot)`` packed in the two arrays of ``kernels.attempt`` (``kernels.pack``), kept on the
     robot: each array argument costs numba's call ~0.1 µs to unbox (two arrays for six save an attempt ~0.6 µs)."""
-    packed = robot.__dict__.get("_kernel_pack")         # where Robot.memo keeps it: read without memo's closure
+    packed = robot.kept("kernel_pack")
     return packed if packed is not None else robot.memo("kernel_pack", lambda: kernels.pack(*kernels.chain(robot)))
 
 
@@ -391,7 +390,7 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
         require_positive(tolerance, "tolerance", "the tolerance")
     if not (type(restarts) is int and 0 <= restarts <= MAX_RESTARTS):
         restarts = _count(restarts, "restarts", 0, MAX_RESTARTS)
-    own = robot.__dict__.get("_default_task") or default_task(robot)    # where Robot.memo keeps it
+    own = robot.kept("default_task") or default_task(robot)
     if task is None:
         task = "full" if target_rows == FULL_POSE else own
     if method is not None:

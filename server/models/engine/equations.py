@@ -86,8 +86,8 @@ def type1_roots(X: float, Y: float, Z: float, free: float = 0.0) -> tuple[int, f
     if disc < -EPS * max(1.0, r2):
         return 0, 0.0, 0.0
     root = math.sqrt(max(disc, 0.0))
-    q_a = _wrap(math.atan2((Y * Z + 1.0 * X * root) / r2, (X * Z - 1.0 * Y * root) / r2))
-    q_b = _wrap(math.atan2((Y * Z + -1.0 * X * root) / r2, (X * Z - -1.0 * Y * root) / r2))
+    q_a = _wrap(math.atan2((Y * Z + X * root) / r2, (X * Z - Y * root) / r2))
+    q_b = _wrap(math.atan2((Y * Z - X * root) / r2, (X * Z + Y * root) / r2))
     if abs(_remainder(q_b - q_a)) <= 1e-9:       # a double root counts once (``_unique``)
         return 1, q_a, 0.0
     return 2, q_a, q_b

@@ -20,9 +20,9 @@ _IDENTITY.flags.writeable = False
 
 
 def _chain(robot: Robot) -> kernels.Chain:
-    """``kernels.chain(robot)``, read from the robot's dict once it is built (``Robot.memo`` keeps it under
-    ``_kernel_chain``): the per-call cost of ``memo`` (a closure and a method call) is a third of a pose."""
-    ch = robot.__dict__.get("_kernel_chain")
+    """``kernels.chain(robot)``, read with ``Robot.kept`` once it is built: the per-call cost of ``memo`` (a
+    closure and a method call) is a third of a pose."""
+    ch = robot.kept("kernel_chain")
     return ch if ch is not None else kernels.chain(robot)
 
 

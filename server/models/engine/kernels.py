@@ -257,17 +257,9 @@ def _solve_spd(A, b):
 
 
 @_jit
-def _dls_step(J, e, lam, rank_tol):
-    """(JᵀJ + λI)⁻¹Jᵀe, by a Cholesky solve of the n×n normal equations (J⁺e if they are not definite)."""
-    n = J.shape[1]
-    b = np.empty(n)
-    _dls_step_into(J, e, lam, rank_tol, np.empty((n, n)), b)
-    return b
-
-
-@_jit
-def _dls_step_into(J, e, lam, rank_tol, A, b):
-    """b (n,) ← :func:`_dls_step`, A (n, n) the workspace of the normal equations."""
+def _dls_step(J, e, lam, rank_tol, A, b):
+    """b (n,) ← (JᵀJ + λI)⁻¹Jᵀe, by a Cholesky solve of the n×n normal equations in the workspace A (n, n)
+    (J⁺e if they are not definite)."""
     m, n = J.shape
     for i in range(n):
         s = 0.0
@@ -289,7 +281,7 @@ def _step(method, J, e, err, gain, damping, rank_tol, A, dq):
     """dq (n,) ← the joint step of one iteration (codes of METHOD_CODES); A (n, n) the DLS workspace."""
     if method == DLS:                                      # λ = gain·min(‖e‖, 1)² + damping
         c = min(err, 1.0)
-        _dls_step_into(J, e, gain * c * c + damping, rank_tol, A, dq)
+        _dls_step(J, e, gain * c * c + damping, rank_tol, A, dq)
     elif method == NEWTON and J.shape[0] == J.shape[1]:    # J⁻¹e, J⁺e where J is singular
         try:
             dq[:] = np.linalg.solve(J, e)
