@@ -69,6 +69,8 @@ def decode_json(body: bytes) -> Any:
         raise _decode_error("json_invalid", f"malformed JSON: {exc.msg} (character {exc.pos})", exc.pos) from None
     except RecursionError:
         raise _decode_error("json_invalid", f"JSON nested more than {MAX_JSON_DEPTH} levels deep") from None
+    except ValueError as exc:                      # an integer of more digits than Python converts (4300)
+        raise _decode_error("json_invalid", f"a number in this JSON is too long to read: {str(exc)[:80]}") from None
 
 
 def _resolve(schema: dict[str, Any], defs: dict[str, Any]) -> dict[str, Any]:

@@ -99,6 +99,18 @@ def test_non_finite_numbers_and_malformed_json(client):
     assert response.status_code == 422 and response.json()["detail"][0]["type"] == "json_invalid"
 
 
+@pytest.mark.parametrize("path", ["/v1/fk", "/v1/fk/batch"])
+def test_a_number_too_long_to_read_is_a_422_not_a_500(client, path):
+    """orjson refuses a 5000-digit integer (beyond a double) and Python's parser refuses to convert it (its
+    4300-digit limit): a ValueError that was a 500."""
+    q = b"[" + b"1" * 5000 + b", 0]"
+    body = b'{"robot": "planar_2r", "q": ' + (b"[" + q + b"]" if path.endswith("batch") else q) + b"}"
+    response = client.post(path, content=body, headers={"content-type": "application/json"})
+    assert response.status_code == 422
+    (error,) = response.json()["detail"]
+    assert error["type"] == "json_invalid" and "too long" in error["msg"]
+
+
 def test_unknown_robot_is_404(client):
     response = client.post("/v1/fk", json={"robot": "r2d2", "q": [0.0]})
     assert response.status_code == 404 and "r2d2" in response.json()["detail"]
