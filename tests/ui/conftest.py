@@ -24,6 +24,7 @@ from typing import Callable
 
 import numpy as np
 import pytest
+import viser
 
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")  # scripts/test exports the one it found
 CHROMIUM_ARGS = [
@@ -227,10 +228,32 @@ class LabUI:
 
     @classmethod
     def type_into(cls, page, label: str, value: str) -> None:
-        """Type ``value`` into the number/text input of row ``label`` and press Enter."""
-        box = cls.row(page, label).get_by_role("textbox")
+        """Type ``value`` into the number/text input of row ``label``, press Enter, and return once the server has
+        it. Viser's client sends the whole panel's inputs and clicks through one 50 ms throttle that keeps only the
+        latest message, so a next entry or click sooner than that would drop this one."""
+        row = cls.row(page, label)
+        typed = time.time()
+        box = row.get_by_role("textbox")
         box.fill(value)
         box.press("Enter")
+        # the handle of the input typed into (viser labels it by the handle's uuid; viser has no public lookup),
+        # read after typing: a panel rebuilt meanwhile has new handles
+        uuid = row.locator("label").first.get_attribute("for")
+        handle = page.session.client.gui._gui_input_handle_from_uuid.get(uuid)
+        if handle is not None and _sends(handle, value):
+            _wait_for(lambda: handle.update_timestamp >= typed, cls.timeout_s, f"{label!r} received by the server")
+
+
+def _sends(handle, value: str) -> bool:
+    """Whether typing ``value`` into ``handle``'s input sends the server an update it has not yet received: a text
+    that differs from the one it holds, or such a number (viser's number inputs send nothing for a text that is no
+    number)."""
+    if isinstance(handle, viser.GuiTextHandle):
+        return handle.value != value
+    try:
+        return handle.value != float(value.replace(",", "."))
+    except ValueError:
+        return False
 
 
 @pytest.fixture

@@ -33,12 +33,6 @@ def rows_of(T) -> list[str]:
     return [", ".join(f"{x:.6f}" for x in row) for row in T]
 
 
-def type_row(page, ui, label: str, text: str) -> None:
-    box = ui.row(page, label).get_by_role("textbox")
-    box.fill(text)
-    box.press("Enter")
-
-
 def test_t0n_of_the_planar_2r_right_then_a_wrong_entry_named(lab_page, ui, store, tmp_path):
     from server.models.arm.geometric import forward
     from server.models.presets import load_preset
@@ -57,7 +51,7 @@ def test_t0n_of_the_planar_2r_right_then_a_wrong_entry_named(lab_page, ui, store
     assert ui.numbers(page, "exercise-data-q") == pytest.approx([0.0, 90.0])  # shown in degrees
 
     for i, row in enumerate(rows_of(T), start=1):
-        type_row(page, ui, f"T_{{0,n}}, ligne {i}", row)
+        ui.type_into(page, f"T_{{0,n}}, ligne {i}", row)
     ui.type_into(page, "Votre nom", "ada")
     page.get_by_role("button", name="Vérifier").click()
     verdict = page.locator("[data-testid='exercise-verdict']")
@@ -68,7 +62,7 @@ def test_t0n_of_the_planar_2r_right_then_a_wrong_entry_named(lab_page, ui, store
 
     wrong = T.copy()
     wrong[0, 3] = 0.7                                                        # T[1,4]: the tool point, not O_2
-    type_row(page, ui, "T_{0,n}, ligne 1", rows_of(wrong)[0])
+    ui.type_into(page, "T_{0,n}, ligne 1", rows_of(wrong)[0])
     page.get_by_role("button", name="Vérifier").click()
     ui.wait_until(lambda: verdict.get_attribute("data-correct") == "false", "the wrong answer told")
     assert "T[1,4]" in (verdict.text_content() or "")
@@ -78,7 +72,7 @@ def test_t0n_of_the_planar_2r_right_then_a_wrong_entry_named(lab_page, ui, store
     results = store.results(exercise.id)
     assert [(r.student, r.attempts, r.correct) for r in results] == [("ada", 2, True)]
 
-    type_row(page, ui, "T_{0,n}, ligne 2", "1, 0, zéro, 0")                  # refused: nothing is sent
+    ui.type_into(page, "T_{0,n}, ligne 2", "1, 0, zéro, 0")                  # refused: nothing is sent
     page.get_by_role("button", name="Vérifier").click()
     refusal = page.locator("[data-testid='exercise-input-T-2']")
     ui.wait_until(lambda: "virgules" in (refusal.text_content() or "") or "commas" in (refusal.text_content() or ""),
@@ -98,11 +92,11 @@ def test_mgi_answer_typed_in_degrees_the_other_elbow_is_right(lab_page, ui, stor
     ui.wait_until(lambda: "No exercise" in (status.text_content() or ""), "an unknown code refused")
     ui.type_into(page, "Exercise code", exercise.code)
     ui.wait_until(lambda: page.locator("[data-testid='exercise-data-T']").count() == 1, "the target T shown")
-    type_row(page, ui, "q (° revolute", f"{math.degrees(0.6435):.4f}, -90")   # the other elbow, in degrees
+    ui.type_into(page, "q (° revolute", f"{math.degrees(0.6435):.4f}, -90")   # the other elbow, in degrees
     page.get_by_role("button", name="Check").click()
     verdict = page.locator("[data-testid='exercise-verdict']")
     ui.wait_until(lambda: verdict.get_attribute("data-correct") == "true", "the other elbow told correct")
-    type_row(page, ui, "q (° revolute", "0, 90")
+    ui.type_into(page, "q (° revolute", "0, 90")
     page.get_by_role("button", name="Check").click()
     ui.wait_until(lambda: verdict.get_attribute("data-correct") == "false", "a q missing T told")
     assert "x" in (verdict.text_content() or "")
