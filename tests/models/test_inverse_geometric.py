@@ -15,6 +15,7 @@ from server.models.core.limits import MAX_ITERATIONS
 from server.models.presets import load_preset
 from server.models.robot import robot_from_dict
 
+TASK_ROW_NAMES = ("v_x", "v_y", "v_z", "ω_x", "ω_y", "ω_z")
 ANALYTIC = {"planar_2r": 2, "planar_3r": 2, "rrp": 2, "scara": 2, "rrprrr": 4, "puma560": 8, "tx2_60": 8}
 
 
@@ -160,6 +161,49 @@ def test_analytic_solutions_do_not_depend_on_a_q0_outside_the_limits():
     inside = solve_ik(robot, T, "analytic")
     outside = solve_ik(robot, T, "analytic", q0=np.array([10.0, 0, 0, 0, 0, 0]))
     assert outside.converged and len(outside.solutions) == len(inside.solutions)
+
+
+def _answer(result) -> tuple:
+    """Every field of an IKResult, arrays as lists."""
+    return (result.converged, result.q.tolist(), [q.tolist() for q in result.solutions], result.iterations,
+            result.error, result.reason, result.history, result.method, result.task, result.beyond_limits,
+            result.rows, result.left_out, result.residual, [q.tolist() for q in result.all_solutions],
+            result.within_limits)
+
+
+@pytest.mark.parametrize("robot_id", ["rrprrr", "puma560", "tx2_60"])
+def test_a_float64_frame_on_a_wrist_arm_answers_as_the_checked_path(robot_id):
+    # a float64 T and q0 take the compiled checks and solve (_wrist_solve); a T given as lists goes through
+    # target_from_matrix's checks, analytic_ik and _account: the same answer, field for field, bit for bit,
+    # including the targets with no solution within the limits and those out of reach (answered by the latter)
+    robot = load_preset(robot_id)
+    rng = np.random.default_rng(5)
+    far = np.eye(4)
+    far[:3, 3] = [3.0, 0.0, 0.0]
+    wide = rng.uniform(robot.q_lower - 1.0, robot.q_upper + 1.0, size=(12, robot.dof))
+    frames = [T for _, T in _targets(robot, 24)] + [tool_transform(robot, q) for q in wide] + [far]
+    for T in frames:
+        for q0 in (None, rng.uniform(robot.q_lower, robot.q_upper)):
+            fast = solve_ik(robot, T, q0=q0)
+            usual = solve_ik(robot, T.tolist(), q0=None if q0 is None else q0.tolist())
+            assert _answer(fast) == _answer(usual)
+            assert _answer(solve_ik(robot, T, "analytic", q0=q0)) == _answer(usual)
+
+
+def test_a_float64_frame_on_a_wrist_arm_skips_the_python_checks(monkeypatch):
+    from server.models.arm import inverse_geometric
+
+    def unused(*_):
+        raise AssertionError("the Python path ran")
+
+    robot = load_preset("puma560")
+    T = tool_transform(robot, np.array([0.3, -0.6, 0.4, 0.2, 0.5, -0.1]))
+    solve_ik(robot, T)                                     # the robot's closed form and task, found once
+    monkeypatch.setattr(inverse_geometric, "_checked_matrix", unused)
+    monkeypatch.setattr(inverse_geometric, "analytic_ik", unused)
+    result = solve_ik(robot, T, q0=robot.q_home())
+    assert result.converged and len(result.all_solutions) == 8 and result.rows == TASK_ROW_NAMES
+    assert _task_miss(robot, result.q, T, TASKS["full"]) < 1e-9
 
 
 def test_a_q0_within_wide_limits_is_kept_as_it_is():

@@ -144,22 +144,55 @@ def analytic_ik(robot: Robot, T_target: np.ndarray, q0: np.ndarray, task: str) -
                                                               T_target, rows, q0, ANALYTIC_CHECK_TOL)
     if not finite:                                   # the guard of _finite_answer, on A in the compiled pass
         raise ModelInputError("target", _NOT_FINITE)
-    every = list(A)                                  # within the limits first, then outside
-    flags = [True] * k + [False] * (len(every) - k)
-    if not k:
-        reason = (f"out of reach: every solution is beyond the joint limits ({_plural(len(every))} outside "
-                  f"the joint limits, {form.description})" if reaching
-                  else "out of reach: the target is outside the workspace")
-        # the best pose within the limits: q0, or a candidate clipped into the limits
-        Q = _candidates(robot, form, T_target, q0)
-        poses = [q0] + [np.clip(q, robot.q_lower, robot.q_upper) for q in Q if np.isfinite(q).all()]
-        errs = [float(np.linalg.norm(task_error(tool_transform(robot, p), T_target, TASKS[task]))) for p in poses]
-        best = int(np.argmin(errs))
-        return IKResult(False, poses[best], [], 0, errs[best], reason, [], "analytic", task,
-                        beyond_limits=reaching > 0, all_solutions=every, within_limits=flags)
-    reason = f"{_plural(k)} within the joint limits, {len(every) - k} outside ({form.description})"
-    return IKResult(True, every[0], every[:k], 0, error, reason, [], "analytic", task,
-                    all_solutions=every, within_limits=flags)
+    if k:
+        return _solved(form, A, k, error, task)
+    every = list(A)                                  # every solution is outside the limits
+    reason = (f"out of reach: every solution is beyond the joint limits ({_plural(len(every))} outside "
+              f"the joint limits, {form.description})" if reaching
+              else "out of reach: the target is outside the workspace")
+    # the best pose within the limits: q0, or a candidate clipped into the limits
+    Q = _candidates(robot, form, T_target, q0)
+    poses = [q0] + [np.clip(q, robot.q_lower, robot.q_upper) for q in Q if np.isfinite(q).all()]
+    errs = [float(np.linalg.norm(task_error(tool_transform(robot, p), T_target, TASKS[task]))) for p in poses]
+    best = int(np.argmin(errs))
+    return IKResult(False, poses[best], [], 0, errs[best], reason, [], "analytic", task,
+                    beyond_limits=reaching > 0, all_solutions=every, within_limits=[False] * len(every))
+
+
+def _solved(form: closed.ClosedForm, A: np.ndarray, k: int, error: float, task: str) -> IKResult:
+    """The answer of a closed form that reaches the target within the limits: A (m, n) its solutions, the k ≥ 1
+    within the limits first, then those outside; ``error`` the task error of A[0]."""
+    every = list(A)
+    m = len(every)
+    return IKResult(True, every[0], every[:k], 0, error,
+                    f"{_plural(k)} within the joint limits, {m - k} outside ({form.description})", [], "analytic",
+                    task, all_solutions=every, within_limits=[True] * k + [False] * (m - k))
+
+
+def _wrist_solve(robot: Robot, T, q0) -> IKResult | None:
+    """:func:`solve_ik`'s answer for a spherical-wrist arm whose own task is the full pose, given a C-ordered
+    float64 T (4, 4) and q0 (n,), in two compiled calls: the checks of T and q0 (``checked``), then the solve
+    (``closed_form.wrist_solutions``). None for anything else (another robot or argument types, a T or q0
+    refused, no solution within the limits): the usual path then answers, and names a fault. A drag of the lab's
+    gizmo on such an arm takes this path."""
+    form = closed.recognise(robot)
+    if (form is None or form.family != "wrist" or form.task != "full" or type(T) is not np.ndarray
+            or T.shape != (4, 4) or (robot.kept("default_task") or default_task(robot)) != "full"):
+        return None
+    try:                                             # TypeError: not the compiled signatures' arrays
+        if (checked.homogeneous_fault(T, ORTHONORMAL_TOL, MAX_TARGET_DISTANCE)
+                or not checked.within(q0, robot.dof, MAX_MAGNITUDE)):
+            return None
+    except TypeError:
+        return None
+    K, ends, table, inverses = _wrist_inputs(robot)
+    A, k, error, _, finite = closed_form.wrist_solutions(K, ends, table, inverses, T, q0, _TASK_ROWS["full"],
+                                                         ANALYTIC_CHECK_TOL)
+    if not (k and finite):
+        return None
+    result = _solved(form, A, k, error, "full")
+    result.rows = _TASK_ROW_NAMES["full"]             # as _account names them; nothing is left out
+    return result
 
 
 def _candidates(robot: Robot, form: closed.ClosedForm, T_target: np.ndarray, q0: np.ndarray) -> np.ndarray:
@@ -378,6 +411,12 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
         >>> [np.round(q, 4) + 0.0 for q in result.solutions]
         [array([-0.6435,  1.5708]), array([ 0.6435, -1.5708])]
     """
+    if (method is None or method == "analytic") and task is None and max_iterations is None \
+            and type(tolerance) is float and 0.0 < tolerance < math.inf \
+            and type(restarts) is int and 0 <= restarts <= MAX_RESTARTS:    # the arguments a closed form ignores
+        answer = _wrist_solve(robot, target, robot.q_home() if q0 is None else q0)
+        if answer is not None:
+            return answer
     if isinstance(target, IKTarget):
         T, target_rows = target.T, target.rows
     else:                                            # a frame, checked (an IKTarget of it would cost ~0.4 µs)
