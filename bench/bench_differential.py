@@ -179,8 +179,9 @@ def main() -> None:
         "from q_home (joint limits). The target applies to the default numeric method (dls); Newton, undamped, needs",
         "~3× the iterations. The closed form enumerates up to 8 candidates, checks each by the compiled forward",
         "model, brings it within the limits and drops repeats in one compiled call (`closed_form.wrist_solutions`,",
-        "~7 µs of the solve: ~2 µs the 8 forward models); the rest is the Python edge (target and q0 checks, the",
-        "answer's 8 arrays and fields). ETS.ik_LM returns one solution; the closed form all of them. Times exclude the one-off",
+        "~7 µs of the solve: ~2 µs the 8 forward models). A float64 T and q0 on such an arm are checked in the",
+        "compiled layer too (`inverse_geometric._wrist_solve`): the Python edge left is the answer's 8 arrays and",
+        "fields. ETS.ik_LM returns one solution; the closed form all of them. Times exclude the one-off",
         "compilation (cached in `__pycache__`, done by `robolab serve` before it listens).",
         "",
     ])
