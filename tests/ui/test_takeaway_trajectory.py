@@ -80,7 +80,7 @@ def test_the_played_robot_passes_the_via_point(lab_page, ui):
     deadline = time.monotonic() + 10.0                 # the replay's last frame may still be on its way
     while not np.allclose(session.q, home, atol=1e-9) and time.monotonic() < deadline:
         time.sleep(0.1)
-    # failed twice in some ten full runs (12-17, 12-24), q then a sample next to an end of the law: say where
+    # it fails rarely (q then a sample next to an end of the law), for a reason not found yet: say where
     assert np.allclose(session.q, home, atol=1e-9), (f"q = {session.q.tolist()} shown at t = {view.t!r} of "
                                                       f"t_f = {float(result.traj.tf)!r}; the same view and law: "
                                                       f"{session.trajectory_view is view and view.result is result}")

@@ -169,15 +169,15 @@ def _solved(form: closed.ClosedForm, A: np.ndarray, k: int, error: float, task: 
                     task, all_solutions=every, within_limits=[True] * k + [False] * (m - k))
 
 
-def _wrist_solve(robot: Robot, T, q0) -> IKResult | None:
-    """:func:`solve_ik`'s answer for a spherical-wrist arm whose own task is the full pose, given a C-ordered
+def _wrist_solve(robot: Robot, T: np.ndarray, q0) -> IKResult | None:
+    """:func:`analytic_ik`'s answer for a spherical-wrist arm whose own task is the full pose, given a C-ordered
     float64 T (4, 4) and q0 (n,), in two compiled calls: the checks of T and q0 (``checked``), then the solve
-    (``closed_form.wrist_solutions``). None for anything else (another robot or argument types, a T or q0
-    refused, no solution within the limits): the usual path then answers, and names a fault. A drag of the lab's
+    (``closed_form.wrist_solutions``). None for anything else (another robot, other arrays, a T or q0 refused,
+    no solution within the limits): the usual path then answers, and names a fault. A drag of the lab's
     gizmo on such an arm takes this path."""
     form = closed.recognise(robot)
-    if (form is None or form.family != "wrist" or form.task != "full" or type(T) is not np.ndarray
-            or T.shape != (4, 4) or (robot.kept("default_task") or default_task(robot)) != "full"):
+    if (form is None or form.family != "wrist" or form.task != "full" or T.shape != (4, 4)
+            or (robot.kept("default_task") or default_task(robot)) != "full"):
         return None
     try:                                             # TypeError: not the compiled signatures' arrays
         if (checked.homogeneous_fault(T, ORTHONORMAL_TOL, MAX_TARGET_DISTANCE)
@@ -188,11 +188,7 @@ def _wrist_solve(robot: Robot, T, q0) -> IKResult | None:
     K, ends, table, inverses = _wrist_inputs(robot)
     A, k, error, _, finite = closed_form.wrist_solutions(K, ends, table, inverses, T, q0, _TASK_ROWS["full"],
                                                          ANALYTIC_CHECK_TOL)
-    if not (k and finite):
-        return None
-    result = _solved(form, A, k, error, "full")
-    result.rows = _TASK_ROW_NAMES["full"]             # as _account names them; nothing is left out
-    return result
+    return _solved(form, A, k, error, "full") if k and finite else None
 
 
 def _candidates(robot: Robot, form: closed.ClosedForm, T_target: np.ndarray, q0: np.ndarray) -> np.ndarray:
@@ -411,12 +407,14 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
         >>> [np.round(q, 4) + 0.0 for q in result.solutions]
         [array([-0.6435,  1.5708]), array([ 0.6435, -1.5708])]
     """
-    if (method is None or method == "analytic") and task is None and max_iterations is None \
-            and type(tolerance) is float and 0.0 < tolerance < math.inf \
-            and type(restarts) is int and 0 <= restarts <= MAX_RESTARTS:    # the arguments a closed form ignores
-        answer = _wrist_solve(robot, target, robot.q_home() if q0 is None else q0)
-        if answer is not None:
-            return answer
+    if not (type(tolerance) is float and 0.0 < tolerance < math.inf):   # the usual case in one comparison
+        require_positive(tolerance, "tolerance", "the tolerance")
+    if not (type(restarts) is int and 0 <= restarts <= MAX_RESTARTS):
+        restarts = _count(restarts, "restarts", 0, MAX_RESTARTS)
+    if method in (None, "analytic") and task is None and max_iterations is None and type(target) is np.ndarray:
+        solved = _wrist_solve(robot, target, robot.q_home() if q0 is None else q0)
+        if solved is not None:    # its numbers, A's rows and an error ≤ tolerance, were judged finite where made
+            return _account(robot, solved, target, FULL_POSE, True, ANALYTIC_CHECK_TOL)
     if isinstance(target, IKTarget):
         T, target_rows = target.T, target.rows
     else:                                            # a frame, checked (an IKTarget of it would cost ~0.4 µs)
@@ -425,10 +423,6 @@ def solve_ik(robot: Robot, target: IKTarget | np.ndarray, method: str | None = N
     if task is not None:
         task_rows(task)
     q0 = robot.q_home() if q0 is None else check_configuration(robot, q0, "q0")
-    if not (type(tolerance) is float and 0.0 < tolerance < math.inf):   # the usual case in one comparison
-        require_positive(tolerance, "tolerance", "the tolerance")
-    if not (type(restarts) is int and 0 <= restarts <= MAX_RESTARTS):
-        restarts = _count(restarts, "restarts", 0, MAX_RESTARTS)
     own = robot.kept("default_task") or default_task(robot)
     if task is None:
         task = "full" if target_rows == FULL_POSE else own
