@@ -128,6 +128,30 @@ def test_analytic_at_a_wrist_singularity():
     assert res.converged and _task_miss(robot, res.q, T, range(6)) < 1e-9
 
 
+@pytest.mark.parametrize("robot_id", ["puma560", "tx2_60"])
+@pytest.mark.parametrize("q5", [1e-8, 1e-7, 1e-6, 3e-6])
+def test_analytic_within_a_hair_of_a_wrist_singularity(robot_id, q5):
+    # sin θ_5 between 1e-9 (the singular case) and 1e-5, where θ_4 and θ_6 are now read by Cramer's rule (their
+    # type 2 determinant (sin α·sin θ_5)² is below EPS): each wrist still reaches T
+    robot = load_preset(robot_id)
+    q = np.array([0.3, -0.4, 0.5, 0.7, q5, -0.2])
+    T = tool_transform(robot, q)
+    res = solve_ik(robot, T, "analytic", q0=q)
+    assert res.converged and _task_miss(robot, res.q, T, TASKS["full"]) < 1e-7
+    assert any(_task_miss(robot, s, T, TASKS["full"]) < 1e-7 for s in res.solutions)
+
+
+def test_the_stretched_tx2_60_is_reached_at_the_pose_the_lab_shows():
+    # upright (q = 0) its elbow is stretched and its wrist singular; the Inverse tab shows that tool pose rounded to
+    # 1 mm, 2e-16 m off the exact one: the elbow's double root then splits by ~1e-8 rad, sin θ_5 is no longer 0, and
+    # the wrist found no θ_4: "out of reach: the target is outside the workspace"
+    robot = load_preset("tx2_60")
+    T = tool_transform(robot, np.zeros(6)).round(3)
+    res = solve_ik(robot, T, q0=np.zeros(6))
+    assert res.converged and res.method == "analytic"
+    assert np.abs(res.q).max() < 1e-6 and _task_miss(robot, res.q, T, TASKS["full"]) < 1e-7
+
+
 def test_analytic_out_of_reach_is_a_stated_answer():
     robot = load_preset("puma560")
     T = np.eye(4)

@@ -111,8 +111,9 @@ def wrist_candidates(T, free, table, base_inv, tool_inv, A0_inv):
                 _turn(F, alpha[5], 0.0)                  # (Rz(θ_4)·Rx(α_4)·Rz(θ_5)·Rx(α_5))ᵀ·M = Rz(θ_6)
                 _transpose_times(F, M, N)
                 th6 = math.atan2(N[1, 0], N[0, 0])
-            elif (eq.type2_independent(0.0, s5 * sth5, s5 * sth5, 0.0)
-                  and eq.type2_independent(0.0, s4 * sth5, -s4 * sth5, 0.0)):   # the usual case: no lists
+            elif s4 * s5 != 0.0:           # the usual case, no lists: (s, c) of θ_4 and θ_6 in ratio, so Cramer's
+                # rule holds however small sin θ_5 (type2_independent's absolute EPS on (sin α·sin θ_5)² would take
+                # a wrist within 1e-5 rad of singular for dependent equations, and find no θ_4)
                 th4 = eq.type2_root(0.0, s5 * sth5, M[0, 2], s5 * sth5, 0.0, M[1, 2])
                 th6 = eq.type2_root(0.0, s4 * sth5, M[2, 0], -s4 * sth5, 0.0, M[2, 1])
             else:
