@@ -36,10 +36,13 @@ PRESENTATION_ZOOM = 1.4
 # Mantine sizes its fonts, inputs and spacing in rem × --mantine-scale: scaling that variable makes every control
 # larger while the page keeps its layout (a CSS zoom of the panel moved it off-screen and shifted the canvas).
 # viser bounds the panel's scroll area by a height in rem, which that scale would grow past the window: bound it by
-# the window instead (the element holding the panel's ScrollArea), so every control stays reachable.
+# the window instead (the element holding the panel's ScrollArea), so every control stays reachable. The number
+# inputs drop their spin arrows, which took the room of their digits (a vector's three boxes read "0.0" for 0.02).
 _PRESENTATION_CSS = (
     "<style>:root {--mantine-scale: %s !important;}"
     " .mantine-Paper-root div:has(> div > .mantine-ScrollArea-root) {max-height: calc(100vh - 100px) !important;}"
+    " .mantine-NumberInput-controls {display: none !important;}"
+    " .mantine-NumberInput-input {padding-right: 0.3em !important;}"
     "</style>" % PRESENTATION_ZOOM
 )
 
@@ -101,7 +104,7 @@ def build_gui(session: LabSession) -> None:
         session.clear_callbacks()
         client.gui.reset()
         client.gui.configure_theme(
-            control_width="medium",
+            control_width="large" if session.presentation else "medium",   # the larger text needs the room
             brand_color=BRAND_COLOR,
             show_share_button=False,
         )

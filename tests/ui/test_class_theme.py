@@ -20,7 +20,10 @@ _LAYOUT = """() => {
     const scrolled = scroller.contains(e) && b.left >= s.left - 1 && b.right <= s.right + 1;
     if (!inWindow && !scrolled) out.push([e.tagName, (e.textContent || e.value || "").slice(0, 30), b.left, b.right, b.top]);
   }
-  return {canvas: [canvas.left, canvas.width], scroller: [s.left, s.right, s.top, s.bottom], W, H, outside: out,
+  // a number or a chosen option wider than its box is cut: the class reads "0.0" for 0.02
+  const clipped = [...document.querySelectorAll(".mantine-Paper-root .mantine-NumberInput-input, .mantine-Paper-root .mantine-Select-input")]
+    .filter(e => e.clientWidth > 0 && e.scrollWidth > e.clientWidth + 1).map(e => e.value);
+  return {canvas: [canvas.left, canvas.width], scroller: [s.left, s.right, s.top, s.bottom], W, H, outside: out, clipped,
           font: parseFloat(getComputedStyle(document.querySelector(".mantine-Paper-root label")).fontSize)};
 }"""
 
@@ -37,11 +40,12 @@ def test_the_projector_theme_keeps_every_control_in_view_and_the_canvas_full_wid
     ui.row(page, "Presentation").get_by_role("checkbox").click()
     ui.wait_until(lambda: page.session.presentation, "the presentation theme")
     ui.wait_until(lambda: _layout(page)["font"] > 1.3 * plain["font"], "the larger text")
-    for tab in ("Robot", "Geometric", "Dynamics", "Trajectory", "Mobile"):
+    for tab in ("Robot", "Geometric", "Inverse", "Dynamics", "Trajectory", "Mobile"):
         ui.open_tab(page, tab)
         page.wait_for_timeout(300)
         big = _layout(page)
         assert big["outside"] == [], f"{tab}: controls outside the window"
+        assert big["clipped"] == [], f"{tab}: values cut by their box"
         assert big["canvas"] == [0, size[0]], "the 3D view spans the whole window"
         left, right, top, bottom = big["scroller"]
         assert 0 <= left and right <= size[0] and 0 <= top and bottom <= size[1]
