@@ -20,6 +20,8 @@ import locale
 import numba
 import numpy as np
 
+from server.api import threads
+
 _jit = numba.njit(cache=True, nogil=True)
 #: double strtod(const char *text, char **end), the addresses passed as integers (the same registers).
 _strtod = numba.types.ExternalFunction("strtod", numba.float64(numba.intp, numba.intp))
@@ -234,6 +236,53 @@ def read_numbers(buf, start, stop, shape, out):
         value_done = c != _OPEN
 
 
+@_jit
+def top_level_comma(buf, start, stop, depth):
+    """The index of a comma between two elements of the array buf[start:stop] (nested ``depth`` deep), found
+    from its middle on, spelt as compact JSON spells it: ``depth - 1`` closing brackets, the comma, as many
+    opening ones (between two elements, and nowhere else in such an array). -1 when there is none."""
+    brackets = depth - 1
+    for i in range((start + stop) // 2, stop - brackets):
+        if buf[i] != _COMMA or i - brackets <= start:
+            continue
+        found = True
+        for k in range(1, brackets + 1):
+            if buf[i - k] != _CLOSE or buf[i + k] != _OPEN:
+                found = False
+                break
+        if found:
+            return i
+    return -1
+
+
+_OPENING, _CLOSING = np.array([_OPEN], np.uint8), np.array([_CLOSE], np.uint8)
+#: Bytes of an array's text from which two threads read it, a half each (cut at a comma between elements).
+SHARED_FROM = 1 << 20
+
+
+def _read(text: np.ndarray, depth: int) -> tuple[np.ndarray, list[int]] | None:
+    """The numbers of the array ``text`` (the whole of it) and its size per level, or None."""
+    shape = np.empty(depth, np.int64)
+    out = np.empty(text.size // 2 + 1)              # a number and its separator take two bytes at least
+    n = read_numbers(text, 0, text.size, shape, out)
+    return None if n < 0 else (out[:n], shape.tolist())       # out's pages past n were never touched
+
+
+def _read_array(buf: np.ndarray, start: int, stop: int, depth: int) -> np.ndarray | None:
+    """The array buf[start:stop] read, as a float64 array of its shape; None when it is no such array. A large
+    one is read in two halves at once, each an array of its own: a top-level comma splits the text into two
+    arrays exactly when the whole is one, and the halves must agree on every size but the first."""
+    cut = top_level_comma(buf, start, stop, depth) if stop - start >= SHARED_FROM and threads.cores() > 1 else -1
+    if cut < 0:
+        read = _read(buf[start:stop], depth)
+        return None if read is None else read[0].reshape(read[1])
+    halves = [np.concatenate((buf[start:cut], _CLOSING)), np.concatenate((_OPENING, buf[cut + 1:stop]))]
+    first, second = threads.pool().map(_read, halves, [depth, depth])
+    if first is None or second is None or first[1][1:] != second[1][1:]:
+        return None
+    return np.concatenate((first[0], second[0])).reshape([first[1][0] + second[1][0], *first[1][1:]])
+
+
 def numbers_of(body: bytes, key: str, bounds: tuple[tuple[int, int], ...]) -> tuple[np.ndarray, bytes] | None:
     """The top-level member ``key`` of the JSON object ``body`` read as a float64 array, nested len(bounds) deep
     with each size within its (low, high), and the body with that member's value replaced by ``null``; None
@@ -244,16 +293,12 @@ def numbers_of(body: bytes, key: str, bounds: tuple[tuple[int, int], ...]) -> tu
     start, stop = member_span(buf, np.frombuffer(key.encode(), dtype=np.uint8))
     if start < 0 or body[start] != _OPEN:
         return None
-    shape = np.empty(len(bounds), np.int64)
-    out = np.empty((stop - start) // 2 + 1)         # a number and its separator take two bytes at least
-    n = read_numbers(buf, start, stop, shape, out)
-    if n < 0 or not all(low <= size <= high for size, (low, high) in zip(shape.tolist(), bounds)):
+    array = _read_array(buf, start, stop, len(bounds))
+    if array is None or not all(low <= size <= high for size, (low, high) in zip(array.shape, bounds)):
         return None
-    array = out[:n].reshape(shape.tolist())
     if not np.isfinite(array).all():                 # beyond ±1.8e308: the usual path names it
         return None
-    return array.copy(), body[:start] + b"null" + body[stop:]
-
+    return array, body[:start] + b"null" + body[stop:]
 
 
 def load() -> None:

@@ -85,3 +85,52 @@ def test_a_batch_body_is_decoded_with_its_configurations_as_one_array():
     assert_same_bits(data["q"], as_orjson_reads(body))
     assert len(decoded) < 40                               # only the rest went through orjson
 
+
+
+@pytest.fixture
+def shared(monkeypatch):
+    """The reader's split in two halves from 64 bytes of array on (2 cores assumed); the halves read, counted."""
+    from server.api import json_numbers, threads
+
+    monkeypatch.setattr(json_numbers, "SHARED_FROM", 64)
+    monkeypatch.setattr(threads, "cores", lambda: 2)
+    reads: list[int] = []
+    read = json_numbers._read
+    monkeypatch.setattr(json_numbers, "_read", lambda text, depth: reads.append(text.size) or read(text, depth))
+    return reads
+
+
+def test_a_large_array_is_read_in_two_halves_bit_for_bit(shared):
+    configurations = RNG.uniform(-3, 3, (501, 6))
+    configurations[::7] = -0.0
+    body = orjson.dumps({"robot": "puma560", "q": configurations.tolist()})
+    array, _ = numbers_of(body, "q", SIZES)
+    assert len(shared) == 2 and abs(shared[0] - shared[1]) < 0.05 * len(body)
+    assert_same_bits(array, as_orjson_reads(body))
+    frames = RNG.normal(size=(33, 4, 4))
+    body = orjson.dumps({"targets": frames.tolist()})
+    array, _ = numbers_of(body, "targets", ((1, 99), (4, 4), (4, 4)))
+    assert len(shared) == 4
+    assert_same_bits(array, frames)
+    numbers = RNG.normal(size=301)
+    array, _ = numbers_of(orjson.dumps({"q": numbers.tolist()}), "q", ((1, 999),))
+    assert_same_bits(array, numbers)
+
+
+@pytest.mark.parametrize("rows", [
+    [[1.0, 2.0]] * 20 + [[3.0]] + [[4.0, 5.0]] * 20,          # ragged in the second half
+    [[1.0, 2.0]] * 20 + [[3.0, 4.0, 5.0]] * 21,               # the halves agree on nothing but their depth
+    [[1.0, 2.0]] * 40 + [[[3.0, 4.0]]],                       # deeper at the end
+])
+def test_halves_that_do_not_make_one_array_are_left_to_the_usual_decoding(shared, rows):
+    assert numbers_of(orjson.dumps({"q": rows}), "q", SIZES) is None
+    assert len(shared) >= 1
+
+
+def test_an_array_spelt_with_spaces_is_read_whole(shared):
+    """No compact comma between elements to cut at: one thread reads it, as before."""
+    configurations = RNG.uniform(-3, 3, (40, 3))
+    body = json.dumps({"q": configurations.tolist()}, indent=1).encode()
+    array, _ = numbers_of(body, "q", SIZES)
+    assert len(shared) == 1
+    assert_same_bits(array, as_orjson_reads(body))
