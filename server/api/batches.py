@@ -1,8 +1,8 @@
 """The batch operations' bodies and their work: /v1/fk/batch, /v1/jacobian/batch and /v1/ik/batch.
 
-Each ``*_reply`` function takes the request's raw body and headers and returns the whole response: decoding,
-validation (as arrays: server.api.arrays), the model and the encoding, all in the batch worker process that
-server.api.offload runs it in. A JSON body names its robot; an ``application/x-npy`` body is the array alone
+Each ``*_reply`` function takes the request's raw body and headers and returns the whole answer (a JSON one as
+the pieces of its text, server.api.responses.JSONPieces): decoding, validation (as arrays: server.api.arrays),
+the model and the encoding, all in the batch worker process that server.api.offload runs it in. A JSON body names its robot; an ``application/x-npy`` body is the array alone
 (``?robot=<id>``), and ``Accept: application/x-npy`` answers the array as .npy (server.api.npy).
 This module imports no router: a worker process loads it, the models and nothing else.
 """
@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 from server.api.arrays import documented_as, read_as_array
 from server.api.deps import resolve_robot
 from server.api.npy import NpyResponse, is_npy, json_body, needed_query, npy_answer, read_npy
-from server.api.responses import NumpyJSONResponse, out
+from server.api.responses import JSONPieces, out
 from server.api.routing import JsonBody
 from server.api.schemas import FiniteFloat, IKMethod, JointVector, Matrix4, RobotRef, Task
 from server.models.arm.batch import inverse_batch, jacobians
@@ -87,29 +87,39 @@ def _configurations(body: bytes, content_type: str | None, robot_id: str | None)
     return resolve_robot(req.robot), req.q
 
 
-def fk_batch_reply(body: bytes, content_type: str | None, accept: str | None, robot_id: str | None) -> Response:
+def fk_batch_reply(body: bytes, content_type: str | None, accept: str | None,
+                   robot_id: str | None) -> Response | JSONPieces:
     """/v1/fk/batch: the tool pose T (m, 4, 4) of each configuration (and its point, in JSON)."""
     robot, Q = _configurations(body, content_type, robot_id)
     if is_npy(accept):
-        Q = check_configurations(robot, Q)                # before the answer's bytes are allocated
-        answer, T = npy_answer((len(Q), 4, 4))
-        forward_batch(robot, Q, out=T)
-        return NpyResponse(answer)
+        return _npy_poses(robot, Q)
     T = forward_batch(robot, Q)
-    return NumpyJSONResponse(out(FKBatchResponse, None, positions=T[:, :3, 3], T=T))
+    return JSONPieces.of(out(FKBatchResponse, None, positions=T[:, :3, 3], T=T))
+
+
+def fk_batch_npy_reply(body: bytes, content_type: str | None, robot_id: str | None) -> Response:
+    """/v1/fk/batch with ``Accept: application/x-npy``: the poses T (m, 4, 4) as .npy."""
+    return _npy_poses(*_configurations(body, content_type, robot_id))
+
+
+def _npy_poses(robot: Robot, Q: np.ndarray) -> Response:
+    Q = check_configurations(robot, Q)                    # before the answer's bytes are allocated
+    answer, T = npy_answer((len(Q), 4, 4))
+    forward_batch(robot, Q, out=T)
+    return NpyResponse(answer)
 
 
 def jacobian_batch_reply(body: bytes, content_type: str | None, accept: str | None,
-                         robot_id: str | None) -> Response:
+                         robot_id: str | None) -> Response | JSONPieces:
     """/v1/jacobian/batch: J (m, 6, n) at each configuration."""
     robot, Q = _configurations(body, content_type, robot_id)
     J = jacobians(robot, Q)
-    return NpyResponse(J) if is_npy(accept) else NumpyJSONResponse(out(JacobianBatchResponse, None, J=J))
+    return NpyResponse(J) if is_npy(accept) else JSONPieces.of(out(JacobianBatchResponse, None, J=J))
 
 
-def ik_batch_reply(body: bytes, content_type: str | None) -> Response:
+def ik_batch_reply(body: bytes, content_type: str | None) -> JSONPieces:
     """/v1/ik/batch: the MGI of each target frame (JSON in and out)."""
     req = _IK.value(json_body(body, content_type, None, "robot"))
     result = inverse_batch(resolve_robot(req.robot), req.targets, req.method, req.q0, req.tolerance,
                            req.max_iterations, req.restarts, req.task)
-    return NumpyJSONResponse(out(IKBatchResponse, result))
+    return JSONPieces.of(out(IKBatchResponse, result))

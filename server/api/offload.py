@@ -15,8 +15,11 @@ worker holds its queue's write end and would otherwise wait on it forever.
 from __future__ import annotations
 
 import asyncio
+import contextlib
+import mmap
 import multiprocessing
 import os
+import tempfile
 import threading
 import time
 from collections.abc import Callable
@@ -28,14 +31,15 @@ import orjson
 from fastapi import HTTPException, Response
 from fastapi.exceptions import RequestValidationError
 
-from server.api import json_numbers
+from server.api import json_numbers, json_text
 from server.api.admission import RETRY_AFTER_S, cores
 from server.api.errors import model_error_content, validation_error_content
+from server.api.responses import JSONPieces
 from server.models.core.errors import ModelInputError
 from server.models.core.limits import WORKER_NICENESS
 
-#: An answer as it crosses from the worker: status, media type, body.
-Reply = tuple[int, str, bytes]
+#: An answer as it crosses from the worker: status, media type, body (bytes, or a Parcel that holds it).
+Reply = tuple[int, str, Any]
 _JSON = "application/json"
 
 
@@ -73,10 +77,74 @@ def _leave_with(parent: int) -> None:
     os._exit(1)
 
 
-def _answer(work: Callable[..., Response], args: tuple[Any, ...]) -> Reply:
-    """In the worker: ``work(*args)``'s response, or the 4xx the API answers for its error."""
+#: Bytes from which a body crosses between the processes in a temporary file rather than the pipe: a pipe moves
+#: an FK batch's 33 MB answer in ~130 ms, a file in ~40 (measured on 2 cores).
+BY_FILE_FROM = 1 << 20
+
+
+class Parcel(str):
+    """The path of a temporary file that holds a body; whoever opens it deletes it."""
+
+
+def _parcel(data: Any) -> Any:
+    """``data`` as it crosses: a large body (bytes, or the pieces of a JSON answer) as a :class:`Parcel`, a small
+    one as bytes, anything else as itself. Where no temporary file can be written the pipe carries the body."""
+    pieces = data if isinstance(data, list) else [data] if isinstance(data, bytes) else None
+    if pieces is None:
+        return data
+    if sum(len(piece) for piece in pieces) < BY_FILE_FROM:
+        return b"".join(pieces)
+    try:
+        descriptor, path = tempfile.mkstemp(prefix="robolab-body-")
+    except OSError:
+        return b"".join(pieces)
+    try:
+        with os.fdopen(descriptor, "wb") as file:
+            file.writelines(pieces)
+    except OSError:
+        _discard(path)
+        return b"".join(pieces)
+    return Parcel(path)
+
+
+def _unparcel(data: Any) -> Any:
+    """The body a :class:`Parcel` holds (its file deleted), or ``data`` itself."""
+    if not isinstance(data, Parcel):
+        return data
+    try:
+        with open(data, "rb") as file:
+            return file.read()
+    finally:
+        _discard(data)
+
+
+def _mapped(parcel: Parcel) -> memoryview:
+    """The body a :class:`Parcel` holds, mapped from its file (deleted at once: the mapping stays until the
+    body has been sent), so that the API process does not copy it."""
+    try:
+        with open(parcel, "rb") as file:
+            return memoryview(mmap.mmap(file.fileno(), 0, access=mmap.ACCESS_READ))
+    finally:
+        _discard(parcel)
+
+
+def _discard(path: str) -> None:
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(path)
+
+
+def _answer(work: Callable[..., Response | JSONPieces], args: tuple[Any, ...]) -> Reply:
+    """In the worker: ``work(*args)``'s response, or the 4xx the API answers for its error (its body parcelled)."""
+    status, media_type, body = _reply(work, tuple(_unparcel(arg) for arg in args))
+    return status, media_type, _parcel(body)
+
+
+def _reply(work: Callable[..., Response | JSONPieces], args: tuple[Any, ...]) -> Reply:
+    """Status, media type and body (bytes, or a JSON answer's pieces) of ``work(*args)``."""
     try:
         response = work(*args)
+        if isinstance(response, JSONPieces):
+            return 200, _JSON, response.pieces
         return response.status_code, response.media_type or _JSON, bytes(response.body)
     except RequestValidationError as exc:
         return 422, _JSON, orjson.dumps(validation_error_content(exc))
@@ -86,15 +154,23 @@ def _answer(work: Callable[..., Response], args: tuple[Any, ...]) -> Reply:
         return exc.status_code, _JSON, orjson.dumps({"detail": exc.detail})
 
 
-async def in_worker(work: Callable[..., Response], *args: Any) -> Response:
-    """``work(*args)`` (a module-level function: it is sent by name) run in a batch worker process."""
+async def in_worker(work: Callable[..., Response | JSONPieces], *args: Any) -> Response:
+    """``work(*args)`` (a module-level function: it is sent by name) run in a batch worker process; a large body
+    crosses in a temporary file, written and read off the event loop."""
     global _pool
+    sent = await asyncio.to_thread(lambda: tuple(_parcel(arg) for arg in args))
     try:
-        status, media_type, body = await asyncio.get_running_loop().run_in_executor(_executor(), _answer, work, args)
+        status, media_type, body = await asyncio.get_running_loop().run_in_executor(_executor(), _answer, work, sent)
     except BrokenProcessPool:
         _pool = None                      # the next request starts fresh workers
         return Response(orjson.dumps({"detail": "a batch worker stopped (out of memory?); try again"}),
                         status_code=503, media_type=_JSON, headers={"Retry-After": str(RETRY_AFTER_S)})
+    finally:
+        for arg in sent:                  # read and deleted by the worker, unless it stopped first
+            if isinstance(arg, Parcel):
+                _discard(arg)
+    if isinstance(body, Parcel):
+        body = await asyncio.to_thread(_mapped, body)
     return Response(body, status_code=status, media_type=media_type)
 
 
@@ -103,15 +179,18 @@ def _ready(_: int) -> int:
 
     compile_kernels()
     json_numbers.load()
+    json_text.load()
     return os.getpid()
 
 
 def start() -> None:
     """Start every worker and load its compiled kernels (blocking: for the app's start-up, off the loop).
 
-    The JSON reader is compiled (or loaded) here first, as the app's lifespan does the kernels before it calls
-    this: on a cold numba cache the workers then load it, instead of each compiling it at once (~3 s of a core)."""
+    The JSON reader and writer are compiled (or loaded) here first, as the app's lifespan does the kernels before
+    it calls this: on a cold numba cache the workers then load them, instead of each compiling them at once
+    (seconds of a core)."""
     json_numbers.load()
+    json_text.load()
     pool = _executor()
     list(pool.map(_ready, range(worker_count())))
 

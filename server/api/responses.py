@@ -2,6 +2,7 @@
 content of each is read off the model's result object by the route's declared Out schema (:func:`out`)."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cache
 from types import UnionType
 from typing import Any, Union, get_args, get_origin
@@ -10,6 +11,8 @@ import numpy as np
 import orjson
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel
+
+from server.api.json_text import arrays_text
 
 _OPTIONS = orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS
 
@@ -34,7 +37,53 @@ class NumpyJSONResponse(JSONResponse):
     media_type = "application/json"
 
     def render(self, content: Any) -> bytes:
-        return orjson.dumps(content, option=_OPTIONS, default=_fallback)
+        pieces = json_pieces(content)
+        return pieces[0] if len(pieces) == 1 else b"".join(pieces)       # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class JSONPieces:
+    """A JSON answer as the pieces of its text (:func:`json_pieces`), for a batch worker to write out without
+    joining them first (server.api.offload): a join of 33 MB costs ~30 ms of fresh pages, a file write of the
+    pieces ~10."""
+
+    pieces: list[bytes | memoryview]
+
+    @classmethod
+    def of(cls, content: Any) -> JSONPieces:
+        return cls(json_pieces(content))
+
+
+def json_pieces(content: Any) -> list[bytes | memoryview]:
+    """orjson's text of ``content`` in pieces to be joined; an object's large float64 members are written by
+    server.api.json_text (the same bytes, in a fraction of the time for an FK batch's frames and points)."""
+    if (isinstance(content, dict) and all(isinstance(key, str) for key in content)
+            and any(_large(value) for value in content.values())):
+        return _object_pieces(content)
+    return [_dumps(content)]
+
+
+#: Float64 arrays of at least this many numbers are written by server.api.json_text, not orjson.
+WRITTEN_FROM = 4096
+
+
+def _large(value: Any) -> bool:
+    return isinstance(value, np.ndarray) and value.dtype == np.float64 and value.size >= WRITTEN_FROM
+
+
+def _dumps(value: Any) -> bytes:
+    return orjson.dumps(value, option=_OPTIONS, default=_fallback)
+
+
+def _object_pieces(content: dict[str, Any]) -> list[bytes | memoryview]:
+    large = [key for key, value in content.items() if _large(value)]
+    written = dict(zip(large, arrays_text([content[key] for key in large])))
+    pieces: list[bytes | memoryview] = []
+    for key, value in content.items():
+        pieces += [b"," if pieces else b"{", _dumps(key), b":"]
+        text = written.get(key)
+        pieces += text if text is not None else [_dumps(value)]
+    return [*pieces, b"}"]
 
 
 def _held_model(annotation: Any) -> tuple[type[BaseModel] | None, bool]:

@@ -69,9 +69,9 @@ def test_processes_sharing_a_cache_compile_one_at_a_time(monkeypatch, tmp_path):
     assert calls == ["compiled", "compiled"]
 
 
-def test_the_batch_workers_start_after_their_json_reader_is_compiled(monkeypatch):
-    """offload.start compiles (or loads) the JSON reader in the API process before it spawns the workers that load
-    it (each would otherwise compile it at once on a cold cache)."""
+def test_the_batch_workers_start_after_their_json_reader_and_writer_are_compiled(monkeypatch):
+    """offload.start compiles (or loads) the JSON reader and writer in the API process before it spawns the workers
+    that load them (each would otherwise compile them at once on a cold cache)."""
     events: list[str] = []
 
     class Pool:
@@ -80,6 +80,7 @@ def test_the_batch_workers_start_after_their_json_reader_is_compiled(monkeypatch
             return []
 
     monkeypatch.setattr(app_module.offload.json_numbers, "load", lambda: events.append("json reader"))
+    monkeypatch.setattr(app_module.offload.json_text, "load", lambda: events.append("json writer"))
     monkeypatch.setattr(app_module.offload, "_executor", lambda: events.append("pool") or Pool())
     app_module.offload.start()
-    assert events == ["json reader", "pool", "workers start"]
+    assert events == ["json reader", "json writer", "pool", "workers start"]

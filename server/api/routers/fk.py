@@ -5,7 +5,7 @@ from fastapi import APIRouter, Request, Response
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.concurrency import run_in_threadpool
 
-from server.api.batches import ConfigurationsRequest, FKBatchResponse, fk_batch_reply
+from server.api.batches import ConfigurationsRequest, FKBatchResponse, fk_batch_npy_reply, fk_batch_reply
 from server.api.deps import robot_of
 from server.api.npy import NPY_ANSWER, ROBOT_QUERY, is_npy, request_body
 from server.api.offload import in_worker
@@ -61,5 +61,5 @@ async def fk_batch(request: Request, robot: str | None = ROBOT_QUERY) -> Respons
     Any JSON side (decoding, encoding: seconds holding the GIL) runs in a batch worker."""
     body, content_type, accept = await request.body(), request.headers.get("content-type"), request.headers.get("accept")
     if is_npy(content_type) and is_npy(accept):
-        return await run_in_threadpool(fk_batch_reply, body, content_type, accept, robot)
+        return await run_in_threadpool(fk_batch_npy_reply, body, content_type, robot)
     return await in_worker(fk_batch_reply, body, content_type, accept, robot)
