@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 from server.api.arrays import documented_as, read_as_array
 from server.api.deps import resolve_robot
 from server.api.npy import NpyResponse, is_npy, json_body, needed_query, npy_answer, read_npy
-from server.api.responses import JSONPieces, out
+from server.api.responses import JSONPieces, PiecesResponse, out
 from server.api.routing import JsonBody
 from server.api.schemas import FiniteFloat, IKMethod, JointVector, Matrix4, RobotRef, Task
 from server.models.arm.batch import inverse_batch, jacobians
@@ -85,6 +85,27 @@ def _configurations(body: bytes, content_type: str | None, robot_id: str | None)
         return resolve_robot(needed_query(robot_id, "robot", "an application/x-npy body")), read_npy(body)
     req = _CONFIGURATIONS_BODY.value(json_body(body, content_type, robot_id, "robot"))
     return resolve_robot(req.robot), req.q
+
+
+def _compiled_configurations(body: bytes, content_type: str | None,
+                             robot_id: str | None) -> tuple[Robot, np.ndarray] | None:
+    """:func:`_configurations` when no step of it holds the GIL for long (an .npy body, or a JSON one whose
+    configurations the compiled reader reads); None otherwise."""
+    if is_npy(content_type):
+        return _configurations(body, content_type, robot_id)
+    req = _CONFIGURATIONS_BODY.compiled_value(json_body(body, content_type, robot_id, "robot"))
+    return None if req is None else (resolve_robot(req.robot), req.q)
+
+
+def fk_batch_compiled_reply(body: bytes, content_type: str | None, robot_id: str | None) -> Response | None:
+    """/v1/fk/batch answered in JSON by compiled passes alone (the body read, the model, the answer written, none
+    holding the GIL for long), for a thread of the API process; None where one would not be: the worker path."""
+    configurations = _compiled_configurations(body, content_type, robot_id)
+    if configurations is None:
+        return None
+    T = forward_batch(*configurations)
+    answer = JSONPieces.of(out(FKBatchResponse, None, positions=T[:, :3, 3], T=T))
+    return PiecesResponse(answer) if answer.compiled else None
 
 
 def fk_batch_reply(body: bytes, content_type: str | None, accept: str | None,

@@ -2,6 +2,7 @@
 content of each is read off the model's result object by the route's declared Out schema (:func:`out`)."""
 from __future__ import annotations
 
+from collections.abc import AsyncIterator
 from dataclasses import dataclass
 from functools import cache
 from types import UnionType
@@ -9,7 +10,7 @@ from typing import Any, Union, get_args, get_origin
 
 import numpy as np
 import orjson
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, StreamingResponse
 from pydantic import BaseModel
 
 from server.api.json_text import arrays_text
@@ -43,24 +44,40 @@ class NumpyJSONResponse(JSONResponse):
 
 @dataclass(frozen=True)
 class JSONPieces:
-    """A JSON answer as the pieces of its text (:func:`json_pieces`), for a batch worker to write out without
-    joining them first (server.api.offload): a join of 33 MB costs ~30 ms of fresh pages, a file write of the
-    pieces ~10."""
+    """A JSON answer as the pieces of its text (:func:`json_pieces`), sent or written out without being joined
+    first (a join of 33 MB costs ~30 ms of fresh pages); ``compiled`` when every large float64 array of it was
+    written by server.api.json_text (none by orjson, which holds the GIL while it writes)."""
 
     pieces: list[bytes | memoryview]
+    compiled: bool
 
     @classmethod
     def of(cls, content: Any) -> JSONPieces:
-        return cls(json_pieces(content))
+        return cls(*_pieces(content))
+
+
+class PiecesResponse(StreamingResponse):
+    """A JSON answer sent as its pieces, one body message each, with its Content-Length (not chunked)."""
+
+    def __init__(self, answer: JSONPieces) -> None:
+        async def pieces() -> AsyncIterator[bytes | memoryview]:
+            for piece in answer.pieces:
+                yield piece
+        super().__init__(pieces(), media_type="application/json",
+                         headers={"content-length": str(sum(len(piece) for piece in answer.pieces))})
 
 
 def json_pieces(content: Any) -> list[bytes | memoryview]:
     """orjson's text of ``content`` in pieces to be joined; an object's large float64 members are written by
     server.api.json_text (the same bytes, in a fraction of the time for an FK batch's frames and points)."""
+    return _pieces(content)[0]
+
+
+def _pieces(content: Any) -> tuple[list[bytes | memoryview], bool]:
     if (isinstance(content, dict) and all(isinstance(key, str) for key in content)
             and any(_large(value) for value in content.values())):
         return _object_pieces(content)
-    return [_dumps(content)]
+    return [_dumps(content)], True
 
 
 #: Float64 arrays of at least this many numbers are written by server.api.json_text, not orjson.
@@ -75,7 +92,7 @@ def _dumps(value: Any) -> bytes:
     return orjson.dumps(value, option=_OPTIONS, default=_fallback)
 
 
-def _object_pieces(content: dict[str, Any]) -> list[bytes | memoryview]:
+def _object_pieces(content: dict[str, Any]) -> tuple[list[bytes | memoryview], bool]:
     large = [key for key, value in content.items() if _large(value)]
     written = dict(zip(large, arrays_text([content[key] for key in large])))
     pieces: list[bytes | memoryview] = []
@@ -83,7 +100,7 @@ def _object_pieces(content: dict[str, Any]) -> list[bytes | memoryview]:
         pieces += [b"," if pieces else b"{", _dumps(key), b":"]
         text = written.get(key)
         pieces += text if text is not None else [_dumps(value)]
-    return [*pieces, b"}"]
+    return [*pieces, b"}"], all(text is not None for text in written.values())
 
 
 def _held_model(annotation: Any) -> tuple[type[BaseModel] | None, bool]:

@@ -164,12 +164,7 @@ class JsonBody:
     def decode(self, body: bytes) -> tuple[Any, bytes]:
         """The JSON value of ``body`` and the bytes that were decoded as JSON (the body without the members read
         as arrays); a 422 as :func:`decode_json`'s."""
-        read: dict[str, np.ndarray] = {}
-        rest = body
-        for key, bounds in self.arrays.items():
-            found = numbers_of(rest, key, bounds)
-            if found is not None:
-                read[key], rest = found
+        read, rest = self._read(body)
         if not read:
             return decode_json(body), body
         try:
@@ -178,8 +173,31 @@ class JsonBody:
             return decode_json(body), body                  # the error of the body as it was sent
         return {**data, **read}, rest
 
-    def check(self, body: bytes) -> _Checked:
-        data, decoded = self.decode(body)
+    def _read(self, body: bytes) -> tuple[dict[str, np.ndarray], bytes]:
+        """The ``arrays`` members the compiled reader reads, and the body without them."""
+        read: dict[str, np.ndarray] = {}
+        rest = body
+        for key, bounds in self.arrays.items():
+            found = numbers_of(rest, key, bounds)
+            if found is not None:
+                read[key], rest = found
+        return read, rest
+
+    def compiled_value(self, body: bytes) -> Any | None:
+        """:meth:`value` when the compiled reader reads every ``arrays`` member and the rest of the body is JSON
+        (a 422 as :meth:`value`'s when that rest is invalid); None otherwise, without decoding the body: a large
+        one the reader does not take holds the GIL for a second or so in orjson and pydantic."""
+        read, rest = self._read(body)
+        if len(read) < len(self.arrays):
+            return None
+        try:
+            data = decode_json(rest)
+        except RequestValidationError:
+            return None                                     # the error of the body as sent is the usual path's
+        return self.value(body, ({**data, **read}, rest))
+
+    def check(self, body: bytes, decoded_as: tuple[Any, bytes] | None = None) -> _Checked:
+        data, decoded = decoded_as if decoded_as is not None else self.decode(body)
         try:
             value = self.adapter.validate_python(data, strict=True)
         except ValidationError as exc:
@@ -191,9 +209,10 @@ class JsonBody:
                                     "msg": "Input should be a number, not a boolean"} for where in wrong[:20]])
         return _Checked(value, [])
 
-    def value(self, body: bytes) -> Any:
-        """The validated value of ``body``; RequestValidationError (a 422) naming each problem."""
-        checked = self.check(body)
+    def value(self, body: bytes, decoded_as: tuple[Any, bytes] | None = None) -> Any:
+        """The validated value of ``body`` (of its decoding, when given); RequestValidationError (a 422) naming
+        each problem."""
+        checked = self.check(body, decoded_as)
         if checked.errors:
             raise RequestValidationError(checked.errors, body=body)
         return checked.value

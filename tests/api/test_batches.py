@@ -9,6 +9,7 @@ import signal
 from collections.abc import Callable
 
 import numpy as np
+import orjson
 import pytest
 
 from server.api import offload
@@ -81,7 +82,10 @@ def test_a_bad_npy_body_is_a_named_422(client, body, loc, words, accept):
     assert error["loc"] == loc and words in error["msg"]
 
 
-def test_an_npy_batch_runs_in_a_thread_of_the_api_and_json_in_a_worker(client, puma, monkeypatch):
+def test_a_batch_of_compiled_passes_runs_in_a_thread_of_the_api_any_other_in_a_worker(client, puma, monkeypatch):
+    """.npy in and out, or a JSON answer whose body the compiled reader reads: a thread; a JSON body the reader
+    does not take (its key spelt with an escape: valid JSON all the same), or a JSON body answered in .npy: a
+    batch worker. The answers are alike."""
     from server.api.routers import fk
     from server.models.arm.geometric import forward_batch
     from server.models.presets import load_preset
@@ -96,9 +100,16 @@ def test_an_npy_batch_runs_in_a_thread_of_the_api_and_json_in_a_worker(client, p
     binary = client.post("/v1/fk/batch?robot=puma560", content=npy_bytes(puma), headers={"content-type": NPY, "accept": NPY})
     assert binary.status_code == 200 and sent == []
     np.testing.assert_array_equal(from_npy(binary.content), forward_batch(load_preset("puma560"), puma))
-    assert client.post("/v1/fk/batch", json={"robot": "puma560", "q": puma.tolist()}, headers={"accept": NPY}).status_code == 200
     assert client.post("/v1/fk/batch?robot=puma560", content=npy_bytes(puma), headers={"content-type": NPY}).status_code == 200
-    assert sent == ["fk_batch_reply", "fk_batch_reply"]          # a JSON side goes to a worker
+    read = client.post("/v1/fk/batch", json={"robot": "puma560", "q": puma.tolist()})
+    assert read.status_code == 200 and sent == []
+    assert client.post("/v1/fk/batch", json={"robot": "puma560", "q": puma.tolist()}, headers={"accept": NPY}).status_code == 200
+    assert sent == ["fk_batch_reply"]
+    escaped = orjson.dumps({"robot": "puma560", "q": puma.tolist()}).replace(b'"q"', b'"\\u0071"')
+    worker = client.post("/v1/fk/batch", content=escaped, headers={"content-type": "application/json"})
+    assert worker.status_code == 200 and sent == ["fk_batch_reply", "fk_batch_reply"]
+    assert worker.content == read.content
+    assert read.headers["content-length"] == str(len(read.content)) and "transfer-encoding" not in read.headers
 
 
 def test_the_batched_forward_model_leaves_the_gil_to_other_threads():
@@ -215,12 +226,12 @@ def test_an_ik_batch_is_bounded_in_all(client):
 
 
 def test_a_worker_that_dies_is_a_503_and_then_replaced(client):
-    client.post("/v1/fk/batch", json={"robot": "planar_2r", "q": [[0.0, 0.0]]})
+    client.post("/v1/jacobian/batch", json={"robot": "planar_2r", "q": [[0.0, 0.0]]})
     pool = offload._pool
     assert pool is not None
     for process in list(pool._processes.values()):
         os.kill(process.pid, signal.SIGKILL)
-    refused = client.post("/v1/fk/batch", json={"robot": "planar_2r", "q": [[0.0, 0.0]]})
+    refused = client.post("/v1/jacobian/batch", json={"robot": "planar_2r", "q": [[0.0, 0.0]]})
     assert refused.status_code == 503 and refused.headers["retry-after"]
-    again = client.post("/v1/fk/batch", json={"robot": "planar_2r", "q": [[0.0, 0.0]]})
-    assert again.status_code == 200 and again.json()["positions"] == [[0.7, 0.0, 0.0]]
+    again = client.post("/v1/jacobian/batch", json={"robot": "planar_2r", "q": [[0.0, 0.0]]})
+    assert again.status_code == 200 and np.allclose(again.json()["J"][0][1], [0.7, 0.3])

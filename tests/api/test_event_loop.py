@@ -1,7 +1,7 @@
 """The cheap models answer on the event loop (issue 18): a request to FK, J, a rotation, statics, the MDI or a
 single IK attempt takes no hop to a worker thread (each hop costs tens of µs, and under load far more); a saved
 robot (read from the database) and a large body take one hop; expensive work stays off the loop (a numeric IK
-with restarts in a thread, a batch in a worker process). The answers and their 422s are the same on either path."""
+with restarts in a thread, a batch in a thread when compiled passes do all its work, else in a worker process). The answers and their 422s are the same on either path."""
 from __future__ import annotations
 
 from typing import Any
@@ -90,7 +90,10 @@ def test_restarts_and_batches_stay_off_the_loop(client, hops):
     assert hops == ["solve_ik"]
     hops.clear()
     batch = client.post("/v1/fk/batch", json={"robot": "puma560", "q": [Q6, [0.0] * 6]})
-    assert batch.status_code == 200 and hops == []          # a batch worker process (server.api.offload)
+    assert batch.status_code == 200 and hops == ["fk_batch_compiled_reply"]       # compiled passes: a thread
+    hops.clear()
+    jacobians = client.post("/v1/jacobian/batch", json={"robot": "puma560", "q": [Q6, [0.0] * 6]})
+    assert jacobians.status_code == 200 and hops == []      # a batch worker process (server.api.offload)
     single = client.post("/v1/fk", json={"robot": "puma560", "q": Q6}).json()
     np.testing.assert_allclose(batch.json()["T"][0], single["T"], atol=1e-12)
 

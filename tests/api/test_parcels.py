@@ -62,13 +62,19 @@ def test_a_body_that_cannot_be_written_out_leaves_no_file(monkeypatch):
     assert bodies_left() == before
 
 
-def test_a_large_batch_crosses_both_ways_in_files_and_leaves_none(client):
-    """20 000 configurations: 2.3 MB up, 6.5 MB down, both over BY_FILE_FROM."""
+def test_a_large_batch_crosses_both_ways_in_files_and_leaves_none(client, monkeypatch):
+    """20 000 configurations: 2.3 MB up, 6.5 MB down, both over BY_FILE_FROM; its key spelt with an escape, which
+    the compiled reader does not take: the batch goes to a worker."""
     before = bodies_left()
     Q = RNG.uniform(-3, 3, (20_000, 6))
-    body = orjson.dumps({"robot": "puma560", "q": Q.tolist()})
+    body = orjson.dumps({"robot": "puma560", "q": Q.tolist()}).replace(b'"q"', b'"\\u0071"')
     assert len(body) >= BY_FILE_FROM
+    crossed: list[str] = []
+    for name in ("_parcel", "_mapped"):
+        real = getattr(offload, name)
+        monkeypatch.setattr(offload, name, lambda data, real=real, name=name: crossed.append(name) or real(data))
     answer = client.post("/v1/fk/batch", content=body, headers={"content-type": "application/json"})
+    assert "_mapped" in crossed                             # the answer came in a file
     assert answer.status_code == 200 and len(answer.content) >= BY_FILE_FROM
     T = np.array(orjson.loads(answer.content)["T"])
     assert np.array_equal(T, forward_batch(load_preset("puma560"), Q))

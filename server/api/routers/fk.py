@@ -5,7 +5,13 @@ from fastapi import APIRouter, Request, Response
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.concurrency import run_in_threadpool
 
-from server.api.batches import ConfigurationsRequest, FKBatchResponse, fk_batch_npy_reply, fk_batch_reply
+from server.api.batches import (
+    ConfigurationsRequest,
+    FKBatchResponse,
+    fk_batch_compiled_reply,
+    fk_batch_npy_reply,
+    fk_batch_reply,
+)
 from server.api.deps import robot_of
 from server.api.npy import NPY_ANSWER, ROBOT_QUERY, is_npy, request_body
 from server.api.offload import in_worker
@@ -56,10 +62,15 @@ async def fk_batch(request: Request, robot: str | None = ROBOT_QUERY) -> Respons
     body (``?robot=<id>``); the answer as JSON, or as the (m, 4, 4) poses T in .npy with
     ``Accept: application/x-npy``.
 
-    .npy in and out, no number becomes a Python object and the compiled loop runs without the GIL: that batch
-    runs in a thread of this process, which spares the copies of both arrays to a worker process and back.
-    Any JSON side (decoding, encoding: seconds holding the GIL) runs in a batch worker."""
+    Where every step is a compiled pass that leaves the GIL (.npy in and out; or a JSON answer, its body .npy or
+    a JSON one whose configurations the compiled reader reads, its arrays written by the compiled writer) the
+    batch runs in a thread of this process, which spares the copies of the arrays to a worker process and
+    back. Any other (a body the reader does not take: seconds of orjson and pydantic holding the GIL) runs in a
+    batch worker."""
     body, content_type, accept = await request.body(), request.headers.get("content-type"), request.headers.get("accept")
-    if is_npy(content_type) and is_npy(accept):
-        return await run_in_threadpool(fk_batch_npy_reply, body, content_type, robot)
+    if is_npy(accept):
+        if is_npy(content_type):
+            return await run_in_threadpool(fk_batch_npy_reply, body, content_type, robot)
+    elif (answer := await run_in_threadpool(fk_batch_compiled_reply, body, content_type, robot)) is not None:
+        return answer
     return await in_worker(fk_batch_reply, body, content_type, accept, robot)
