@@ -29,6 +29,8 @@ from server.models.warmup import compile_kernels
 #: Set (to anything but "" or "0") to start without compiling the kernels: the tests' TestClients, whose
 #: process compiles them once on first use, would otherwise pay the cached load (~4 s) at every start.
 SKIP_WARMUP_VARIABLE = "ROBOLAB_SKIP_WARMUP"
+#: Seconds of compile_kernels beyond which the numba cache was cold (warm, it loads in ~0.2 s; cold, ~30 s).
+COLD_COMPILE_S = 5.0
 
 
 @asynccontextmanager
@@ -40,9 +42,13 @@ async def _warm_kernels(_: FastAPI) -> AsyncIterator[None]:
     The kernels come first, alone: on a cold numba cache this process compiles them (~30 s of one core) and writes
     the cache, from which the workers started after it load them in a second. Started alongside, every batch
     worker (it runs compile_kernels) and every symbolic worker (its import compiles ``engine.checked``) compiled
-    the same kernels at the same time on the same cores. Warm, waiting for the load costs ~0.2 s."""
+    the same kernels at the same time on the same cores. Warm, waiting for the load costs ~0.2 s. Beside them, on
+    the other core, a process of its own compiles the JSON batches' reader and writer (other functions); it is
+    waited for when the kernels had to compile, else stopped (its cache is warm too: loading here is faster)."""
     if os.environ.get(SKIP_WARMUP_VARIABLE, "") in ("", "0"):
-        await run_in_threadpool(compile_kernels)
+        json_compiling = offload.compiling_json()
+        compile_seconds = await run_in_threadpool(compile_kernels)
+        await run_in_threadpool(json_compiling, compile_seconds > COLD_COMPILE_S)
         await asyncio.gather(run_in_threadpool(offload.start), run_in_threadpool(start_workers))
     try:
         yield

@@ -31,7 +31,7 @@ import orjson
 from fastapi import HTTPException, Response
 from fastapi.exceptions import RequestValidationError
 
-from server.api import json_numbers, json_text
+from server.api import json_passes
 from server.api.admission import RETRY_AFTER_S, cores
 from server.api.errors import model_error_content, validation_error_content
 from server.api.responses import JSONPieces
@@ -178,19 +178,32 @@ def _ready(_: int) -> int:
     from server.models.warmup import compile_kernels
 
     compile_kernels()
-    json_numbers.load()
-    json_text.load()
+    json_passes.load()
     return os.getpid()
+
+
+def compiling_json() -> Callable[[bool], None]:
+    """Start compiling (or loading) the JSON reader and writer in a process of their own, so that on a cold numba
+    cache they compile on one core (~12 s) while the kernels compile on the other. The call returned waits for
+    it (True), or stops it (False: the kernels loaded from the cache, so do these, faster here than there).
+    Should that process fail or be stopped, :func:`start` compiles them itself."""
+    process = multiprocessing.get_context("spawn").Process(target=json_passes.load, name="robolab-json-compile",
+                                                            daemon=True)
+    process.start()
+
+    def finish(wait: bool) -> None:
+        if not wait:
+            process.terminate()          # numba writes each cache file whole (a rename): none is left half written
+        process.join()
+    return finish
 
 
 def start() -> None:
     """Start every worker and load its compiled kernels (blocking: for the app's start-up, off the loop).
 
-    The JSON reader and writer are compiled (or loaded) here first, as the app's lifespan does the kernels before
-    it calls this: on a cold numba cache the workers then load them, instead of each compiling them at once
-    (seconds of a core)."""
-    json_numbers.load()
-    json_text.load()
+    The JSON reader and writer are loaded here first (compiled, if :func:`compiling_json` did not): on a cold numba
+    cache the workers then load them, instead of each compiling them at once (seconds of a core)."""
+    json_passes.load()
     pool = _executor()
     list(pool.map(_ready, range(worker_count())))
 

@@ -9,11 +9,13 @@ from __future__ import annotations
 import threading
 import time
 
+import pytest
+
 from server.api import app as app_module
 from tests.api.conftest import ContractClient
 
 
-def _start(monkeypatch) -> list[str]:
+def _start(monkeypatch, seconds: float = 0.3) -> list[str]:
     events: list[str] = []
     lock = threading.Lock()
 
@@ -25,9 +27,14 @@ def _start(monkeypatch) -> list[str]:
         record("compile begins")
         time.sleep(0.3)            # long enough for a worker started alongside to show itself first
         record("compile ends")
-        return 0.3
+        return seconds
+
+    def compiling_json():
+        record("json compile begins")
+        return lambda wait: record("json compile awaited" if wait else "json compile stopped")
 
     monkeypatch.setattr(app_module, "compile_kernels", compile_kernels)
+    monkeypatch.setattr(app_module.offload, "compiling_json", compiling_json)
     monkeypatch.setattr(app_module.offload, "start", lambda: record("batch workers start"))
     monkeypatch.setattr(app_module, "start_workers", lambda: record("symbolic workers start"))
     monkeypatch.delenv(app_module.SKIP_WARMUP_VARIABLE, raising=False)
@@ -37,11 +44,22 @@ def _start(monkeypatch) -> list[str]:
     return events
 
 
-def test_workers_start_only_after_the_kernels_are_compiled(monkeypatch):
-    events = _start(monkeypatch)
-    assert events[:2] == ["compile begins", "compile ends"], events
-    assert sorted(events[2:4]) == ["batch workers start", "symbolic workers start"], events
-    assert events[4:] == ["serving"], events
+@pytest.mark.parametrize("seconds,finished", [(0.3, "json compile stopped"), (30.0, "json compile awaited")])
+def test_workers_start_only_after_the_kernels_are_compiled(monkeypatch, seconds, finished):
+    """The JSON passes compile in a process of their own while the kernels do: waited for before the batch
+    workers start when the kernels had to compile (a cold cache), stopped when they loaded."""
+    events = _start(monkeypatch, seconds)
+    assert events[:4] == ["json compile begins", "compile begins", "compile ends", finished], events
+    assert sorted(events[4:6]) == ["batch workers start", "symbolic workers start"], events
+    assert events[6:] == ["serving"], events
+
+
+def test_the_json_passes_compile_in_a_process_of_their_own():
+    """Waited for, the process ends once it has compiled (here: loaded) them; stopped, it ends at once."""
+    app_module.offload.compiling_json()(True)
+    started = time.perf_counter()
+    app_module.offload.compiling_json()(False)
+    assert time.perf_counter() - started < 5.0
 
 
 def test_processes_sharing_a_cache_compile_one_at_a_time(monkeypatch, tmp_path):
@@ -79,8 +97,7 @@ def test_the_batch_workers_start_after_their_json_reader_and_writer_are_compiled
             events.append("workers start")
             return []
 
-    monkeypatch.setattr(app_module.offload.json_numbers, "load", lambda: events.append("json reader"))
-    monkeypatch.setattr(app_module.offload.json_text, "load", lambda: events.append("json writer"))
+    monkeypatch.setattr(app_module.offload.json_passes, "load", lambda: events.append("json passes"))
     monkeypatch.setattr(app_module.offload, "_executor", lambda: events.append("pool") or Pool())
     app_module.offload.start()
-    assert events == ["json reader", "json writer", "pool", "workers start"]
+    assert events == ["json passes", "pool", "workers start"]
