@@ -18,6 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_http import serve  # noqa: E402
 from common import interleaved_medians, load_average, median_seconds, write_section  # noqa: E402
 
+from server.api.responses import JSONPieces  # noqa: E402
 from server.models.arm.geometric import forward_batch  # noqa: E402
 from server.models.presets import load_preset  # noqa: E402
 from tests.api.live_load import free_port, start_api  # noqa: E402
@@ -48,8 +49,8 @@ def main() -> None:
     npy_body = buffer.getvalue()
     forward_batch(robot, Q[:2])
     T = forward_batch(robot, Q)
-    answer_sizes = {"json": len(orjson.dumps({"positions": T[:, :3, 3].copy(), "T": T}, option=NUMPY)),
-                    "npy": len(npy_body) - Q.nbytes + T.nbytes}
+    orjson_answer = orjson.dumps({"positions": T[:, :3, 3].copy(), "T": T}, option=NUMPY)
+    answer_sizes = {"json": len(orjson_answer), "npy": len(npy_body) - Q.nbytes + T.nbytes}
     proc, port = start_api()
     floor_port = free_port()
     floor = serve("bench.floor_app:app", floor_port)
@@ -70,16 +71,20 @@ def main() -> None:
         for process in (proc, floor):
             process.terminate()
             process.wait(30)
-    assert len(answer) == answer_sizes["json"]
+    assert answer == orjson_answer, "the JSON answer is not orjson's text of the in-process batch"
     client_parse = median_seconds(lambda: orjson.loads(answer), repeat=REPEAT)
-    encoding = median_seconds(lambda: orjson.dumps({"positions": T[:, :3, 3].copy(), "T": T}, option=NUMPY),
-                              repeat=REPEAT)
+    encoding, by_orjson = interleaved_medians([
+        lambda: JSONPieces.of({"positions": T[:, :3, 3], "T": T}),
+        lambda: orjson.dumps({"positions": T[:, :3, 3].copy(), "T": T}, option=NUMPY),
+    ], repeat=REPEAT)
     agree = float(np.abs(check - forward_batch(robot, Q)).max())
     rows = [
         ("in-process `forward_batch` (the baseline)", in_process, None, ""),
         (f"JSON in and out ({len(json_body) / 1e6:.1f} MB up, {len(answer) / 1e6:.0f} MB down)", json_s, 5, ""),
         (f".npy in and out ({len(npy_body) / 1e6:.1f} MB up, {check.nbytes / 1e6:.1f} MB down)", npy_s, 2, ""),
-        ("floor: the JSON answer's encoding alone (orjson, numpy arrays, in process)", encoding, None, ""),
+        ("floor: the JSON answer's encoding alone (server.api.json_text, a thread per core, in process)", encoding,
+         None, ""),
+        ("the same encoding by orjson (numpy arrays, one thread), for comparison", by_orjson, None, ""),
         ("floor: the JSON exchange's bytes alone (bench/floor_app.py /bytes, same uvicorn, no work)", json_floor,
          None, ""),
         ("floor: the .npy exchange's bytes alone (the same)", npy_floor, None, ""),
@@ -89,7 +94,10 @@ def main() -> None:
         f"batch workers warm), one client (http.client), medians of {REPEAT} interleaved with the baseline's runs, "
         f"after one untimed: from the request to the answer's last byte (a JSON client then parses the answer: "
         f"orjson, {client_parse * 1e3:.0f} ms more; np.load of the .npy answer is inside). {os.cpu_count()} cores, "
-        f"load average {load_average():.1f}. The .npy answer agrees with the in-process batch to {agree:.1e}.",
+        f"load average {load_average():.1f}. The JSON answer is byte for byte orjson's text of the in-process "
+        f"batch; the .npy answer agrees with it to {agree:.1e}. The model runs once, on one thread, as in process: "
+        f"the batch runs in a thread of the API process, its JSON body read and its answer written by compiled "
+        f"passes that share the cores and leave the GIL (a body they do not take goes to a batch worker).",
         "",
         "| path | median | ratio to the in-process batch | goal | verdict |",
         "|---|---|---|---|---|",
@@ -102,7 +110,7 @@ def main() -> None:
     least = in_process + encoding + json_floor
     lines += ["", f"What JSON costs whatever the server does: the model, the answer's encoding and the bytes' exchange "
                   f"add up to {least * 1e3:.0f} ms, {least / in_process:.1f}× the in-process batch, before the request "
-                  f"is read or the answer leaves its worker."]
+                  f"is read or the answer is sent."]
     body = "## REST batch path, end to end (`bench/bench_batch.py`)\n\n" + "\n".join(lines)
     write_section("batch", body)
     print(body)
