@@ -2,8 +2,10 @@
 
 Each ``*_reply`` function takes the request's raw body and headers and returns the whole answer (a JSON one as
 the pieces of its text, server.api.responses.JSONPieces): decoding, validation (as arrays: server.api.arrays),
-the model and the encoding, all in the batch worker process that server.api.offload runs it in. A JSON body names its robot; an ``application/x-npy`` body is the array alone
-(``?robot=<id>``), and ``Accept: application/x-npy`` answers the array as .npy (server.api.npy).
+the model and the encoding, in the batch worker process that server.api.offload runs it in, or in a thread of
+the API process where compiled passes do all of it (``fk_batch_npy_reply``, ``fk_batch_compiled_reply``). A
+JSON body names its robot; an ``application/x-npy`` body is the array alone (``?robot=<id>``), and
+``Accept: application/x-npy`` answers the array as .npy (server.api.npy).
 This module imports no router: a worker process loads it, the models and nothing else.
 """
 from __future__ import annotations
@@ -104,8 +106,8 @@ def fk_batch_compiled_reply(body: bytes, content_type: str | None, robot_id: str
     if configurations is None:
         return None
     T = forward_batch(*configurations)
-    answer = JSONPieces.of(out(FKBatchResponse, None, positions=T[:, :3, 3], T=T))
-    return PiecesResponse(answer) if answer.compiled else None
+    answer = JSONPieces.compiled(out(FKBatchResponse, None, positions=T[:, :3, 3], T=T))
+    return None if answer is None else PiecesResponse(answer)
 
 
 def fk_batch_reply(body: bytes, content_type: str | None, accept: str | None,

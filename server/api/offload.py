@@ -182,19 +182,20 @@ def _ready(_: int) -> int:
     return os.getpid()
 
 
-def compiling_json() -> Callable[[bool], None]:
+def compiling_json() -> Callable[[bool], int | None]:
     """Start compiling (or loading) the JSON reader and writer in a process of their own, so that on a cold numba
     cache they compile on one core (~12 s) while the kernels compile on the other. The call returned waits for
-    it (True), or stops it (False: the kernels loaded from the cache, so do these, faster here than there).
-    Should that process fail or be stopped, :func:`start` compiles them itself."""
+    it (True), or stops it (False: the kernels loaded from the cache, so do these, faster here than there), and
+    gives its exit code. Should that process fail or be stopped, :func:`start` compiles them itself."""
     process = multiprocessing.get_context("spawn").Process(target=json_passes.load, name="robolab-json-compile",
                                                             daemon=True)
     process.start()
 
-    def finish(wait: bool) -> None:
+    def finish(wait: bool) -> int | None:
         if not wait:
             process.terminate()          # numba writes each cache file whole (a rename): none is left half written
         process.join()
+        return process.exitcode
     return finish
 
 

@@ -38,22 +38,26 @@ class NumpyJSONResponse(JSONResponse):
     media_type = "application/json"
 
     def render(self, content: Any) -> bytes:
-        pieces = json_pieces(content)
-        return pieces[0] if len(pieces) == 1 else b"".join(pieces)       # type: ignore[return-value]
+        return b"".join(json_pieces(content))
 
 
 @dataclass(frozen=True)
 class JSONPieces:
     """A JSON answer as the pieces of its text (:func:`json_pieces`), sent or written out without being joined
-    first (a join of 33 MB costs ~30 ms of fresh pages); ``compiled`` when every large float64 array of it was
-    written by server.api.json_text (none by orjson, which holds the GIL while it writes)."""
+    first (a join of 33 MB costs ~30 ms of fresh pages)."""
 
     pieces: list[bytes | memoryview]
-    compiled: bool
 
     @classmethod
     def of(cls, content: Any) -> JSONPieces:
-        return cls(*_pieces(content))
+        return cls(json_pieces(content))
+
+    @classmethod
+    def compiled(cls, content: Any) -> JSONPieces | None:
+        """:meth:`of` when server.api.json_text writes every large float64 array of ``content``; None otherwise,
+        before orjson writes any (it holds the GIL while it does)."""
+        pieces = _pieces(content, compiled_only=True)
+        return None if pieces is None else cls(pieces)
 
 
 class PiecesResponse(StreamingResponse):
@@ -70,14 +74,26 @@ class PiecesResponse(StreamingResponse):
 def json_pieces(content: Any) -> list[bytes | memoryview]:
     """orjson's text of ``content`` in pieces to be joined; an object's large float64 members are written by
     server.api.json_text (the same bytes, in a fraction of the time for an FK batch's frames and points)."""
-    return _pieces(content)[0]
+    pieces = _pieces(content, compiled_only=False)
+    assert pieces is not None
+    return pieces
 
 
-def _pieces(content: Any) -> tuple[list[bytes | memoryview], bool]:
-    if (isinstance(content, dict) and all(isinstance(key, str) for key in content)
+def _pieces(content: Any, compiled_only: bool) -> list[bytes | memoryview] | None:
+    """:func:`json_pieces`; None, with ``compiled_only``, when json_text does not write a large array of it."""
+    if not (isinstance(content, dict) and all(isinstance(key, str) for key in content)
             and any(_large(value) for value in content.values())):
-        return _object_pieces(content)
-    return [_dumps(content)], True
+        return [_dumps(content)]
+    large = [key for key, value in content.items() if _large(value)]
+    written = dict(zip(large, arrays_text([content[key] for key in large])))
+    if compiled_only and any(text is None for text in written.values()):
+        return None
+    pieces: list[bytes | memoryview] = []
+    for key, value in content.items():
+        pieces += [b"," if pieces else b"{", _dumps(key), b":"]
+        text = written.get(key)
+        pieces += text if text is not None else [_dumps(value)]
+    return [*pieces, b"}"]
 
 
 #: Float64 arrays of at least this many numbers are written by server.api.json_text, not orjson.
@@ -90,17 +106,6 @@ def _large(value: Any) -> bool:
 
 def _dumps(value: Any) -> bytes:
     return orjson.dumps(value, option=_OPTIONS, default=_fallback)
-
-
-def _object_pieces(content: dict[str, Any]) -> tuple[list[bytes | memoryview], bool]:
-    large = [key for key, value in content.items() if _large(value)]
-    written = dict(zip(large, arrays_text([content[key] for key in large])))
-    pieces: list[bytes | memoryview] = []
-    for key, value in content.items():
-        pieces += [b"," if pieces else b"{", _dumps(key), b":"]
-        text = written.get(key)
-        pieces += text if text is not None else [_dumps(value)]
-    return [*pieces, b"}"], all(text is not None for text in written.values())
 
 
 def _held_model(annotation: Any) -> tuple[type[BaseModel] | None, bool]:

@@ -165,13 +165,10 @@ class JsonBody:
         """The JSON value of ``body`` and the bytes that were decoded as JSON (the body without the members read
         as arrays); a 422 as :func:`decode_json`'s."""
         read, rest = self._read(body)
-        if not read:
-            return decode_json(body), body
-        try:
-            data = decode_json(rest)
-        except RequestValidationError:
-            return decode_json(body), body                  # the error of the body as it was sent
-        return {**data, **read}, rest
+        data = self._with_rest(read, rest) if read else None
+        if data is None:
+            return decode_json(body), body                  # a rest that is no JSON: the error of the body as sent
+        return data, rest
 
     def _read(self, body: bytes) -> tuple[dict[str, np.ndarray], bytes]:
         """The ``arrays`` members the compiled reader reads, and the body without them."""
@@ -183,18 +180,21 @@ class JsonBody:
                 read[key], rest = found
         return read, rest
 
+    @staticmethod
+    def _with_rest(read: dict[str, np.ndarray], rest: bytes) -> Any | None:
+        """The rest of the body decoded, the arrays read in their places; None when the rest is no JSON."""
+        try:
+            return {**decode_json(rest), **read}
+        except RequestValidationError:
+            return None
+
     def compiled_value(self, body: bytes) -> Any | None:
         """:meth:`value` when the compiled reader reads every ``arrays`` member and the rest of the body is JSON
         (a 422 as :meth:`value`'s when that rest is invalid); None otherwise, without decoding the body: a large
         one the reader does not take holds the GIL for a second or so in orjson and pydantic."""
         read, rest = self._read(body)
-        if len(read) < len(self.arrays):
-            return None
-        try:
-            data = decode_json(rest)
-        except RequestValidationError:
-            return None                                     # the error of the body as sent is the usual path's
-        return self.value(body, ({**data, **read}, rest))
+        data = self._with_rest(read, rest) if len(read) == len(self.arrays) else None
+        return None if data is None else self.value(body, (data, rest))
 
     def check(self, body: bytes, decoded_as: tuple[Any, bytes] | None = None) -> _Checked:
         data, decoded = decoded_as if decoded_as is not None else self.decode(body)

@@ -112,6 +112,21 @@ def test_a_batch_of_compiled_passes_runs_in_a_thread_of_the_api_any_other_in_a_w
     assert read.headers["content-length"] == str(len(read.content)) and "transfer-encoding" not in read.headers
 
 
+def test_a_batch_read_in_a_thread_refuses_as_precisely_as_in_a_worker(client, puma):
+    """An FK batch the compiled passes take is refused in its thread with the 422 a worker gives: an unknown field,
+    a row of the wrong width, an unknown robot; a body whose rest is no JSON goes to a worker, which names it."""
+    rows = puma.tolist()
+    extra = client.post("/v1/fk/batch", json={"robot": "puma560", "q": rows, "speed": 1})
+    assert extra.status_code == 422 and extra.json()["detail"][0]["loc"] == ["body", "speed"]
+    narrow = client.post("/v1/fk/batch", json={"robot": "puma560", "q": [row[:5] for row in rows]})
+    assert narrow.status_code == 422 and narrow.json()["detail"][0]["loc"][:2] == ["body", "q"]
+    unknown = client.post("/v1/fk/batch", json={"robot": "no-such-robot", "q": rows})
+    assert unknown.status_code == 404
+    broken = orjson.dumps({"robot": "puma560", "q": rows})[:-1] + b', "x": }'
+    malformed = client.post("/v1/fk/batch", content=broken, headers={"content-type": "application/json"})
+    assert malformed.status_code == 422 and "malformed JSON" in malformed.json()["detail"][0]["msg"]
+
+
 def test_the_batched_forward_model_leaves_the_gil_to_other_threads():
     """While one compiled loop over a large batch runs in a thread, this thread keeps running Python at a good
     part of its own pace (holding the GIL, the loop would leave it one switch interval, 5 ms, of ~60 ms)."""

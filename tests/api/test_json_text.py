@@ -110,3 +110,17 @@ def test_an_answer_with_large_arrays_is_orjson_s_text_whatever_writes_it():
     assert NumpyJSONResponse(content).body == expected
     assert b"".join(json_pieces(content)) == expected
     assert NumpyJSONResponse({1: T}).body == orjson.dumps({1: T}, option=NUMPY | orjson.OPT_NON_STR_KEYS)
+
+
+def test_the_compiled_pieces_are_orjson_s_or_none_before_orjson_writes():
+    """JSONPieces.compiled, for a thread of the API process: orjson's text when json_text writes every large array,
+    None when it would leave one to orjson (the batch then goes to a worker)."""
+    from server.api.responses import JSONPieces
+
+    T = RNG.normal(size=(2000, 4, 4))
+    answer = JSONPieces.compiled({"positions": T[:, :3, 3], "T": T})
+    assert answer is not None
+    assert b"".join(answer.pieces) == orjson.dumps({"positions": T[:, :3, 3].copy(), "T": T}, option=NUMPY)
+    T[7, 1, 2] = np.nan
+    assert JSONPieces.compiled({"positions": T[:, :3, 3], "T": T}) is None
+    assert b"".join(JSONPieces.of({"T": T}).pieces) == orjson.dumps({"T": T}, option=NUMPY)

@@ -6,6 +6,7 @@ same time as the API process, on the same cores: started after it, they load wha
 """
 from __future__ import annotations
 
+import signal
 import threading
 import time
 
@@ -55,11 +56,10 @@ def test_workers_start_only_after_the_kernels_are_compiled(monkeypatch, seconds,
 
 
 def test_the_json_passes_compile_in_a_process_of_their_own():
-    """Waited for, the process ends once it has compiled (here: loaded) them; stopped, it ends at once."""
-    app_module.offload.compiling_json()(True)
-    started = time.perf_counter()
-    app_module.offload.compiling_json()(False)
-    assert time.perf_counter() - started < 5.0
+    """Waited for, the process ends once it has compiled (here: loaded) them; stopped, it ends at its signal, long
+    before a spawned interpreter could have imported numba."""
+    assert app_module.offload.compiling_json()(True) == 0
+    assert app_module.offload.compiling_json()(False) == -signal.SIGTERM
 
 
 def test_processes_sharing_a_cache_compile_one_at_a_time(monkeypatch, tmp_path):
